@@ -20,9 +20,11 @@ nav:
   - Physics: physics.md
   - Numerical methods: numerics.md
   - Absorbing edges: absorbing.md
+  - Tiles: tiles.md
   - Scene format: scene.md
   - Output format: output.md
   - Command line: cli.md
+  - Signal processing: processing.md
   - Python API: api.md
   - Exact solutions: exact.md
   - Validation: validation.md

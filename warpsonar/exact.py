@@ -20,6 +20,8 @@ Contents
   :func:`discrete_omega`, :func:`phase_error`, :func:`ppw_for_phase_error` -- stencils,
   stability limits and the discrete dispersion relation of leapfrog + 2M-th order space.
 * :func:`line_array_factor`, :func:`steering_delays` -- far-field pattern of a line array.
+* :func:`rayleigh_reflection`, :func:`fluid_bottom_2d` -- a fluid–fluid interface: plane-wave
+  coefficients, and a point source over a fluid half-space by wavenumber integration.
 
 Signals are callables ``s(t) -> ndarray`` that vanish outside a support ``(t_lo, t_hi)``;
 pass any object with ``__call__`` and a ``.support`` attribute, or a plain callable together
@@ -51,6 +53,8 @@ __all__ = [
     "ppw_for_phase_error",
     "line_array_factor",
     "steering_delays",
+    "rayleigh_reflection",
+    "fluid_bottom_2d",
 ]
 
 # 24-point Gauss-Legendre rule on [-1, 1], used panel by panel in free_field_2d.
@@ -565,3 +569,87 @@ def line_array_factor(theta, count, spacing, frequency, c, weights=None, delays=
     theta = np.asarray(theta, dtype=float)
     phase = k0 * d * np.sin(theta)[..., None] - omega * tau
     return np.abs(np.sum(w * np.exp(1j * phase), axis=-1)) / norm
+
+
+# --------------------------------------------------------------------------- fluid bottom
+def rayleigh_reflection(theta, c1: float, rho1: float, c2: float, rho2: float):
+    """Plane-wave pressure reflection and transmission coefficients (R, T = 1 + R) of a
+    fluid–fluid interface, angle ``theta`` (rad) from the normal, incidence from medium 1:
+
+        R = (Z2 − Z1) / (Z2 + Z1),   Z1 = ρ1 c1 / cos θ1,  Z2 = ρ2 c2 / cos θ2,
+        c1 sin θ2 = c2 sin θ1  (cos θ2 imaginary past the critical angle: |R| = 1).
+
+    Water (1500 m/s, 1000 kg/m³) over sand (1700, 1900) at normal incidence: R = 0.3658.
+    """
+    th = np.asarray(theta, dtype=float)
+    s2 = c2 / c1 * np.sin(th) + 0j
+    cos2 = np.sqrt(1 - s2 ** 2)
+    cos2 = np.where(cos2.imag < 0, -cos2, cos2)          # evanescent: decays downward
+    z1, z2 = rho1 * c1 / np.cos(th), rho2 * c2 / cos2
+    r = (z2 - z1) / (z2 + z1)
+    return r, 1 + r
+
+
+def _bottom_green_minus_free(kx, k1, k2, z, zs, depth, r1, r2, surface):
+    """g − g_free of the plane-wave (kx) decomposition, medium 1 above z = depth."""
+    kz = np.sqrt(k1 * k1 - kx * kx + 0j)
+    kz = np.where(kz.imag < 0, -kz, kz)
+    kz2 = np.sqrt(k2 * k2 - kx * kx + 0j)
+    kz2 = np.where(kz2.imag < 0, -kz2, kz2)
+    rb = (r2 * kz - r1 * kz2) / (r2 * kz + r1 * kz2)
+    zl, zg = min(z, zs), max(z, zs)
+    e = lambda d: np.exp(1j * kz * d)        # every exponent below is >= 0: no overflow
+    if surface:
+        num = e(zl + zg) + rb * (e(2 * depth + zl - zg) + e(2 * depth + zg - zl) - e(2 * depth - zl - zg))
+        return num / (2j * kz * (1 + rb * e(2 * depth)))
+    return 1j * rb * e(2 * depth - zl - zg) / (2 * kz)
+
+
+def fluid_bottom_2d(samples, dt: float, x: float, zs: float, zr: float, depth: float,
+                    c1: float, rho1: float, c2: float, rho2: float, surface: bool = False,
+                    pad: float = 4, alpha_T: float = 20.0, nk_per: float = 8.0,
+                    threshold: float = 1e-14) -> np.ndarray:
+    """Exact pressure at t_n = n dt of a 2-D point (line) source over a fluid half-space, by
+    wavenumber integration at complex frequency (Bouchon & Aki 1977; ported from the
+    project's reference ``ref_layered2d.wi_time``).
+
+    Water (c1, ρ1) above z = ``depth``, fluid (c2, ρ2) below; source at depth ``zs``, receiver
+    at range ``x`` and depth ``zr``, both in the water; ``surface``: a pressure-release surface
+    at z = 0 (a Pekeris waveguide), else free space above. For p_tt − c1² ∇²p = s δ in the water,
+
+        P(ω) = S(ω)/c1² [ (i/4) H0(k1 R) + (1/π) ∫₀^∞ (g − g_free) cos(kx x) dkx ],
+
+    at ω + iα (α = alpha_T / T over the zero-padded window T), the damping undone after the
+    inverse FFT; frequencies where |S| < ``threshold`` · max |S| are skipped (the result's
+    relative error is of that order). Returns an array of the length of ``samples``.
+    """
+    from scipy.special import hankel1
+
+    s = _samples(samples)
+    dt = _positive("dt", dt)
+    n = s.size
+    N = _fft_length(n, pad)
+    T = N * dt
+    alpha = alpha_T / T
+    tt = np.arange(N) * dt
+    sd = np.zeros(N)
+    sd[:n] = s
+    Sd = np.fft.rfft(sd * np.exp(-alpha * tt))
+    f = np.fft.rfftfreq(N, dt)
+    keep = np.abs(Sd) > threshold * np.abs(Sd).max()
+    R = math.hypot(x, zr - zs)
+    dzmin = max(min(zr + zs, 2 * depth - zr - zs) if surface else 2 * depth - zr - zs, 1e-3)
+    H = np.zeros(len(f), complex)
+    for i in np.nonzero(keep)[0]:
+        w = 2 * np.pi * f[i] + 1j * alpha
+        k1, k2 = w / c1, w / c2
+        dk = alpha / c1 / nk_per
+        kmax = max(k1.real, k2.real) * 1.2 + 40.0 / dzmin
+        kx = np.arange(0.0, kmax, dk)
+        wts = np.full(len(kx), dk)
+        wts[0] = dk / 2
+        integral = np.sum(wts * _bottom_green_minus_free(kx, k1, k2, zr, zs, depth, rho1, rho2, surface)
+                          * np.cos(kx * x)) / np.pi
+        H[i] = (0.25j * hankel1(0, k1 * R) + integral) / c1 ** 2
+    p = np.fft.irfft(Sd * np.conj(H), N) * np.exp(alpha * tt)
+    return p[:n]

@@ -27,6 +27,13 @@ McGarry 2010, with κ):
 
 The profiles below are evaluated at the layer's nodes k = 1..N (k = 0, the domain's edge, has
 d = 0, κ = 1, κ' = 0 and is an ordinary interior node).
+
+A variable-density tile, p_tt = K ∇·(b ∇p) with b = 1/ρ, keeps its fluxes F = b ∂x p on the
+faces between nodes, and the stretching applies to each of the two first derivatives — the
+staggered CPML of Komatitsch & Martin (2007), with no κ' term and no assumption on how b varies:
+
+    ψ ← b ψ + a D⁺p,    F = b_face ((1/κ) D⁺p + ψ)          (at the faces, u = (k − ½) h)
+    ζ ← b ζ + a D⁻F,    ∂x̃(b ∂x̃ p) = (1/κ) D⁻F + ζ          (at the nodes)
 """
 
 from __future__ import annotations
@@ -51,14 +58,20 @@ class LayerProfile:
 
 
 def layer_profile(cells: int, h: float, dt: float, c_max: float, reflection: float,
-                  kappa_max: float, power: float, alpha_max: float, outward: int) -> LayerProfile:
-    """Coefficients at nodes k = 1..cells of a layer of ``cells`` cells of width ``h``.
+                  kappa_max: float, power: float, alpha_max: float, outward: int,
+                  at: str = "nodes") -> LayerProfile:
+    """Coefficients at nodes k = 1..cells of a layer of ``cells`` cells of width ``h``
+    (``at = "faces"``: at the faces between them, u = (k − ½) h, k = 1..cells, where the
+    variable-density operator's fluxes live; κ' is not used there).
 
     ``outward`` is +1 when the layer lies towards + x (or + z) of the domain (right, bottom)
     and −1 when it lies towards − x (left, top); it sets the sign of κ' along the axis.
     """
+    if at not in ("nodes", "faces"):
+        raise ValueError(f"at = {at!r} must be 'nodes' or 'faces'")
     L = cells * h
-    u = np.arange(1, cells + 1) * h / L                    # u/L at the layer nodes
+    k = np.arange(1, cells + 1) - (0.5 if at == "faces" else 0.0)
+    u = k * h / L                                          # u/L at the layer nodes (or faces)
     d0 = -(power + 1) * c_max * math.log(reflection) / (2 * L)
     d = d0 * u ** power
     kappa = 1 + (kappa_max - 1) * u ** power

@@ -1,5 +1,6 @@
 """Scene files: TOML text to a validated :class:`~warpsonar.scene.Scene` (``[domain]``,
-``[water]``, ``[boundary]``, ``[[source]]`` ... ``[output]``; docs/scene.md lists every key).
+``[water]``, ``[boundary]``, ``[seabed]``, ``[[object]]``, ``[[source]]`` ... ``[output]``;
+docs/scene.md lists every key).
 
 Unknown sections and keys, wrong types and out-of-range values are refused with one sentence
 that names the key (with the closest valid one when there is one); the dataclasses of
@@ -14,15 +15,16 @@ import tomllib
 
 import numpy as np
 
-from .checks import describe_value, key_context
+from .checks import check_string, describe_value, key_context
 from .errors import SceneError, suggest
-from .scene import (Boundary, ChannelSoundSpeed, Domain, MunkSoundSpeed, SeabedSpec, GridSpec, OutputSpec, PointSource, ProfileSoundSpeed, Receiver,
-                    ReceiverArray, Scene, SoundSpeed, SourceArray, TimeSpec, UniformSoundSpeed, Water,
-                    _outside, _pair)
+from .scene import (OBJECT_MATERIALS, OBJECT_SHAPES, SEABED_KINDS, Boundary, ChannelSoundSpeed, Circle,
+                    Domain, Fluid, MunkSoundSpeed, Polygon, SeabedSpec, SedimentLayer, GridSpec, OutputSpec,
+                    PointSource, ProfileSoundSpeed, Receiver, ReceiverArray, Scene, SoundSpeed, SourceArray,
+                    TimeSpec, UniformSoundSpeed, Water, _outside, _pair)
 from .signals import signal_from_table
 
 
-_SECTIONS = ("domain", "water", "boundary", "seabed", "source", "source_array", "receiver",
+_SECTIONS = ("domain", "water", "boundary", "seabed", "object", "source", "source_array", "receiver",
              "receiver_array", "grid", "time", "output")
 _KEYS = {
     "domain": ("x", "z"),
@@ -36,7 +38,11 @@ _KEYS = {
     "grid": ("ppw", "dx", "order", "courant", "dtype", "interpolation"),
     "time": ("duration",),
     "output": ("file", "snapshot_interval"),
-    "seabed": ("kind", "depth", "profile", "file", "fractal", "sound_speed", "density", "attenuation"),
+    "seabed": ("kind", "depth", "profile", "file", "fractal", "sound_speed", "density", "attenuation",
+               "layer"),
+    "seabed.layer": ("thickness", "sound_speed", "density", "attenuation"),
+    "object": ("shape", "name", "centre", "radius", "vertices", "material", "sound_speed", "density",
+               "attenuation"),
 }
 _REQUIRED = {
     "domain": ("x", "z"),
@@ -45,10 +51,15 @@ _REQUIRED = {
     "receiver": ("position",),
     "receiver_array": ("centre", "count", "spacing", "orientation"),
     "time": ("duration",),
+    "seabed.layer": ("thickness",),
+    "object": ("shape", "material"),
 }
 _UNITS = {"x": "m", "z": "m", "position": "[x, z] in m", "centre": "[x, z] in m",
           "count": "an integer", "spacing": "m", "orientation": "degrees", "signal": "a table",
-          "duration": "s"}
+          "duration": "s", "thickness": "m", "shape": '"circle" or "polygon"',
+          "material": '"pressure-release", "rigid" or "fluid"', "radius": "m",
+          "vertices": "[[x, z], ...] in m", "sound_speed": "m/s", "density": "kg/m³"}
+_FLUID_KEYS = ("sound_speed", "density", "attenuation")
 
 
 def _check_keys(table: dict, prefix: str, valid: tuple[str, ...]) -> None:
@@ -83,12 +94,15 @@ def _section(doc: dict, name: str) -> dict | None:
 
 
 def _entries(doc: dict, name: str) -> list[dict]:
-    if name not in doc:
+    """The tables of ``[[name]]`` (``name`` may be dotted: ``seabed.layer`` in ``doc["seabed"]``)."""
+    leaf = name.rsplit(".", 1)[-1]
+    if leaf not in doc:
         return []
-    value = doc[name]
+    value = doc[leaf]
+    what = leaf.replace("_", " ")
     if isinstance(value, dict):
         raise SceneError(f"[{name}] must be an array of tables: write [[{name}]] (double "
-                         f"brackets), once per {name.replace('_', ' ')}")
+                         f"brackets), once per {'sediment layer' if leaf == 'layer' else what}")
     if not isinstance(value, list):
         raise SceneError(f"{name} must be an array of tables ([[{name}]]), got "
                          f"{describe_value(value)}")
@@ -243,23 +257,80 @@ def parse_scene(text: str, base_dir: str | pathlib.Path = ".", name: str = "scen
     with key_context("output"):
         output = OutputSpec(**(tables["output"] or {}))
     seabed = _seabed(tables["seabed"], domain, base) if tables["seabed"] is not None else None
-    return Scene(domain=domain, water=water, boundary=boundary, sources=sources,
-                 receivers=receivers, grid=grid, time=time, output=output, text=text,
-                 base_dir=str(base), seabed=seabed)
+    objects = tuple(_object(entry, f"object[{i}]") for i, entry in enumerate(_entries(doc, "object")))
+    with key_context("", {"objects": "object"}):         # object errors name object[k]
+        return Scene(domain=domain, water=water, boundary=boundary, sources=sources,
+                     receivers=receivers, grid=grid, time=time, output=output, text=text,
+                     base_dir=str(base), seabed=seabed, objects=objects)
+
+
+def _fluid(table: dict, key: str, what: str) -> Fluid:
+    """A :class:`Fluid` from the ``sound_speed``, ``density`` (required) and ``attenuation`` keys
+    of ``table`` (named ``key.sound_speed`` ...); ``what`` says what requires them."""
+    for k in ("sound_speed", "density"):
+        if k not in table:
+            raise SceneError(f"{key}.{k} ({_UNITS[k]}) is required {what}")
+    with key_context(key):
+        return Fluid(table["sound_speed"], table["density"], table.get("attenuation", 0.0))
+
+
+def _object(entry: dict, key: str):
+    """``[[object]]``: a circle or a polygon of a material (docs/scene.md)."""
+    shape = check_string(entry["shape"], f"{key}.shape", OBJECT_SHAPES)
+    need, other = {"circle": (("centre", "radius"), ("vertices",)),
+                   "polygon": (("vertices",), ("centre", "radius"))}[shape]
+    for k in other:
+        if k in entry:
+            raise SceneError(f"{key}.{k} is not used with {key}.shape = \"{shape}\": a {shape} takes "
+                             f"{' and '.join(key + '.' + n for n in need)}")
+    for k in need:
+        if k not in entry:
+            raise SceneError(f"{key}.{k} is required for a {shape} ({_UNITS[k]})")
+    material = check_string(entry["material"], f"{key}.material", OBJECT_MATERIALS + ("fluid",))
+    given = [k for k in _FLUID_KEYS if k in entry]
+    if material == "fluid":
+        material = _fluid(entry, key, f'with {key}.material = "fluid"')
+    elif given:
+        raise SceneError(f"{key}.{given[0]} is only for {key}.material = \"fluid\": a {material} object "
+                         f"has no sound speed, density or attenuation; remove it or set "
+                         f"{key}.material = \"fluid\"")
+    name = entry.get("name", "")
+    with key_context(key):
+        if shape == "circle":
+            return Circle(entry["centre"], entry["radius"], material, name)
+        return Polygon(entry["vertices"], material, name)
 
 
 def _seabed(table: dict, domain: Domain, base: pathlib.Path) -> SeabedSpec:
     """``[seabed]``: its kind and one shape (flat ``depth``, ``profile``, ``file`` or ``fractal``)."""
     from .seabed import FlatSeabed, FractalSeabed, ProfileSeabed
 
-    fluid = [k for k in ("sound_speed", "density", "attenuation") if k in table]
-    if fluid:
-        raise SceneError(f"seabed.{fluid[0]} is not available yet: fluid sediments come with the "
-                         f"variable-density operator; today the seabed is kind = \"pressure-release\" "
-                         f"(p = 0 on and below it)")
-    kind = table.get("kind")
-    if kind is None:
-        raise SceneError('seabed.kind is required: kind = "pressure-release" (p = 0 on and below the seabed)')
+    given = [k for k in _FLUID_KEYS if k in table]
+    has_layers = "layer" in table
+    if "kind" in table:
+        kind = check_string(table["kind"], "seabed.kind", SEABED_KINDS)
+    else:
+        kind = "fluid" if ("sound_speed" in table or "density" in table) else "pressure-release"
+    if kind != "fluid":
+        what = f"seabed.{given[0]}" if given else ("seabed.layer" if has_layers else None)
+        if what and "kind" in table:
+            meaning = {"pressure-release": "p = 0 on and below the seabed",
+                       "rigid": "∂p/∂n = 0 at the seabed, nothing below it"}[kind]
+            raise SceneError(f'{what} is only for seabed.kind = "fluid", not "{kind}" ({meaning}): '
+                             f'remove it or set seabed.kind = "fluid"')
+        if what:
+            raise SceneError(f"{what} needs a fluid seabed: give seabed.sound_speed (m/s) and "
+                             f"seabed.density (kg/m³) of the sediment half-space too")
+        sediment, layers = None, ()
+    else:
+        sediment = _fluid(table, "seabed", "for a fluid seabed (the sediment half-space below it)")
+        layers = []
+        for i, entry in enumerate(_entries(table, "seabed.layer")):
+            key = f"seabed.layer[{i}]"
+            material = _fluid(entry, key, "for a sediment layer")
+            with key_context(key):
+                layers.append(SedimentLayer(entry["thickness"], material))
+        layers = tuple(layers)
     shapes = [k for k in ("profile", "file", "fractal") if k in table]
     if len(shapes) > 1:
         raise SceneError(f"seabed.{shapes[1]} and seabed.{shapes[0]} cannot both be given: choose one shape")
@@ -298,7 +369,7 @@ def _seabed(table: dict, domain: Domain, base: pathlib.Path) -> SeabedSpec:
                 raise SceneError("seabed.depth (the mean depth of the fractal seabed, m) is required")
             with key_context("seabed.fractal", {"mean_depth": "seabed.depth"}):
                 shape = FractalSeabed(mean_depth=table["depth"], x_range=tuple(domain.x), **fr)
-        return SeabedSpec(shape=shape, kind=kind)
+        return SeabedSpec(shape=shape, kind=kind, sediment=sediment, layers=layers)
 
 
 def _check_array_inside(domain: Domain, key: str, positions: np.ndarray) -> None:

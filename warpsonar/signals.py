@@ -98,7 +98,19 @@ class Signal:
             object.__setattr__(self, "_max_frequency_cache", cached)   # fields are unchanged
         return cached
 
+    def peak_frequency(self) -> float:
+        """The frequency (Hz) of the amplitude spectrum's maximum, on the same analysis grid as
+        :meth:`max_frequency` (the centre of a tone burst's band, the peak of a Ricker's)."""
+        cached = self.__dict__.get("_peak_frequency_cache")
+        if cached is None:
+            cached = self._spectrum_point(edge=False)
+            object.__setattr__(self, "_peak_frequency_cache", cached)
+        return cached
+
     def _spectral_edge(self) -> float:
+        return self._spectrum_point(edge=True)
+
+    def _spectrum_point(self, edge: bool) -> float:
         t0, t1 = self._analysis_window()
         fs = _OVERSAMPLE * self._nominal_top()
         n = max(int(math.ceil((t1 - t0) * fs)) + 1, 64)
@@ -112,6 +124,8 @@ class Signal:
         peak = spec.max()
         if not peak > 0:
             return 0.0
+        if not edge:
+            return float(np.argmax(spec) * fs / nfft)
         level = 0.5 * peak
         i = int(np.nonzero(spec >= level)[0][-1])
         frac = 0.0

@@ -91,12 +91,25 @@ def node_sound_speed(scene, tile: Tile):
     return float(ssp.bounds()[1]) if ssp.is_uniform else ssp.sample(tile.x_nodes(), tile.z_nodes())
 
 
-def time_stepping(scene, tile: Tile, courant: float):
+def needs_density(scene) -> bool:
+    """Whether the scene needs the variable-density operator (a fluid or rigid seabed, losses,
+    or any object: objects of every material are laid on the grid by warpsonar/media.py);
+    otherwise the cheaper constant-density update runs."""
+    return bool(scene.has_variable_density() or scene.objects)
+
+
+def time_stepping(scene, tile: Tile, courant: float, medium=None):
     """(c at the nodes, c_max, Δt, steps): Δt = courant × the CFL limit of the tile's order for
-    its spacings and the fastest node, and the fewest steps that cover the duration."""
-    c_nodes = node_sound_speed(scene, tile)
-    c_max = float(np.max(c_nodes))
-    dt = courant * max_time_step(tile.order, tile.spacing, c_max)
+    its spacings and the fastest node, and the fewest steps that cover the duration. With a
+    ``medium`` (variable density) the limit is that of its operator
+    (:meth:`~warpsonar.media.MediumGrid.max_time_step`) and c at the nodes is None."""
+    if medium is not None:
+        c_nodes, c_max = None, float(scene.max_sound_speed())
+        dt = courant * medium.max_time_step(tile.order, tile.spacing)
+    else:
+        c_nodes = node_sound_speed(scene, tile)
+        c_max = float(np.max(c_nodes))
+        dt = courant * max_time_step(tile.order, tile.spacing, c_max)
     steps = max(1, math.ceil(scene.time.duration / dt * (1 - 1e-12)))
     return c_nodes, c_max, dt, steps
 
@@ -116,11 +129,17 @@ class Simulation:
     form: ``"rows"`` or ``"cell"`` to force one form of the update (tests compare them).
     courant: overrides ``scene.grid.courant`` (fraction of the CFL limit).
     allow_unstable: accept ``courant >= 1`` (to study instability; the blow-up check stays on).
+    averaging: how a variable-density tile averages materials where an interface cuts its cells:
+        ``"harmonic"`` (the interface at its exact position, warpsonar/media.py) or
+        ``"staircase"`` (each node and face takes the material at its own point).
+    time_step: a Δt (s) to use instead of courant × the limit (several runs compared sample by
+        sample share one); refused above the stable limit unless ``allow_unstable``.
     """
 
     def __init__(self, scene, device: str = "cpu", tile: Tile | None = None, threads: int | None = None,
                  check_interval: int = 25, growth_limit: float = 1e3, form: str | None = None,
-                 courant: float | None = None, allow_unstable: bool = False):
+                 courant: float | None = None, allow_unstable: bool = False, averaging: str = "harmonic",
+                 time_step: float | None = None):
         from . import device as _device
 
         self.scene = scene
@@ -132,7 +151,20 @@ class Simulation:
             raise SceneError(f"courant = {self.courant} must be in (0, 1): the leapfrog scheme of order "
                              f"{self.tile.order} is unstable above r = c·Δt/h = {cfl_limit(self.tile.order):.4f}")
         t = self.tile
-        c_nodes, self.c_max, self.dt, self.steps = time_stepping(scene, t, self.courant)
+        self.medium = None
+        if needs_density(scene):
+            from .media import medium_grid
+
+            self.medium = medium_grid(scene, t, averaging=averaging)
+        c_nodes, self.c_max, self.dt, self.steps = time_stepping(scene, t, self.courant, self.medium)
+        if time_step is not None:
+            limit = self.dt / self.courant
+            if not 0 < time_step <= limit * (1 + 1e-12) and not allow_unstable:
+                raise SceneError(f"time_step = {time_step:.6g} s must be positive and at most the stable limit "
+                                 f"{limit:.6g} s of this tile (order {t.order})")
+            self.dt = float(time_step)
+            self.courant = self.dt / limit
+            self.steps = max(1, math.ceil(scene.time.duration / self.dt * (1 - 1e-12)))
         self.n_samples = self.steps + 1
         self.times = self.dt * np.arange(self.n_samples)
         self.check_interval = check_interval
@@ -144,11 +176,12 @@ class Simulation:
         self.source_signal = np.array([s.signal(self.times) for s in scene.sources]).reshape(
             len(scene.sources), self.n_samples)
         self.layers = self._layers()
-        self.seabed_rows = self._seabed_rows()
+        self.seabed_rows = self._seabed_rows() if self.medium is None else None
         self.stepper = TileStepper(t, b, c_nodes, self.dt, self.n_samples,
                                    SourceOperator(src_st, self.source_signal) if src_st else None,
                                    rec_st, dtype=g.dtype, device=self.device, threads=threads, form=form,
-                                   layers=self.layers, seabed_rows=self.seabed_rows)
+                                   layers=self.layers, seabed_rows=self.seabed_rows, medium=self.medium,
+                                   face_layers=self._layers("faces") if self.medium is not None else None)
         self._initial_max = 0.0
         interval = scene.output.snapshot_interval
         self.snapshot_every = max(1, round(interval / self.dt)) if interval else 0
@@ -161,8 +194,9 @@ class Simulation:
                      self.stepper.pml_bytes / 2 ** 20)
 
     # ------------------------------------------------------------------ set-up
-    def _layers(self) -> dict:
-        """CPML profiles of the tile's absorbing sides (none: an empty dict, nothing allocated)."""
+    def _layers(self, at: str = "nodes") -> dict:
+        """CPML profiles of the tile's absorbing sides (none: an empty dict, nothing allocated),
+        at the layer nodes or (variable density) at the faces between them."""
         from .pml import layer_profile
 
         t, sc = self.tile, self.scene
@@ -174,7 +208,7 @@ class Simulation:
                 h = t.dz if side in ("top", "bottom") else t.dx
                 out[side] = layer_profile(cells, h, self.dt, self.c_max, spec.reflection, spec.kappa_max,
                                           spec.power, 2 * math.pi * f_alpha,
-                                          outward=1 if side in ("bottom", "right") else -1)
+                                          outward=1 if side in ("bottom", "right") else -1, at=at)
         return out
 
     def _seabed_rows(self):
@@ -277,7 +311,9 @@ class Simulation:
     def _result(self, samples, n, wall, status, message, snaps_t, snaps_p) -> SimulationResult:
         st, t, sc = self.stepper, self.tile, self.scene
         updates = t.cells * n
-        courant = self.dt / max_time_step(t.order, t.spacing, self.c_max)
+        limit = (self.medium.max_time_step(t.order, t.spacing) if self.medium is not None
+                 else max_time_step(t.order, t.spacing, self.c_max))
+        courant = self.dt / limit
         summary = RunSummary(cells=t.cells, steps=self.steps, steps_done=n, dt=self.dt, courant=courant,
                              cell_updates=updates, wall_seconds=wall,
                              mcells_per_second=updates / wall / 1e6 if wall > 0 else 0.0,

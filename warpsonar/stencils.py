@@ -47,6 +47,42 @@ def d1_coefficients(order: int) -> np.ndarray:
                      for j in range(1, m + 1)], dtype=float)
 
 
+@lru_cache(maxsize=None)
+def staggered_fractions(order: int) -> tuple[Fraction, ...]:
+    """Exact coefficients (β_1, ..., β_M) of the staggered first derivative of ``order`` = 2M,
+
+        D⁺u_{i+½} = Σ_m β_m (u_{i+m} − u_{i−m+1}) / h,
+
+    exact for polynomials of degree 2M − 1 (Fornberg 1988): Σ_m 2 β_m (m − ½)^{2k+1} = δ_{k0}
+    for k = 0..M−1. Order 2: β = (1,); order 4: (9/8, −1/24).
+    """
+    if order < 2 or order % 2:
+        raise ValueError(f"order = {order} must be an even integer >= 2")
+    m = order // 2
+    a = [[2 * Fraction(2 * j - 1, 2) ** (2 * k + 1) for j in range(1, m + 1)] for k in range(m)]
+    rhs = [Fraction(int(k == 0)) for k in range(m)]
+    for c in range(m):                       # exact Gauss elimination (a Vandermonde system)
+        piv = next(r for r in range(c, m) if a[r][c] != 0)
+        a[c], a[piv], rhs[c], rhs[piv] = a[piv], a[c], rhs[piv], rhs[c]
+        for r in range(m):
+            if r != c and a[r][c] != 0:
+                f = a[r][c] / a[c][c]
+                a[r] = [x - f * y for x, y in zip(a[r], a[c])]
+                rhs[r] -= f * rhs[c]
+    return tuple(rhs[k] / a[k][k] for k in range(m))
+
+
+def staggered_coefficients(order: int) -> np.ndarray:
+    """(β_1, ..., β_M) as float64."""
+    return np.array([float(f) for f in staggered_fractions(order)])
+
+
+def staggered_cfl_limit(order: int, dims: int = 2) -> float:
+    """Largest stable r = c Δt / h of the staggered (variable-density) operator D⁻(b D⁺) on a
+    grid of equal spacings: r ≤ 1 / (sqrt(dims) Σ|β_m|), 0.6061 for order 4 in 2-D (brief §3)."""
+    return 1.0 / (sqrt(dims) * float(np.abs(staggered_coefficients(order)).sum()))
+
+
 def d2_coefficients(order: int) -> np.ndarray:
     """Coefficients (a_0, ..., a_M) as float64."""
     return np.array([float(f) for f in d2_fractions(order)])

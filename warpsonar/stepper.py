@@ -33,6 +33,7 @@ import warp as wp
 from .interpolation import MIRROR_SIGN, PointStencil
 from .kernels import warp_dtype
 from .kernels.boundary import mirror_kernels
+from .kernels.density import density_kernels
 from .kernels.mask import seabed_mask_kernels
 from .kernels.pml import pml_kernels
 from .kernels.points import point_kernels
@@ -60,10 +61,14 @@ def default_threads(cells: int) -> int:
 
 
 class _RowPool:
-    """Persistent threads, each replaying its own list of launches (a band of rows) per step."""
+    """Persistent threads, each replaying its own launches (a band of rows) per step.
 
-    def __init__(self, launches: list[list[list]]):
-        self._launches = launches            # launches[worker][parity] = [Launch, ...]
+    ``launches[worker][parity]`` is a list of phases, each a list of launches; the workers meet
+    at a barrier between phases (the variable-density update reads fluxes of the neighbouring
+    bands) and at the end of the step."""
+
+    def __init__(self, launches: list[list[list[list]]]):
+        self._launches = launches
         n = len(launches)
         self._parity = 0
         self._stop = False
@@ -74,21 +79,31 @@ class _RowPool:
         for t in self._threads:
             t.start()
 
+    def _phases(self, w: int):
+        phases = self._launches[w][self._parity]
+        for k, phase in enumerate(phases):
+            if k and self._threads:
+                self._done.wait()
+            for launch in phase:
+                launch.launch()
+
     def _work(self, w: int):
         while True:
             self._start.wait()
             if self._stop:
                 return
-            for launch in self._launches[w][self._parity]:
-                launch.launch()
+            self._phases(w)
             self._done.wait()
+
+    def flat(self, parity: int) -> list:
+        """The single worker's launches of one parity, phases in order (for graph capture)."""
+        return [launch for phase in self._launches[0][parity] for launch in phase]
 
     def run(self, parity: int):
         self._parity = parity
         if self._threads:
             self._start.wait()
-        for launch in self._launches[0][parity]:
-            launch.launch()
+        self._phases(0)
         if self._threads:
             self._done.wait()
 
@@ -132,8 +147,10 @@ class TileStepper:
     def __init__(self, tile, boundary, sound_speed, dt: float, n_samples: int,
                  sources: SourceOperator | None, receivers: tuple[PointStencil, ...],
                  dtype: str = "float32", device: str = "cpu", threads: int | None = None,
-                 form: str | None = None, layers: dict | None = None, seabed_rows: np.ndarray | None = None):
+                 form: str | None = None, layers: dict | None = None, seabed_rows: np.ndarray | None = None,
+                 medium=None, face_layers: dict | None = None):
         self.tile, self.dt, self.dtype = tile, dt, dtype
+        self.medium = medium
         self.device = wp.get_device(device)
         self.n_samples = n_samples
         T = warp_dtype(dtype)
@@ -142,12 +159,14 @@ class TileStepper:
         dev = self.device
         h = tile.halo
         nz1, nx1 = tile.shape
-        uniform = np.isscalar(sound_speed) or np.ndim(sound_speed) == 0
+        uniform = medium is not None or np.isscalar(sound_speed) or np.ndim(sound_speed) == 0
         self.uniform = bool(uniform)
         self.form = form or ("cell" if dev.is_cuda else "rows")
         self.p = wp.zeros(tile.padded_shape, dtype=T, device=dev)
         self.q = wp.zeros(tile.padded_shape, dtype=T, device=dev)
-        if uniform:
+        if medium is not None:
+            self.k2, self.k2_field = npt(0.0), None                        # K Δt² lives in self.kt
+        elif uniform:
             self.k2 = npt((float(sound_speed) * dt) ** 2)
             self.k2_field = wp.zeros((1, 1), dtype=T, device=dev)          # unused by the kernel
         else:
@@ -160,6 +179,7 @@ class TileStepper:
         signs = [MIRROR_SIGN[boundary.top], MIRROR_SIGN[boundary.bottom],
                  MIRROR_SIGN[boundary.left], MIRROR_SIGN[boundary.right]]
         self._signs = wp.vec4(*signs)
+        self._sign_list = tuple(signs)
         self._kernels = update_kernels(tile.order, dtype, self.uniform)
         self._pk = point_kernels(dtype)
         self._mirror = mirror_kernels(h, dtype)
@@ -202,7 +222,12 @@ class TileStepper:
         self._rec_cols = wp.array(rc, dtype=int, device=dev)
         self._rec_w = wp.array(rw, dtype=T, device=dev)
         self.record = wp.zeros((nrec, n_samples), dtype=T, device=dev)
-        self.strips = [self._strip(side, prof, T, npt) for side, prof in (layers or {}).items()]
+        if medium is not None:
+            self._density_arrays(medium, T, npt)
+            self.strips = [self._density_strip(side, prof, (face_layers or {})[side], T, npt)
+                           for side, prof in (layers or {}).items()]
+        else:
+            self.strips = [self._strip(side, prof, T, npt) for side, prof in (layers or {}).items()]
         # a pressure-release seabed: the first node row at or below it, per column
         self._seabed = None
         if seabed_rows is not None:
@@ -214,7 +239,7 @@ class TileStepper:
                 self.seabed_mirror = int(first.min() == first.max())
                 self._seabed = (wp.array(first, dtype=int, device=dev), int(first.min()),
                                 seabed_mask_kernels(h, dtype))
-        self._pmlk = pml_kernels(tile.order, dtype, self.uniform) if self.strips else None
+        self._pmlk = pml_kernels(tile.order, dtype, self.uniform) if self.strips and medium is None else None
         self._max = wp.zeros(1, dtype=T, device=dev)
         self._nonfinite = wp.zeros(1, dtype=int, device=dev)
         self.parity = 0
@@ -242,6 +267,47 @@ class TileStepper:
             zeta = wp.zeros((n, nx1), dtype=T, device=self.device)
         return _Strip(side, axis, start, wall, n, psi, zeta, coef)
 
+    def _density_arrays(self, medium, T, npt):
+        """Fluxes (with M ghost faces), face buoyancies B = b/h², Kt = Δt² K_U and the relaxation
+        memories of a variable-density tile (kernels/density.py)."""
+        t, dev, dt = self.tile, self.device, self.dt
+        nz1, nx1 = t.shape
+        m = t.halo
+        arr = lambda a: wp.array(np.ascontiguousarray(a).astype(npt), dtype=T, device=dev)
+        self.fx = wp.zeros((nz1, nx1 - 1 + 2 * m), dtype=T, device=dev)
+        self.fz = wp.zeros((nz1 - 1 + 2 * m, nx1), dtype=T, device=dev)
+        self.bx = arr(medium.bx / t.dx ** 2)
+        self.bz = arr(medium.bz / t.dz ** 2)
+        self.kt = arr(medium.k_unrelaxed * dt * dt)
+        L = medium.mechanisms
+        if L:
+            decay = np.exp(-dt / medium.taus)
+            self.xi = wp.zeros((L, nz1, nx1), dtype=T, device=dev)
+            self.w_relax = arr((1 - decay)[:, None, None] * medium.weights * dt * dt)
+            self.decay = arr(decay)
+        else:                                   # 1-element stand-ins, unused by the lossless kernels
+            self.xi = wp.zeros((1, 1, 1), dtype=T, device=dev)
+            self.w_relax = wp.zeros((1, 1, 1), dtype=T, device=dev)
+            self.decay = wp.zeros(1, dtype=T, device=dev)
+        self._dk = density_kernels(t.order, self.dtype, L)
+
+    def _density_strip(self, side, nodes, faces, T, npt) -> _Strip:
+        """One absorbing strip of a variable-density tile: ψ on its N faces, ζ on its N nodes."""
+        nz1, nx1 = self.tile.shape
+        n = nodes.cells
+        axis = "x" if side in ("left", "right") else "z"
+        inner_first = side in ("right", "bottom")
+        size = nx1 if axis == "x" else nz1
+        order = slice(None) if inner_first else slice(None, None, -1)
+        arr = lambda a: wp.array(np.ascontiguousarray(a[order]).astype(npt), dtype=T, device=self.device)
+        coef = tuple(arr(getattr(p, k)) for p in (faces, nodes) for k in ("a", "b", "inv_kappa"))
+        shape = (nz1, n) if axis == "x" else (n, nx1)
+        psi = wp.zeros(shape, dtype=T, device=self.device)
+        zeta = wp.zeros(shape, dtype=T, device=self.device)
+        start = size - n if inner_first else 0                  # first node of the strip
+        wall = (size - 1 - n) if inner_first else 0             # first face of the strip
+        return _Strip(side, axis, start, wall, n, psi, zeta, coef)
+
     def device_bytes(self) -> int:
         """Every device array of this tile: time levels, coefficients, operators, records, layers."""
         arrays = [v for v in vars(self).values() if isinstance(v, wp.array)]
@@ -256,6 +322,8 @@ class TileStepper:
 
     # ------------------------------------------------------------------ launches
     def _prepare(self):
+        if self.medium is not None:
+            return self._prepare_density()
         dev, tile = self.device, self.tile
         nz1, nx1 = tile.shape
         inv = (self._np(1.0 / tile.dx ** 2), self._np(1.0 / tile.dz ** 2))
@@ -276,14 +344,14 @@ class TileStepper:
             args = [cur, prev, self.k2_field, self.k2, *inv]
             if self.form == "cell":
                 self._fill.append(rec(self._mirror.cell, (4, tile.halo, max(nz1, nx1)), [cur, self._signs, nz1, nx1]))
-                per_worker[0][parity] = [rec(K.cell, (nz1, nx1), args)] + self._pml_launches(rec, cur, prev, 0, nz1)
+                per_worker[0][parity] = [[rec(K.cell, (nz1, nx1), args)] + self._pml_launches(rec, cur, prev, 0, nz1)]
             else:
                 self._fill.append(rec(self._mirror.sides, 4, [cur, self._signs, nz1, nx1]))
                 for w in range(nthreads):
                     r0, r1 = split[w], split[w + 1]
                     b0, b1 = r0 // K.band, -(-r1 // K.band)
-                    per_worker[w][parity] = ([rec(K.rows, b1 - b0, args + [b0, nz1, nx1])]
-                                             + self._pml_launches(rec, cur, prev, r0, r1))
+                    per_worker[w][parity] = [[rec(K.rows, b1 - b0, args + [b0, nz1, nx1])]
+                                             + self._pml_launches(rec, cur, prev, r0, r1)]
             if self._seabed is not None:           # after the whole update: p = 0 on and mirrored below
                 first, row0, (kcell, krows) = self._seabed
                 args_m = [prev, first, self.seabed_mirror, row0, nz1, nx1]
@@ -300,10 +368,77 @@ class TileStepper:
         self.threads_used = nthreads
         self._graphs = self._capture() if nthreads == 1 else None
 
+    def _prepare_density(self):
+        """The launches of a variable-density step: phase 1 fluxes, strip faces, ghost faces;
+        phase 2 nodes and strip nodes (a barrier between them on the CPU)."""
+        dev, tile, D = self.device, self.tile, self._dk
+        nz1, nx1 = tile.shape
+        pk = self._pk
+        for kern in (*D.all(), self._mirror.cell, self._mirror.sides, *pk.values()):
+            kern.module.load(dev, 1 if dev.is_cpu else 256)
+        rec = lambda kern, dim, inputs: wp.launch(kern, dim=dim, inputs=inputs, device=dev, record_cmd=True)
+        self._sample, self._fill, self._inject, self._mask = [], [], [], []
+        cell = self.form == "cell"
+        split = self._row_split(nz1, D.band, margin=1) if not cell else [0, nz1]
+        nthreads = len(split) - 1
+        per_worker = [[None, None] for _ in range(nthreads)]
+        face_sign = [-sg for sg in self._sign_list]                  # flux mirror: −σ of p's
+        M = tile.halo
+        for parity, (cur, prev) in enumerate(((self.p, self.q), (self.q, self.p))):
+            self._sample.append(rec(pk["sample_receivers"], self.n_receivers,
+                                    [cur, self._rec_rows, self._rec_cols, self._rec_w, self.clock, self.record]))
+            if cell:
+                self._fill.append(rec(self._mirror.cell, (4, M, max(nz1, nx1)), [cur, self._signs, nz1, nx1]))
+            else:
+                self._fill.append(rec(self._mirror.sides, 4, [cur, self._signs, nz1, nx1]))
+            for w in range(nthreads):
+                r0, r1 = split[w], split[w + 1]
+                if cell:
+                    flux = [rec(D.flux_cell, (nz1, nx1), [cur, self.fx, self.fz, self.bx, self.bz, nz1, nx1])]
+                    upd = [rec(D.update_cell, (nz1, nx1), [cur, prev, self.fx, self.fz, self.kt, self.xi,
+                                                           self.w_relax, self.decay, nz1, nx1])]
+                else:
+                    b0, b1 = r0 // D.band, -(-r1 // D.band)
+                    flux = [rec(D.flux_rows, b1 - b0, [cur, self.fx, self.fz, self.bx, self.bz, b0, nz1, nx1])]
+                    upd = [rec(D.update_rows, b1 - b0, [cur, prev, self.fx, self.fz, self.kt, self.xi,
+                                                        self.w_relax, self.decay, b0, nz1, nx1])]
+                faces, nodes = [], []
+                for st in self.strips:
+                    fa, fb, fk, na, nb, nk = st.coef
+                    if st.axis == "x":
+                        faces.append(rec(D.psi_x, (r1 - r0, st.n), [cur, self.fx, self.bx, st.psi, fa, fb, fk,
+                                                                     st.wall, r0]))
+                        nodes.append(rec(D.zeta_x, (r1 - r0, st.n), [self.fx, prev, self.kt, self.xi, self.w_relax,
+                                                                     st.zeta, na, nb, nk, st.start, r0]))
+                    elif r0 <= st.start < r1:           # a z-strip belongs to the rows' owner
+                        faces.append(rec(D.psi_z, (st.n, nx1), [cur, self.fz, self.bz, st.psi, fa, fb, fk,
+                                                                st.wall, 0]))
+                        nodes.append(rec(D.zeta_z, (st.n, nx1), [self.fz, prev, self.kt, self.xi, self.w_relax,
+                                                                 st.zeta, na, nb, nk, st.start, 0]))
+                ghosts = []
+                for side, sign in enumerate(face_sign):
+                    if sign == 0:
+                        continue
+                    if side >= 2:
+                        ghosts.append(rec(D.ghost_faces, (M, r1 - r0), [self.fx, self.fz, side, self._np(sign),
+                                                                        nz1, nx1, r0]))
+                    elif (side == 0 and r0 == 0) or (side == 1 and r1 == nz1):
+                        ghosts.append(rec(D.ghost_faces, (M, nx1), [self.fx, self.fz, side, self._np(sign),
+                                                                    nz1, nx1, 0]))
+                per_worker[w][parity] = [flux + faces + ghosts, upd + nodes]
+            if self._src_rows is not None:
+                self._inject.append(rec(pk["inject_sources"], self._src_rows.shape[0],
+                                        [self._src_rows, self._src_cols, self._src_w, self._src_id,
+                                         self._signal, self.clock, prev]))
+        self._advance = rec(pk["advance_clock"], 1, [self.clock])
+        self._pool = _RowPool(per_worker)
+        self.threads_used = nthreads
+        self._graphs = self._capture() if nthreads == 1 else None
+
     def _sequence(self, par: int) -> list:
         """Every launch of one step of parity ``par``, in order."""
         seq = [self._sample[par]] if self.n_receivers else []
-        seq += [self._fill[par], *self._pool._launches[0][par]]
+        seq += [self._fill[par], *self._pool.flat(par)]
         seq += [self._mask[par]] if self._mask else []
         seq += [self._inject[par]] if self._inject else []
         return seq + [self._advance]
@@ -325,12 +460,13 @@ class TileStepper:
             return None
         return graphs
 
-    def _row_split(self, nz1: int, band: int) -> list[int]:
+    def _row_split(self, nz1: int, band: int, margin: int = 0) -> list[int]:
         """Rows [split[w], split[w+1]) of each CPU worker: whole bands, and never a boundary
-        inside a top or bottom absorbing strip (a strip's memory couples its rows)."""
+        inside a top or bottom absorbing strip (a strip's memory couples its rows; ``margin``
+        more rows for the variable-density strips, whose first face lies outside them)."""
         bands = -(-nz1 // band)
-        top = max((s.n for s in self.strips if s.side == "top"), default=0)
-        bottom = max((s.n for s in self.strips if s.side == "bottom"), default=0)
+        top = max((s.n + margin for s in self.strips if s.side == "top"), default=0)
+        bottom = max((s.n + margin for s in self.strips if s.side == "bottom"), default=0)
         for n in range(max(1, min(self._threads, bands)), 1, -1):
             split = [min(int(round(k * bands / n)) * band, nz1) for k in range(n + 1)]
             inner = split[1:-1]

@@ -87,5 +87,5 @@ def test_sources_must_be_in_the_water():
 
     with pytest.raises(SceneError, match="is not above the seabed"):
         parse_scene(fractal_text().replace("position = [0.1, 0.02]", "position = [0.1, 0.09]"))
-    with pytest.raises(SceneError, match="seabed.sound_speed is not available yet"):
+    with pytest.raises(SceneError, match='seabed.sound_speed is only for seabed.kind = "fluid"'):
         parse_scene(fractal_text() + "sound_speed = 1700.0\n")

@@ -1,6 +1,60 @@
-"""Signal and image processing: pure numpy/scipy functions of (data, fs, axis), no Warp."""
+"""Signal and image processing: pure numpy/scipy functions of (data, fs, axis), no Warp.
 
+* :mod:`.envelope` -- the Hilbert envelope.
+* :mod:`.matched` -- matched filter (pulse compression) by a replica.
+* :mod:`.gain` -- time-varying gain for spreading and absorption.
+* :mod:`.beamform` -- delay-and-sum: far-field beams, near-field focused images.
+* :mod:`.beam_pattern` -- measured and analytic beam patterns, lobe width and levels.
+* :mod:`.noise` -- seeded Gaussian noise, white or band-limited, at a given SNR.
+* :mod:`.images` -- log-normalisation and histogram equalisation of fields.
+
+Bad arguments raise :class:`warpsonar.errors.SceneError`, a ``ValueError``, naming the argument.
+See ``docs/processing.md`` for the formulas and conventions.
+"""
+
+from .beam_pattern import (
+    BeamPattern,
+    MainLobe,
+    PatternFigures,
+    SideLobes,
+    array_factor_db,
+    beam_pattern,
+    first_side_lobes,
+    main_lobe,
+    measure_pattern,
+    point_angles,
+)
+from .beamform import BeamTraces, FocusedImage, delay_and_sum, focus, plane_wave_delays
 from .envelope import envelope
+from .gain import time_varying_gain, tvg_gain
 from .images import histogram_equalise, log_normalise
+from .matched import matched_filter, replica_samples
+from .noise import NoisyData, add_noise, gaussian_noise
 
-__all__ = ["envelope", "histogram_equalise", "log_normalise"]
+__all__ = [
+    "BeamPattern",
+    "BeamTraces",
+    "FocusedImage",
+    "MainLobe",
+    "NoisyData",
+    "PatternFigures",
+    "SideLobes",
+    "add_noise",
+    "array_factor_db",
+    "beam_pattern",
+    "delay_and_sum",
+    "envelope",
+    "first_side_lobes",
+    "focus",
+    "gaussian_noise",
+    "histogram_equalise",
+    "log_normalise",
+    "main_lobe",
+    "matched_filter",
+    "measure_pattern",
+    "plane_wave_delays",
+    "point_angles",
+    "replica_samples",
+    "time_varying_gain",
+    "tvg_gain",
+]

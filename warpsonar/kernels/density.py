@@ -1,0 +1,325 @@
+"""The variable-density update: p_tt = K ∇·(b ∇p) with K = ρc² at the nodes and b = 1/ρ on faces.
+
+A tile whose density varies (a fluid seabed, sediment layers, objects) keeps the fluxes of
+the pressure gradient on the faces between its nodes and updates in two passes per step,
+with β_m the staggered first-derivative coefficients of order 2M
+(:func:`warpsonar.stencils.staggered_coefficients`):
+
+    pass 1 (faces):  Fx[j, i+½] = Bx[j, i+½] Σ_m β_m (p[j, i+m] − p[j, i−m+1])
+                     Fz[j+½, i] = Bz[j+½, i] Σ_m β_m (p[j+m, i] − p[j−m+1, i])
+    pass 2 (nodes):  δ[j, i] = Σ_m β_m (Fx[j, i+m−½] − Fx[j, i−m+½] + Fz[j+m−½, i] − Fz[j−m+½, i])
+                     ξ_l ← e_l ξ_l + W_l δ                      (l = 1..L, lossy media only)
+                     q[j, i] ← 2 p[j, i] − q[j, i] + Kt[j, i] δ − Σ_l ξ_l
+
+with p = pⁿ, q = pⁿ⁻¹ on entry and pⁿ⁺¹ on exit, Bx = b/Δx², Bz = b/Δz² (face-averaged,
+warpsonar/media.py), Kt = Δt² K_U and, for L relaxation mechanisms (standard linear solids,
+constant Q over the band), e_l = exp(−Δt/τ_l) and W_l = (1 − e_l) Δt² K_R φ_l. D⁻ = −(D⁺)ᵀ,
+so the operator K·D⁻(B D⁺) is self-adjoint in the 1/K-weighted inner product: the leapfrog
+conserves a discrete energy and is stable for Δt below the limit of its largest eigenvalue.
+
+Sides: the fluxes' ghost faces are mirrored about the side's node line with the sign −σ of the
+pressure mirror (σ = −1 pressure release: flux even; σ = +1 rigid: flux odd), after the
+absorbing strips have corrected their faces (pass 1b, below). The p ghosts are filled as for the
+constant-density update (kernels/boundary.py).
+
+Absorbing strips (staggered CPML, warpsonar/pml.py): pass 1b on the strip's faces recomputes
+d = Σ β_m(…) and sets ψ ← b ψ + a d, F = B (d/κ + ψ); pass 2b on its nodes takes
+d = Σ β_m(F…) along the strip's axis, ζ ← b ζ + a d and adds E = (1/κ − 1) d + ζ to δ:
+q += Kt E − Σ_l W_l E, ξ_l += W_l E.
+
+Forms: the interior passes have a per-cell Warp kernel (CUDA) and a row-band kernel running a
+native C++ loop (CPU); the ghost-face fill and the strip corrections are Warp kernels over
+their (few) faces and nodes, used by both devices.
+"""
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import warp as wp
+
+from ..stencils import staggered_coefficients
+from . import c_type, warp_dtype
+
+#: Rows per CPU work item of the row form.
+ROW_BAND = 32
+
+_FTZ_ON = """
+#if defined(__x86_64__) || defined(__i386__)
+    const unsigned int mxcsr = __builtin_ia32_stmxcsr();
+    __builtin_ia32_ldmxcsr(mxcsr | 0x8040u);   // flush-to-zero + denormals-are-zero for this loop
+#endif
+"""
+_FTZ_OFF = """
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_ldmxcsr(mxcsr);
+#endif
+"""
+
+
+@dataclass(frozen=True)
+class DensityKernels:
+    """Every kernel of one specialisation (order, precision, relaxation mechanisms).
+
+    Interior passes: ``flux_cell`` over ``(nz1, nx1)``; ``flux_rows`` over bands
+    (args ``p, fx, fz, bx, bz, first_band, nz1, nx1``); ``update_cell`` over ``(nz1, nx1)``;
+    ``update_rows`` over bands (args ``p, q, fx, fz, kt, xi, w, decay, first_band, nz1, nx1``).
+    ``ghost_faces`` over ``(M, o1 - o0)`` for one side (args ``fx, fz, side, sign, nz1, nx1, o0``).
+    Strips: ``psi_x``/``psi_z`` over the strip's faces, ``zeta_x``/``zeta_z`` over its nodes.
+    """
+
+    order: int
+    dtype: str
+    mechanisms: int
+    flux_cell: wp.Kernel
+    flux_rows: wp.Kernel
+    update_cell: wp.Kernel
+    update_rows: wp.Kernel
+    ghost_faces: wp.Kernel
+    psi_x: wp.Kernel
+    psi_z: wp.Kernel
+    zeta_x: wp.Kernel
+    zeta_z: wp.Kernel
+    band: int = ROW_BAND
+
+    def all(self) -> tuple:
+        return (self.flux_cell, self.flux_rows, self.update_cell, self.update_rows, self.ghost_faces,
+                self.psi_x, self.psi_z, self.zeta_x, self.zeta_z)
+
+
+def _lit(ctype):
+    return (lambda v: f"({float(v)!r}f)") if ctype == "float" else (lambda v: f"({float(v)!r})")
+
+
+def _flux_snippet(order: int, ctype: str) -> str:
+    beta = staggered_coefficients(order)
+    M = order // 2
+    lit = _lit(ctype)
+    dx = " + ".join(f"{lit(b)} * (pc[i + {m}] - pc[i - {m - 1}])" for m, b in enumerate(beta, 1))
+    dz = " + ".join(f"{lit(b)} * (pc[i + {m} * s] - pc[i - {m - 1} * s])" for m, b in enumerate(beta, 1))
+    T = ctype
+    return f"""
+{_FTZ_ON}
+    const long s = p.shape[1];
+    const long sx = fx.shape[1], sz = fz.shape[1];
+    for (int r = r0; r < r1; ++r) {{
+        const {T}* __restrict__ pc = (const {T}*)p.data + (long)(r + {M}) * s + {M};
+        {T}* __restrict__ fr = ({T}*)fx.data + (long)r * sx + {M};
+        const {T}* __restrict__ br = (const {T}*)bx.data + (long)r * bx.shape[1];
+        for (int i = 0; i < nx1 - 1; ++i) fr[i] = br[i] * ({dx});
+        if (r < nz1 - 1) {{
+            {T}* __restrict__ gr = ({T}*)fz.data + (long)(r + {M}) * sz;
+            const {T}* __restrict__ cr = (const {T}*)bz.data + (long)r * bz.shape[1];
+            for (int i = 0; i < nx1; ++i) gr[i] = cr[i] * ({dz});
+        }}
+    }}
+{_FTZ_OFF}
+"""
+
+
+def _update_snippet(order: int, ctype: str, mechanisms: int) -> str:
+    beta = staggered_coefficients(order)
+    M = order // 2
+    lit = _lit(ctype)
+    T = ctype
+    div = " + ".join(f"{lit(b)} * (fr[i + {m - 1}] - fr[i - {m}] + gr[i + {m - 1} * sz] - gr[i - {m} * sz])"
+                     for m, b in enumerate(beta, 1))
+    lossy = ""
+    if mechanisms:
+        lossy = "\n".join(
+            f"""            {{ {T}* __restrict__ x = ({T}*)xi.data + {l}L * plane + (long)r * nx1;
+              const {T}* __restrict__ ww = (const {T}*)w.data + {l}L * plane + (long)r * nx1;
+              const {T} v = e{l} * x[i] + ww[i] * d; x[i] = v; acc -= v; }}"""
+            for l in range(mechanisms))
+    decays = "".join(f"    const {T} e{l} = ((const {T}*)decay.data)[{l}];\n" for l in range(mechanisms))
+    return f"""
+{_FTZ_ON}
+    const long s = p.shape[1];
+    const long sx = fx.shape[1], sz = fz.shape[1];
+    const long plane = (long)nz1 * nx1;
+    (void)plane;
+{decays}
+    for (int r = r0; r < r1; ++r) {{
+        const {T}* __restrict__ pc = (const {T}*)p.data + (long)(r + {M}) * s + {M};
+        {T}* __restrict__ out = ({T}*)q.data + (long)(r + {M}) * s + {M};
+        const {T}* __restrict__ fr = (const {T}*)fx.data + (long)r * sx + {M};
+        const {T}* __restrict__ gr = (const {T}*)fz.data + (long)(r + {M}) * sz;
+        const {T}* __restrict__ kr = (const {T}*)kt.data + (long)r * nx1;
+        for (int i = 0; i < nx1; ++i) {{
+            const {T} d = {div};
+            {T} acc = kr[i] * d;
+{lossy}
+            out[i] = ({T})2 * pc[i] - out[i] + acc;
+        }}
+    }}
+{_FTZ_OFF}
+"""
+
+
+@lru_cache(maxsize=None)
+def density_kernels(order: int, dtype: str = "float32", mechanisms: int = 0) -> DensityKernels:
+    """Build (once per process) the variable-density kernels of one order, precision and number
+    of relaxation mechanisms (0 = lossless)."""
+    beta = [float(b) for b in staggered_coefficients(order)]
+    M = order // 2
+    L = int(mechanisms)
+    T = warp_dtype(dtype)
+    tag = f"o{order}_{dtype}_l{L}"
+    opts = dict(enable_backward=False, module="unique")
+
+    def named(fn, name):
+        fn.__name__ = fn.__qualname__ = f"{name}_{tag}"
+        return fn
+
+    # ------------------------------------------------------------------ pass 1: fluxes
+    def flux_cell(p: wp.array2d(dtype=T), fx: wp.array2d(dtype=T), fz: wp.array2d(dtype=T),
+                  bx: wp.array2d(dtype=T), bz: wp.array2d(dtype=T), nz1: int, nx1: int):
+        j, i = wp.tid()
+        r = j + M
+        c = i + M
+        if i < nx1 - 1:
+            d = T(0.0)
+            for m in range(1, wp.static(M + 1)):
+                d += T(wp.static(beta[m - 1])) * (p[r, c + m] - p[r, c - m + 1])
+            fx[j, c] = bx[j, i] * d
+        if j < nz1 - 1:
+            d = T(0.0)
+            for m in range(1, wp.static(M + 1)):
+                d += T(wp.static(beta[m - 1])) * (p[r + m, c] - p[r - m + 1, c])
+            fz[r, i] = bz[j, i] * d
+
+    def flux_native(p: wp.array2d(dtype=T), fx: wp.array2d(dtype=T), fz: wp.array2d(dtype=T),
+                    bx: wp.array2d(dtype=T), bz: wp.array2d(dtype=T), r0: int, r1: int, nz1: int, nx1: int):
+        ...
+
+    fnative = wp.func_native(_flux_snippet(order, c_type(dtype)))(named(flux_native, "flux_rows_native"))
+
+    def flux_rows(p: wp.array2d(dtype=T), fx: wp.array2d(dtype=T), fz: wp.array2d(dtype=T),
+                  bx: wp.array2d(dtype=T), bz: wp.array2d(dtype=T), first_band: int, nz1: int, nx1: int):
+        b = wp.tid() + first_band
+        r0 = b * wp.static(ROW_BAND)
+        r1 = wp.min(r0 + wp.static(ROW_BAND), nz1)
+        fnative(p, fx, fz, bx, bz, r0, r1, nz1, nx1)
+
+    # ------------------------------------------------------------------ pass 2: nodes
+    def update_cell(p: wp.array2d(dtype=T), q: wp.array2d(dtype=T), fx: wp.array2d(dtype=T),
+                    fz: wp.array2d(dtype=T), kt: wp.array2d(dtype=T), xi: wp.array3d(dtype=T),
+                    w: wp.array3d(dtype=T), decay: wp.array(dtype=T), nz1: int, nx1: int):
+        j, i = wp.tid()
+        r = j + M
+        c = i + M
+        d = T(0.0)
+        for m in range(1, wp.static(M + 1)):
+            d += T(wp.static(beta[m - 1])) * (fx[j, c + m - 1] - fx[j, c - m] + fz[r + m - 1, i] - fz[r - m, i])
+        acc = kt[j, i] * d
+        for l in range(wp.static(L)):
+            v = decay[l] * xi[l, j, i] + w[l, j, i] * d
+            xi[l, j, i] = v
+            acc -= v
+        q[r, c] = T(2.0) * p[r, c] - q[r, c] + acc
+
+    def update_native(p: wp.array2d(dtype=T), q: wp.array2d(dtype=T), fx: wp.array2d(dtype=T),
+                      fz: wp.array2d(dtype=T), kt: wp.array2d(dtype=T), xi: wp.array3d(dtype=T),
+                      w: wp.array3d(dtype=T), decay: wp.array(dtype=T), r0: int, r1: int, nz1: int, nx1: int):
+        ...
+
+    unative = wp.func_native(_update_snippet(order, c_type(dtype), L))(named(update_native, "update_rows_native"))
+
+    def update_rows(p: wp.array2d(dtype=T), q: wp.array2d(dtype=T), fx: wp.array2d(dtype=T),
+                    fz: wp.array2d(dtype=T), kt: wp.array2d(dtype=T), xi: wp.array3d(dtype=T),
+                    w: wp.array3d(dtype=T), decay: wp.array(dtype=T), first_band: int, nz1: int, nx1: int):
+        b = wp.tid() + first_band
+        r0 = b * wp.static(ROW_BAND)
+        r1 = wp.min(r0 + wp.static(ROW_BAND), nz1)
+        unative(p, q, fx, fz, kt, xi, w, decay, r0, r1, nz1, nx1)
+
+    # ------------------------------------------------------------------ ghost faces
+    def ghost_faces(fx: wp.array2d(dtype=T), fz: wp.array2d(dtype=T), side: int, sign: T,
+                    nz1: int, nx1: int, o0: int):
+        """Face −1−k ← sign · face k about the side's node line (k = 0..M−1)."""
+        k, t = wp.tid()
+        l = o0 + t
+        if side == 0:                         # top: face rows −1−k ← k
+            fz[M - 1 - k, l] = sign * fz[M + k, l]
+        elif side == 1:                       # bottom: about node row nz1 − 1
+            fz[M + nz1 - 1 + k, l] = sign * fz[M + nz1 - 2 - k, l]
+        elif side == 2:                       # left
+            fx[l, M - 1 - k] = sign * fx[l, M + k]
+        else:                                 # right: about node column nx1 − 1
+            fx[l, M + nx1 - 1 + k] = sign * fx[l, M + nx1 - 2 - k]
+
+    # ------------------------------------------------------------------ absorbing strips
+    def psi_x(p: wp.array2d(dtype=T), fx: wp.array2d(dtype=T), bx: wp.array2d(dtype=T),
+              psi: wp.array2d(dtype=T), a: wp.array(dtype=T), b: wp.array(dtype=T),
+              ik: wp.array(dtype=T), start: int, o0: int):
+        t, f = wp.tid()
+        j = o0 + t
+        i = start + f
+        r = j + M
+        c = i + M
+        d = T(0.0)
+        for m in range(1, wp.static(M + 1)):
+            d += T(wp.static(beta[m - 1])) * (p[r, c + m] - p[r, c - m + 1])
+        s = b[f] * psi[j, f] + a[f] * d
+        psi[j, f] = s
+        fx[j, c] = bx[j, i] * (ik[f] * d + s)
+
+    def psi_z(p: wp.array2d(dtype=T), fz: wp.array2d(dtype=T), bz: wp.array2d(dtype=T),
+              psi: wp.array2d(dtype=T), a: wp.array(dtype=T), b: wp.array(dtype=T),
+              ik: wp.array(dtype=T), start: int, o0: int):
+        f, t = wp.tid()
+        i = o0 + t
+        j = start + f
+        r = j + M
+        c = i + M
+        d = T(0.0)
+        for m in range(1, wp.static(M + 1)):
+            d += T(wp.static(beta[m - 1])) * (p[r + m, c] - p[r - m + 1, c])
+        s = b[f] * psi[f, i] + a[f] * d
+        psi[f, i] = s
+        fz[r, i] = bz[j, i] * (ik[f] * d + s)
+
+    def _lossy_add(q: wp.array2d(dtype=T), kt: wp.array2d(dtype=T), xi: wp.array3d(dtype=T),
+                   w: wp.array3d(dtype=T), j: int, i: int, e: T):
+        acc = kt[j, i] * e
+        for l in range(wp.static(L)):
+            v = w[l, j, i] * e
+            xi[l, j, i] = xi[l, j, i] + v
+            acc -= v
+        q[j + M, i + M] = q[j + M, i + M] + acc
+
+    lossy_add = wp.func(named(_lossy_add, "lossy_add"), module="unique")
+
+    def zeta_x(fx: wp.array2d(dtype=T), q: wp.array2d(dtype=T), kt: wp.array2d(dtype=T),
+               xi: wp.array3d(dtype=T), w: wp.array3d(dtype=T), zeta: wp.array2d(dtype=T),
+               a: wp.array(dtype=T), b: wp.array(dtype=T), ik: wp.array(dtype=T), start: int, o0: int):
+        t, n = wp.tid()
+        j = o0 + t
+        i = start + n
+        c = i + M
+        d = T(0.0)
+        for m in range(1, wp.static(M + 1)):
+            d += T(wp.static(beta[m - 1])) * (fx[j, c + m - 1] - fx[j, c - m])
+        z = b[n] * zeta[j, n] + a[n] * d
+        zeta[j, n] = z
+        lossy_add(q, kt, xi, w, j, i, (ik[n] - T(1.0)) * d + z)
+
+    def zeta_z(fz: wp.array2d(dtype=T), q: wp.array2d(dtype=T), kt: wp.array2d(dtype=T),
+               xi: wp.array3d(dtype=T), w: wp.array3d(dtype=T), zeta: wp.array2d(dtype=T),
+               a: wp.array(dtype=T), b: wp.array(dtype=T), ik: wp.array(dtype=T), start: int, o0: int):
+        n, t = wp.tid()
+        i = o0 + t
+        j = start + n
+        r = j + M
+        d = T(0.0)
+        for m in range(1, wp.static(M + 1)):
+            d += T(wp.static(beta[m - 1])) * (fz[r + m - 1, i] - fz[r - m, i])
+        z = b[n] * zeta[n, i] + a[n] * d
+        zeta[n, i] = z
+        lossy_add(q, kt, xi, w, j, i, (ik[n] - T(1.0)) * d + z)
+
+    k = {}
+    for fn, name in ((flux_cell, "flux_cell"), (flux_rows, "flux_rows"), (update_cell, "update_cell"),
+                     (update_rows, "update_rows"), (ghost_faces, "ghost_faces"), (psi_x, "psi_x"),
+                     (psi_z, "psi_z"), (zeta_x, "zeta_x"), (zeta_z, "zeta_z")):
+        k[name] = wp.kernel(named(fn, f"density_{name}"), **opts)
+    return DensityKernels(order=order, dtype=dtype, mechanisms=L, **k)

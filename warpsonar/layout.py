@@ -1,0 +1,904 @@
+"""Tile layouts: which tiles cover a scene's domain, each with its own spacing and order.
+
+A layout is data, kept apart from the scene's physics: a :class:`TileLayout` of
+:class:`TileSpec` (an extent in metres, a node spacing ``dx`` or points per wavelength ``ppw``,
+and a finite-difference ``order``), read from a TOML file of ``[[tile]]`` tables
+(:func:`load_layout`, :func:`parse_layout`; the files live in ``tiles/``, the format is in
+docs/tiles.md) or chosen from the scene (:func:`auto_layout`).
+
+:func:`resolve_layout` turns a layout into :class:`~warpsonar.tiling.Tile` objects for one
+scene and validates it before anything is allocated: the tiles cover the domain exactly (no gap,
+no overlap, nothing outside); every tile is a whole number of cells; neighbours that share an
+edge have an integer spacing ratio of 1 to 8, the same on both axes; the coarser tile's nodes on
+a shared edge are nodes of the finer one, and the edge runs from node to node of both; every
+tile is at least as thick as the halos that reach into it. Each failure is a
+:class:`~warpsonar.errors.SceneError` of one sentence that names the tiles at fault.
+:func:`interfaces` lists the shared edges of resolved tiles as :class:`Interface` records, the
+input of the halo exchange.
+
+This module imports numpy only; no Warp, no allocation of fields.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+import math
+import pathlib
+import re
+import tomllib
+from collections.abc import Sequence
+from dataclasses import KW_ONLY, dataclass
+from typing import Any
+
+import numpy as np
+
+from .checks import (
+    check_number,
+    check_optional_number,
+    describe_value,
+    key_context,
+    key_name,
+)
+from .checks import set_field as _set
+from .errors import SceneError
+from .stencils import ORDERS
+from .tiling import Tile, absorbing_cells, cells_along
+
+log = logging.getLogger("warpsonar")
+
+__all__ = ["MAX_RATIO", "SIDES", "Interface", "TileLayout", "TileSpec", "auto_layout", "interfaces",
+           "load_layout", "parse_layout", "resolve_layout"]
+
+#: Largest spacing ratio between two tiles that share an edge.
+MAX_RATIO = 8
+#: Tile sides; z is positive down, so "top" is the side at the smaller z.
+SIDES = ("top", "bottom", "left", "right")
+_OPPOSITE = {"top": "bottom", "bottom": "top", "left": "right", "right": "left"}
+#: Relative tolerance of "a whole number": |n − round(n)| ≤ 1e-6 · round(n).
+_WHOLE = 1e-6
+#: ... of a spacing ratio (each spacing may be 1e-6 off a whole number of cells).
+_RATIO = 2.5e-6
+#: ... of the base spacing that the ppw snapping chooses itself (edges exactly on its nodes).
+_EXACT = 1e-9
+#: Geometric tolerance, relative to the size of the layout's bounding box.
+_GEOM = 1e-9
+#: The ppw snapping looks for a base spacing down to this fraction of the finest target.
+_BASE_SEARCH = 2
+_NAME = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_.\-]*$")
+_TILE_KEYS = ("name", "x", "z", "dx", "dz", "ppw", "order")
+_PPW_WARN = 4.0
+#: auto_layout takes square cells when a spacing this close below the target divides both extents.
+_SQUARE = 0.02
+
+
+# --------------------------------------------------------------------------- small helpers
+
+def _whole(v: float, rel: float = _WHOLE) -> int | None:
+    """``round(v)`` if ``v`` is a whole number of at least 1 (relative tolerance ``rel``)."""
+    n = round(v)
+    if n >= 1 and abs(v - n) <= rel * n:
+        return int(n)
+    return None
+
+
+def _integral(v: float) -> bool:
+    """Whether ``v`` (any sign, possibly 0) is an integer to within 1e-6 · max(1, |v|)."""
+    return abs(v - round(v)) <= _WHOLE * max(1.0, abs(v))
+
+
+def _iv(a: tuple[float, float]) -> str:
+    return f"[{a[0]:g}, {a[1]:g}]"
+
+
+def _h(v: float) -> str:
+    return f"{v:.6g}"
+
+
+def _names(tiles: Sequence[Any]) -> str:
+    return ", ".join(f"'{t.name}'" for t in tiles)
+
+
+def _tol(boxes: Sequence[Any]) -> float:
+    x0 = min(b.x[0] for b in boxes)
+    x1 = max(b.x[1] for b in boxes)
+    z0 = min(b.z[0] for b in boxes)
+    z1 = max(b.z[1] for b in boxes)
+    return _GEOM * max(x1 - x0, z1 - z0, abs(x0), abs(x1), abs(z0), abs(z1))
+
+
+def _pair(value: Any, key: str) -> tuple[float, float]:
+    """An increasing interval ``[lo, hi]`` in m."""
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    if not isinstance(value, (list, tuple)) or len(value) != 2:
+        raise SceneError(f"{key} must be an array of two numbers [{key[-1]}0, {key[-1]}1] in m, got "
+                         f"{describe_value(value)}")
+    lo = check_number(value[0], f"{key}[0]", "m")
+    hi = check_number(value[1], f"{key}[1]", "m")
+    if not hi > lo:
+        raise SceneError(f"{key} = {_iv((lo, hi))} must be increasing: give [start, end] in m with "
+                         f"start < end")
+    return (lo, hi)
+
+
+def _fitting_spacings(lengths: Sequence[float], h: float) -> tuple[float | None, float | None]:
+    """The nearest spacings below and above ``h`` (within a factor 2) that divide every length
+    into a whole number of cells."""
+    ref = max(lengths)
+    n0 = ref / h
+    finer = coarser = None
+    for n in range(max(1, math.ceil(n0)), 2 * math.ceil(n0) + 8):
+        s = ref / n
+        if s < h and all(_whole(L / s, _EXACT) for L in lengths):
+            finer = s
+            break
+    for n in range(max(1, math.floor(n0)), 0, -1):
+        s = ref / n
+        if s > 2 * h:
+            break
+        if s > h and all(_whole(L / s, _EXACT) for L in lengths):
+            coarser = s
+            break
+    return finer, coarser
+
+
+def _cells(length: float, s: float) -> int:
+    return round(length / s)
+
+
+# --------------------------------------------------------------------------- specs
+
+@dataclass(frozen=True)
+class TileSpec:
+    """One tile of a layout, before it is resolved against a scene.
+
+    ``x = (x0, x1)`` and ``z = (z0, z1)``: the extent in metres (z positive down). Exactly one
+    of ``dx`` (the node spacing, m) and ``ppw`` (points per wavelength at the scene's highest
+    frequency and slowest sound speed; snapped by :func:`resolve_layout`). ``dz`` (m, only with
+    ``dx``) gives a different spacing along z; by default the cells are square. ``order``: the
+    finite-difference order, 2, 4, 6 or 8. A given spacing must divide the extent into a whole
+    number of cells (to 1e-6 relative); the error names the nearest spacings that do. ``name``:
+    letters, digits, ``_``, ``.`` and ``-``.
+    """
+
+    name: str
+    x: tuple[float, float]
+    z: tuple[float, float]
+    order: int
+    _: KW_ONLY
+    dx: float | None = None
+    ppw: float | None = None
+    dz: float | None = None
+
+    def __post_init__(self):
+        nk = key_name(self, "name")
+        if not isinstance(self.name, str) or not _NAME.match(self.name):
+            raise SceneError(f"{nk} must be a non-empty string of letters, digits, '_', '.' and '-', "
+                             f"got {describe_value(self.name)}")
+        _set(self, "x", _pair(self.x, self._key("x")))
+        _set(self, "z", _pair(self.z, self._key("z")))
+        ok = self._key("order")
+        valid = ", ".join(str(o) for o in ORDERS)
+        if isinstance(self.order, (bool, np.bool_)) or not isinstance(self.order, (int, np.integer)) \
+                or self.order not in ORDERS:
+            shown = f"'{self.order}'" if isinstance(self.order, str) else (
+                str(self.order).lower() if isinstance(self.order, (bool, np.bool_, int, float))
+                else describe_value(self.order))
+            raise SceneError(f"{ok} = {shown} is not a valid stencil order: choose one of {valid}")
+        _set(self, "order", int(self.order))
+        dk, pk, zk = self._key("dx"), self._key("ppw"), self._key("dz")
+        if self.dx is not None and self.ppw is not None:
+            raise SceneError(f"{dk} and {pk} cannot both be given: choose a node spacing in m ({dk}) "
+                             f"or points per wavelength ({pk})")
+        if self.dz is not None and self.dx is None:
+            raise SceneError(f"{zk} is only used with {dk}: give {dk} (and {zk} if the spacing along z "
+                             f"differs), or {pk} alone")
+        if self.dx is None and self.ppw is None:
+            raise SceneError(f"{dk} or {pk} is required: give the node spacing in m ({dk}) or the "
+                             f"points per wavelength at the scene's highest frequency ({pk})")
+        _set(self, "dx", check_optional_number(self.dx, dk, "m", positive=True))
+        _set(self, "dz", check_optional_number(self.dz, zk, "m", positive=True))
+        _set(self, "ppw", check_optional_number(self.ppw, pk, "points per wavelength", positive=True))
+        if self.ppw is not None and self.ppw < _PPW_WARN:
+            log.warning("%s = %g points per wavelength is below %g: dispersion error will dominate the "
+                        "result in this tile", pk, self.ppw, _PPW_WARN)
+        if self.dx is not None:
+            self._check_whole()
+
+    def _key(self, field: str) -> str:
+        key = key_name(self, field)
+        return f"TileSpec('{self.name}').{field}" if key.startswith("TileSpec.") else key
+
+    @property
+    def width(self) -> float:
+        return self.x[1] - self.x[0]
+
+    @property
+    def depth(self) -> float:
+        return self.z[1] - self.z[0]
+
+    @property
+    def spacings(self) -> tuple[float, float] | None:
+        """``(dx, dz)`` in m when the spacing is given, None for a ``ppw`` tile."""
+        if self.dx is None:
+            return None
+        return (self.dx, self.dz if self.dz is not None else self.dx)
+
+    def _check_whole(self) -> None:
+        dx, dz = self.spacings
+        nx, nz = self.width / dx, self.depth / dz
+        bad = [(a, L, n) for a, L, n in (("x", self.width, nx), ("z", self.depth, nz)) if not _whole(n)]
+        if not bad:
+            return
+        what = " and ".join(f"{a} = {_iv(getattr(self, a))} m is {n:.6g} cells" for a, _, n in bad)
+        if self.dz is None:
+            key, h, lengths = self._key("dx"), dx, (self.width, self.depth)
+        elif bad[0][0] == "x":
+            key, h, lengths = self._key("dx"), dx, (self.width,)
+        else:
+            key, h, lengths = self._key("dz"), dz, (self.depth,)
+        finer, coarser = _fitting_spacings(lengths, h)
+        fits = [s for s in (finer, coarser) if s is not None]
+        if fits:
+            shown = " and ".join(
+                f"{_h(s)} m ({' x '.join(str(_cells(L, s)) for L in lengths)} cells)" for s in fits)
+            hint = (f"the nearest spacings that fit are {shown}" if len(fits) > 1
+                    else f"the nearest spacing that fits is {shown}")
+        else:
+            hint = (f"no spacing within a factor 2 of {_h(h)} m divides both x and z; give "
+                    f"{self._key('dz')} for the spacing along z, or change the extent")
+        raise SceneError(f"{key} = {_h(h)} m does not divide tile '{self.name}' into whole cells "
+                         f"({what}): {hint}")
+
+
+@dataclass(frozen=True)
+class TileLayout:
+    """The tiles of a layout (:class:`TileSpec`, at least one, unique names, no two overlapping),
+    the layout's TOML ``text`` (provenance; made from the tiles when empty) and ``source``, the
+    file or rule it came from. The checks that need a scene are :func:`resolve_layout`'s."""
+
+    tiles: tuple[TileSpec, ...]
+    text: str = ""
+    source: str = ""
+
+    def __post_init__(self):
+        tiles = self.tiles
+        if isinstance(tiles, TileSpec):
+            tiles = (tiles,)
+        if not isinstance(tiles, (list, tuple)):
+            raise SceneError(f"TileLayout.tiles must be a tuple of TileSpec, got {describe_value(tiles)}")
+        if not tiles:
+            raise SceneError("the layout has no tiles: add one [[tile]] per tile with x, z, dx or ppw, "
+                             "and order")
+        for i, t in enumerate(tiles):
+            if not isinstance(t, TileSpec):
+                raise SceneError(f"TileLayout.tiles[{i}] must be a TileSpec, got {describe_value(t)}")
+        seen: dict[str, int] = {}
+        for i, t in enumerate(tiles):
+            if t.name in seen:
+                raise SceneError(f"tile[{seen[t.name]}] and tile[{i}] are both named '{t.name}': give "
+                                 f"each tile a unique name")
+            seen[t.name] = i
+        _set(self, "tiles", tuple(tiles))
+        for name in ("text", "source"):
+            if not isinstance(getattr(self, name), str):
+                raise SceneError(f"TileLayout.{name} must be a string, got "
+                                 f"{describe_value(getattr(self, name))}")
+        _check_overlaps(self.tiles)
+        if not self.text:
+            _set(self, "text", self.to_toml())
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(t.name for t in self.tiles)
+
+    def tile(self, name: str) -> TileSpec:
+        """The tile called ``name``."""
+        for t in self.tiles:
+            if t.name == name:
+                return t
+        raise SceneError(f"the layout has no tile '{name}': its tiles are {_names(self.tiles)}")
+
+    def to_toml(self) -> str:
+        """The layout as a tile-layout file (floats written exactly, so it reads back equal)."""
+        lines = []
+        for t in self.tiles:
+            lines += ["[[tile]]", f'name = "{t.name}"', f"x = [{t.x[0]!r}, {t.x[1]!r}]",
+                      f"z = [{t.z[0]!r}, {t.z[1]!r}]"]
+            if t.dx is not None:
+                lines.append(f"dx = {t.dx!r}")
+            if t.dz is not None:
+                lines.append(f"dz = {t.dz!r}")
+            if t.ppw is not None:
+                lines.append(f"ppw = {t.ppw!r}")
+            lines += [f"order = {t.order}", ""]
+        return "\n".join(lines)
+
+    def describe(self) -> str:
+        parts = []
+        for t in self.tiles:
+            h = f"dx = {_h(t.dx)} m" if t.dx is not None else f"ppw = {t.ppw:g}"
+            parts.append(f"'{t.name}' x = {_iv(t.x)}, z = {_iv(t.z)} m, {h}, order {t.order}")
+        return f"{len(self.tiles)} tile{'s' if len(self.tiles) != 1 else ''}: " + "; ".join(parts)
+
+
+@dataclass(frozen=True)
+class Interface:
+    """An edge shared by two resolved tiles.
+
+    ``a`` and ``b`` are the tile names, ``side_a`` / ``side_b`` the side of each that lies on
+    the edge (one of :data:`SIDES`; "top" is the smaller z), ``start`` and ``end`` the ends of
+    the shared segment as (x, z) in m (increasing along the edge), ``ratio`` the coarser
+    spacing over the finer one (1 to 8) and ``coarse`` the coarser tile's name (``a`` when the
+    ratio is 1).
+    """
+
+    a: str
+    side_a: str
+    b: str
+    side_b: str
+    start: tuple[float, float]
+    end: tuple[float, float]
+    ratio: int
+    coarse: str
+
+    @property
+    def fine(self) -> str:
+        """The finer tile's name (``b`` when the ratio is 1)."""
+        return self.b if self.coarse == self.a else self.a
+
+    @property
+    def axis(self) -> str:
+        """The axis the edge runs along: "x" for a top/bottom edge, "z" for a left/right one."""
+        return "x" if self.side_a in ("top", "bottom") else "z"
+
+    @property
+    def length(self) -> float:
+        """Length of the shared segment (m)."""
+        return math.hypot(self.end[0] - self.start[0], self.end[1] - self.start[1])
+
+
+# --------------------------------------------------------------------------- geometry
+
+def _contacts(boxes: Sequence[Any], tol: float) -> list[tuple[int, int, str, str, tuple, tuple]]:
+    """Pairs of boxes (anything with ``.x`` and ``.z``) that share an edge segment of positive
+    length: ``(i, j, side_i, side_j, start, end)`` with i < j."""
+    out = []
+    for i, a in enumerate(boxes):
+        for j in range(i + 1, len(boxes)):
+            b = boxes[j]
+            for side, line_a, line_b in (("right", a.x[1], b.x[0]), ("left", a.x[0], b.x[1])):
+                if abs(line_a - line_b) <= tol:
+                    lo, hi = max(a.z[0], b.z[0]), min(a.z[1], b.z[1])
+                    if hi - lo > tol:
+                        out.append((i, j, side, _OPPOSITE[side], (line_a, lo), (line_a, hi)))
+            for side, line_a, line_b in (("bottom", a.z[1], b.z[0]), ("top", a.z[0], b.z[1])):
+                if abs(line_a - line_b) <= tol:
+                    lo, hi = max(a.x[0], b.x[0]), min(a.x[1], b.x[1])
+                    if hi - lo > tol:
+                        out.append((i, j, side, _OPPOSITE[side], (lo, line_a), (hi, line_a)))
+    return out
+
+
+def _check_overlaps(specs: Sequence[Any]) -> None:
+    tol = _tol(specs)
+    for i, a in enumerate(specs):
+        for b in specs[i + 1:]:
+            x = (max(a.x[0], b.x[0]), min(a.x[1], b.x[1]))
+            z = (max(a.z[0], b.z[0]), min(a.z[1], b.z[1]))
+            if x[1] - x[0] > tol and z[1] - z[0] > tol:
+                raise SceneError(f"tiles '{a.name}' and '{b.name}' overlap in x = {_iv(x)}, z = {_iv(z)} m: "
+                                 f"tiles must meet edge to edge, without overlapping")
+
+
+def _merged(values: list[float], tol: float) -> list[float]:
+    out: list[float] = []
+    for v in sorted(values):
+        if not out or v - out[-1] > tol:
+            out.append(v)
+    return out
+
+
+def _check_domain(specs: Sequence[TileSpec], domain) -> None:
+    """Every tile inside the domain, and the tiles together cover it (no gap)."""
+    tol = _tol(list(specs) + [domain])
+    d = domain
+    for t in specs:
+        if (t.x[0] < d.x[0] - tol or t.x[1] > d.x[1] + tol or t.z[0] < d.z[0] - tol
+                or t.z[1] > d.z[1] + tol):
+            raise SceneError(f"tile '{t.name}' (x = {_iv(t.x)}, z = {_iv(t.z)} m) reaches outside the "
+                             f"domain x = {_iv(d.x)}, z = {_iv(d.z)} m: tiles must lie inside [domain] "
+                             f"(absorbing layers are added outside it automatically)")
+    xs = _merged([d.x[0], d.x[1]] + [v for t in specs for v in t.x], tol)
+    zs = _merged([d.z[0], d.z[1]] + [v for t in specs for v in t.z], tol)
+
+    def covered(i: int, j: int) -> bool:
+        xc, zc = 0.5 * (xs[i] + xs[i + 1]), 0.5 * (zs[j] + zs[j + 1])
+        return any(t.x[0] < xc < t.x[1] and t.z[0] < zc < t.z[1] for t in specs)
+
+    for j in range(len(zs) - 1):
+        for i in range(len(xs) - 1):
+            if covered(i, j):
+                continue
+            k = i
+            while k + 1 < len(xs) - 1 and not covered(k + 1, j):
+                k += 1
+            gx, gz = (xs[i], xs[k + 1]), (zs[j], zs[j + 1])
+            near = [t for t in specs if t.x[0] <= gx[1] + tol and t.x[1] >= gx[0] - tol
+                    and t.z[0] <= gz[1] + tol and t.z[1] >= gz[0] - tol]
+            by = f" next to tile{'s' if len(near) > 1 else ''} {_names(near)}" if near else ""
+            raise SceneError(f"the tiles leave a gap at x = {_iv(gx)}, z = {_iv(gz)} m{by}: the tiles must "
+                             f"cover the domain x = {_iv(d.x)}, z = {_iv(d.z)} m; extend a tile or add one "
+                             f"there")
+
+
+# --------------------------------------------------------------------------- spacings
+
+def _ratio_ok(h1: float, h2: float) -> bool:
+    r = max(h1, h2) / min(h1, h2)
+    n = _whole(r, _RATIO)
+    return n is not None and n <= MAX_RATIO
+
+
+def _snap_spacings(specs: Sequence[TileSpec], domain, wavelength: float) -> list[tuple[float, float]]:
+    """(dx, dz) of every tile: given ones as they are, ``ppw`` ones snapped (docs/tiles.md).
+
+    All tiles ``ppw``: the finest target h_min = λ_min / max(ppw) sets a base spacing h0 (per
+    axis); each tile takes an integer multiple m·h0, m = ⌊h_target / h_min⌋ (1 to 8), visiting
+    tiles from the finest target up and lowering m until it divides or is divided by the m of
+    every neighbour already visited; h0 is then the largest spacing ≤ h_min (down to h_min / 2)
+    that puts every tile edge at a multiple of that tile's m·h0 from the domain's origin.
+    Mixed with ``dx`` tiles: h0 is the finest given spacing, and each ``ppw`` tile takes the
+    largest m·h0 (m = 1..8) not above its target that divides its extent into whole cells and
+    is in an integer ratio with every neighbour resolved so far.
+    """
+    n = len(specs)
+    target = [t.dx if t.dx is not None else wavelength / t.ppw for t in specs]
+    out: list[tuple[float, float] | None] = [t.spacings for t in specs]
+    ppw = [i for i in range(n) if specs[i].ppw is not None]
+    if not ppw:
+        return out  # type: ignore[return-value]
+    tol = _tol(specs)
+    neighbours: dict[int, set[int]] = {i: set() for i in range(n)}
+    for i, j, *_ in _contacts(specs, tol):
+        neighbours[i].add(j)
+        neighbours[j].add(i)
+    visit = sorted(ppw, key=lambda i: (target[i], i))
+
+    if len(ppw) == n:
+        h_min = target[visit[0]]
+        m: dict[int, int] = {}
+        for i in visit:
+            mi = max(1, min(MAX_RATIO, math.floor(target[i] / h_min * (1 + 1e-9))))
+            while mi > 1 and not all(max(mi, m[j]) % min(mi, m[j]) == 0 for j in neighbours[i] if j in m):
+                mi -= 1
+            m[i] = mi
+        base = []
+        for axis in ("x", "z"):
+            lo, hi = getattr(domain, axis)
+            offsets = [(e - lo) / m[i] for i in range(n) for e in getattr(specs[i], axis) if e - lo > tol]
+            n0 = cells_along(hi - lo, h_min)
+            for cells in range(n0, _BASE_SEARCH * n0 + 8):
+                h0 = (hi - lo) / cells
+                if all(_whole(v / h0, _EXACT) for v in offsets):
+                    base.append(h0)
+                    break
+            else:
+                raise SceneError(f"the tile edges along {axis} admit no common node spacing between "
+                                 f"{_h(h_min / _BASE_SEARCH)} and {_h(h_min)} m for the ppw tiles "
+                                 f"{_names(specs)}: give the tiles dx values (docs/tiles.md), or move their "
+                                 f"edges to round multiples of a common spacing")
+        for i in ppw:
+            out[i] = (m[i] * base[0], m[i] * base[1])
+        return out  # type: ignore[return-value]
+
+    fixed = [out[i] for i in range(n) if out[i] is not None]
+    h0x, h0z = min(s[0] for s in fixed), min(s[1] for s in fixed)
+    for i in visit:
+        t = specs[i]
+        if target[i] < min(h0x, h0z) * (1 - 1e-9):
+            raise SceneError(f"tile '{t.name}' asks for ppw = {t.ppw:g} (a spacing of {_h(target[i])} m), finer "
+                             f"than the finest dx of the layout ({_h(min(h0x, h0z))} m): in a layout with dx "
+                             f"tiles, give this tile a dx too")
+        top = max(1, min(MAX_RATIO, math.floor(target[i] / h0x * (1 + 1e-9))))
+        for mi in range(top, 0, -1):
+            s = (mi * h0x, mi * h0z)
+            if not (_whole(t.width / s[0]) and _whole(t.depth / s[1])):
+                continue
+            if all(_ratio_ok(s[0], out[j][0]) for j in neighbours[i] if out[j] is not None):
+                out[i] = s
+                break
+        else:
+            raise SceneError(f"tile '{t.name}' (ppw = {t.ppw:g}) fits no multiple 1 to {top} of the finest "
+                             f"dx = {_h(h0x)} m that divides its extent into whole cells and is in an integer "
+                             f"ratio with its neighbours {_names([specs[j] for j in sorted(neighbours[i])])}: "
+                             f"give it a dx")
+    return out  # type: ignore[return-value]
+
+
+# --------------------------------------------------------------------------- neighbours
+
+def _normal(side: str) -> str:
+    return "x" if side in ("left", "right") else "z"
+
+
+def _spacing(t: Tile, axis: str) -> float:
+    return t.dx if axis == "x" else t.dz
+
+
+def _extent(t: Any, axis: str) -> tuple[float, float]:
+    return t.x if axis == "x" else t.z
+
+
+def _pair_ratio(a: Tile, b: Tile, start, end) -> int:
+    """The integer spacing ratio of two tiles that share an edge, or a SceneError."""
+    where = _edge_words(start, end)
+    ratios = []
+    for axis in ("x", "z"):
+        ha, hb = _spacing(a, axis), _spacing(b, axis)
+        f = b if ha >= hb else a
+        hc, hf = max(ha, hb), min(ha, hb)
+        r = hc / hf
+        n = _whole(r, _RATIO)
+        if n is None:
+            lo, hi = max(1, math.floor(r)), math.ceil(r)
+            hint = f"{_h(hc / lo)} or {_h(hc / hi)} m" if lo != hi else f"{_h(hc / lo)} m"
+            raise SceneError(f"tiles '{a.name}' (d{axis} = {_h(ha)} m) and '{b.name}' (d{axis} = {_h(hb)} m) "
+                             f"meet {where} with a spacing ratio of {r:.7g}, not an integer: neighbouring "
+                             f"spacings must be in a ratio of 1, 2, ..., {MAX_RATIO} (for example "
+                             f"d{axis} = {hint} for '{f.name}')")
+        if n > MAX_RATIO:
+            raise SceneError(f"tiles '{a.name}' (d{axis} = {_h(ha)} m) and '{b.name}' (d{axis} = {_h(hb)} m) "
+                             f"meet {where} with a spacing ratio of {n}, above the largest supported ratio "
+                             f"{MAX_RATIO}: add a tile of intermediate spacing between them, or bring their "
+                             f"spacings closer")
+        ratios.append(n)
+    if ratios[0] != ratios[1]:
+        raise SceneError(f"tiles '{a.name}' and '{b.name}' meet {where} with a spacing ratio of {ratios[0]} "
+                         f"along x but {ratios[1]} along z: the ratio must be the same on both axes")
+    return ratios[0]
+
+
+def _edge_words(start, end) -> str:
+    if start[0] == end[0]:
+        return f"along x = {start[0]:g} m, z = {_iv((start[1], end[1]))} m"
+    return f"along z = {start[1]:g} m, x = {_iv((start[0], end[0]))} m"
+
+
+def _coarse_fine(a: Tile, b: Tile, side_a: str) -> tuple[str, Tile, Tile, float, float, float]:
+    along = "z" if side_a in ("left", "right") else "x"
+    ha, hb = _spacing(a, along), _spacing(b, along)
+    c, f = (a, b) if ha >= hb else (b, a)
+    return along, c, f, _spacing(c, along), _spacing(f, along), _extent(c, along)[0]
+
+
+def _check_lattice(a: Tile, b: Tile, side_a: str, start, end) -> None:
+    """The coarser tile's nodes on the shared edge are nodes of the finer one."""
+    along, c, f, hc, hf, c0 = _coarse_fine(a, b, side_a)
+    f0 = _extent(f, along)[0]
+    offset = (c0 - f0) / hf
+    if not _integral(offset):
+        raise SceneError(f"the nodes of tile '{c.name}' (d{along} = {_h(hc)} m) on its edge with '{f.name}' "
+                         f"({_edge_words(start, end)}) miss the nodes of '{f.name}' (d{along} = {_h(hf)} m) by "
+                         f"{offset - math.floor(offset):.3g} of a cell: the distance between their {along} "
+                         f"origins ({c0:g} and {f0:g} m) must be a whole number of '{f.name}' cells")
+
+
+def _check_ends(a: Tile, b: Tile, side_a: str, start, end) -> None:
+    """The shared edge runs from a node to a node of the coarser tile (so of both)."""
+    along, c, _f, hc, _hf, c0 = _coarse_fine(a, b, side_a)
+    k = 0 if along == "x" else 1
+    for end_pt in (start[k], end[k]):
+        if not _integral((end_pt - c0) / hc):
+            raise SceneError(f"the edge shared by tiles '{a.name}' and '{b.name}' ({_edge_words(start, end)}) "
+                             f"ends at {along} = {end_pt:g} m, which is not a node of the coarser tile "
+                             f"'{c.name}' (d{along} = {_h(hc)} m from {along} = {c0:g} m): move that tile "
+                             f"corner onto a node of '{c.name}'")
+
+
+def _check_thickness(tiles: Sequence[Tile], contacts) -> None:
+    for t in tiles:
+        for axis, cells in (("x", t.nx), ("z", t.nz)):
+            if cells < t.halo:
+                h = _spacing(t, axis)
+                raise SceneError(f"tile '{t.name}' is {cells} cell{'s' if cells != 1 else ''} thick along {axis} "
+                                 f"({axis} = {_iv(_extent(t, axis))} m at d{axis} = {_h(h)} m), fewer than the "
+                                 f"{t.halo} cells of its order-{t.order} stencil's halo: make it at least "
+                                 f"{_h(t.halo * h)} m thick or lower its order")
+    for i, j, side_i, _side_j, start, end in contacts:
+        a, b = tiles[i], tiles[j]
+        axis = _normal(side_i)
+        for p, q in ((a, b), (b, a)):
+            reach = p.halo * _spacing(p, axis)
+            lo, hi = _extent(q, axis)
+            if hi - lo < reach * (1 - 1e-9):
+                raise SceneError(f"tile '{q.name}' is {_h(hi - lo)} m thick across its edge with '{p.name}' "
+                                 f"({_edge_words(start, end)}), less than the {_h(reach)} m that the halo of "
+                                 f"'{p.name}' ({p.halo} cells of {_h(_spacing(p, axis))} m, order {p.order}) "
+                                 f"reaches into it: make '{q.name}' at least {_h(reach)} m thick, or give "
+                                 f"'{p.name}' a finer spacing or a lower order")
+        ha, hb = _spacing(a, axis), _spacing(b, axis)
+        if _whole(max(ha, hb) / min(ha, hb), _RATIO) == 1:
+            continue
+        c, f = (a, b) if ha > hb else (b, a)
+        need = max(a.halo, b.halo)
+        cells = c.nx if axis == "x" else c.nz
+        if cells < need:
+            raise SceneError(f"tile '{c.name}' is {cells} cells thick across its edge with the finer tile "
+                             f"'{f.name}' ({_edge_words(start, end)}), fewer than the {need} coarse cells that "
+                             f"the interpolation of an order-{2 * need} halo needs: make '{c.name}' at least "
+                             f"{_h(need * _spacing(c, axis))} m thick")
+
+
+def interfaces(tiles: Sequence[Tile]) -> tuple[Interface, ...]:
+    """The edges shared by resolved tiles (pairs in tile order, ``a`` before ``b``), each with
+    its sides, segment and integer spacing ratio; a SceneError if two neighbours are not in an
+    integer ratio of 1 to 8. A single tile has none. Tiles that touch only at a corner share no
+    edge and give no interface."""
+    tiles = tuple(tiles)
+    if not tiles:
+        return ()
+    out = []
+    for i, j, side_i, side_j, start, end in _contacts(tiles, _tol(tiles)):
+        a, b = tiles[i], tiles[j]
+        r = _pair_ratio(a, b, start, end)
+        coarse = b if r > 1 and b.dx > a.dx else a
+        out.append(Interface(a=a.name, side_a=side_i, b=b.name, side_b=side_j, start=start, end=end,
+                             ratio=r, coarse=coarse.name))
+    return tuple(out)
+
+
+# --------------------------------------------------------------------------- resolve
+
+def resolve_layout(layout: TileLayout, scene) -> tuple[Tile, ...]:
+    """The tiles of ``layout`` for ``scene``, validated (module docstring), in layout order.
+
+    Spacings: given ``dx``/``dz`` as they are; ``ppw`` converted with the scene's slowest sound
+    speed and highest frequency, h = c_min / (f_max · ppw), then snapped (docs/tiles.md): never
+    coarser than asked, a whole number of cells, an integer ratio to every neighbour. Absorbing
+    sides of the scene add their layer outside the domain to every tile that touches them:
+    ``absorbing_cells(scene)`` cells of the coarsest of those tiles, the same thickness in
+    metres for all of them (``Tile.pml`` counts each tile's own cells). A layout of one tile
+    covering the domain at the scene's spacing and order gives ``single_tile(scene)``.
+    """
+    from .scene import Scene
+
+    if not isinstance(layout, TileLayout):
+        raise SceneError(f"resolve_layout needs a TileLayout (load_layout, parse_layout or auto_layout), "
+                         f"got {describe_value(layout)}")
+    if not isinstance(scene, Scene):
+        raise SceneError(f"resolve_layout needs a Scene, got {describe_value(scene)}")
+    specs = layout.tiles
+    d = scene.domain
+    _check_domain(specs, d)
+    wavelength = scene.min_sound_speed() / scene.max_frequency()
+    spacings = _snap_spacings(specs, d, wavelength)
+    tiles = []
+    for t, (dx, dz) in zip(specs, spacings):
+        tiles.append(Tile(x=t.x, z=t.z, nx=_cells(t.width, dx), nz=_cells(t.depth, dz), order=t.order,
+                          name=t.name))
+    tol = _tol(tiles)
+    contacts = _contacts(tiles, tol)
+    for i, j, side_i, _side_j, start, end in contacts:
+        _pair_ratio(tiles[i], tiles[j], start, end)
+    for check in (_check_lattice, _check_ends):
+        for i, j, side_i, _side_j, start, end in contacts:
+            check(tiles[i], tiles[j], side_i, start, end)
+    _check_thickness(tiles, contacts)
+    for t in tiles:
+        ppw = wavelength / max(t.dx, t.dz)
+        if ppw < _PPW_WARN:
+            log.warning("tile '%s' has %.3g points per wavelength (spacing %.6g m), below %g: dispersion "
+                        "error will dominate the result there", t.name, ppw, max(t.dx, t.dz), _PPW_WARN)
+    tiles = _add_absorbing(tiles, scene, tol)
+    for t in tiles:
+        log.debug("tile %s: x = [%g, %g], z = [%g, %g] m, %d x %d nodes, dx = %.6g m, dz = %.6g m, "
+                  "order %d, %.3g points per wavelength, pml %s", t.name, *t.x, *t.z, *t.shape[::-1],
+                  t.dx, t.dz, t.order, wavelength / max(t.dx, t.dz), t.pml)
+    return tuple(tiles)
+
+
+def _add_absorbing(tiles: list[Tile], scene, tol: float) -> list[Tile]:
+    sides = scene.boundary.sides("absorbing")
+    if not sides:
+        return tiles
+    d = scene.domain
+    n = absorbing_cells(scene)
+    edge = {"left": d.x[0], "right": d.x[1], "top": d.z[0], "bottom": d.z[1]}
+    new_edge: dict[str, float] = {}
+    cells: dict[tuple[int, str], int] = {}
+    for side in sides:
+        axis = _normal(side)
+        k = 0 if side in ("left", "top") else 1
+        touching = [i for i, t in enumerate(tiles) if abs(_extent(t, axis)[k] - edge[side]) <= tol]
+        h_max = max(_spacing(tiles[i], axis) for i in touching)
+        thick = n * h_max
+        new_edge[side] = edge[side] - thick if k == 0 else edge[side] + thick
+        for i in touching:
+            h = _spacing(tiles[i], axis)
+            m = _whole(thick / h)
+            if m is None:
+                raise SceneError(f"the absorbing layer on the {side} side ({n} cells of {_h(h_max)} m) is not a "
+                                 f"whole number of cells of tile '{tiles[i].name}' (d{axis} = {_h(h)} m): the "
+                                 f"tiles on an absorbing side ({_names([tiles[j] for j in touching])}) need "
+                                 f"spacings that divide the coarsest of them")
+            cells[(i, side)] = m
+    out = []
+    for i, t in enumerate(tiles):
+        pml = tuple(cells.get((i, s), 0) for s in ("top", "bottom", "left", "right"))
+        if not any(pml):
+            out.append(t)
+            continue
+        top, bottom, left, right = pml
+        x = (new_edge["left"] if left else t.x[0], new_edge["right"] if right else t.x[1])
+        z = (new_edge["top"] if top else t.z[0], new_edge["bottom"] if bottom else t.z[1])
+        out.append(Tile(x=x, z=z, nx=t.nx + left + right, nz=t.nz + top + bottom, order=t.order,
+                        name=t.name, pml=pml))
+    return out
+
+
+# --------------------------------------------------------------------------- files
+
+def parse_layout(text: str, name: str = "tile layout") -> TileLayout:
+    """A :class:`TileLayout` from TOML text of ``[[tile]]`` tables (keys: docs/tiles.md).
+
+    ``name`` is how messages refer to the text (a file name). Tiles are named ``tile0``,
+    ``tile1``, ... in file order unless they give a ``name``. Unknown keys, wrong types and bad
+    values raise SceneError with one sentence naming the key, e.g. ``tile[1].dx``.
+    """
+    from .scenefile import _check_keys
+
+    if not isinstance(text, str):
+        raise SceneError(f"{name} must be TOML text (a string), got {describe_value(text)}")
+    try:
+        doc = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise SceneError(f"{name} is not valid TOML: {exc}") from None
+    _check_keys(doc, "", ("tile",))
+    if "tile" not in doc:
+        raise SceneError(f"{name} has no [[tile]] tables: add one [[tile]] per tile with x, z, dx or ppw, "
+                         f"and order")
+    entries = doc["tile"]
+    if isinstance(entries, dict):
+        raise SceneError("[tile] must be an array of tables: write [[tile]] (double brackets), once per tile")
+    if not isinstance(entries, list):
+        raise SceneError(f"tile must be an array of tables ([[tile]]), got {describe_value(entries)}")
+    specs = []
+    for i, entry in enumerate(entries):
+        key = f"tile[{i}]"
+        if not isinstance(entry, dict):
+            raise SceneError(f"{key} must be a table ([[tile]]), got {describe_value(entry)}")
+        _check_keys(entry, key, _TILE_KEYS)
+        for req, what in (("x", "[x0, x1] in m"), ("z", "[z0, z1] in m"), ("order", "2, 4, 6 or 8")):
+            if req not in entry:
+                raise SceneError(f"{key}.{req} is required ({what})")
+        args = dict(entry)
+        args.setdefault("name", f"tile{i}")
+        with key_context(key):
+            specs.append(TileSpec(**args))
+    return TileLayout(tuple(specs), text=text, source=name)
+
+
+def load_layout(path: str | pathlib.Path) -> TileLayout:
+    """Read and parse a tile-layout file (``tiles/NAME.toml``)."""
+    path = pathlib.Path(path)
+    if not path.exists():
+        raise SceneError(f"tile layout file '{path}' does not exist")
+    if not path.is_file():
+        raise SceneError(f"tile layout file '{path}' is not a file")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise SceneError(f"tile layout file '{path}' is not UTF-8 text ({exc.reason} at byte "
+                         f"{exc.start})") from None
+    except OSError as exc:
+        raise SceneError(f"tile layout file '{path}' could not be read ({exc.strerror})") from None
+    layout = parse_layout(text, name=f"tile layout file '{path}'")
+    return dataclasses.replace(layout, source=str(path))
+
+
+# --------------------------------------------------------------------------- automatic layout
+
+def _coarse_grid(domain, h_target: float) -> tuple[int, int, float, float, bool]:
+    """(nx, nz, hx, hz, square) of the coarse grid over the domain: the largest spacings not above
+    ``h_target`` that divide its extents, one for both axes if one within 2 % of the target does."""
+    nx, nz = cells_along(domain.width, h_target), cells_along(domain.depth, h_target)
+    for k in range(nz, 2 * nz + 8):
+        h = domain.depth / k
+        if h < (1 - _SQUARE) * h_target:
+            break
+        if _whole(domain.width / h, _EXACT):
+            return _cells(domain.width, h), k, h, h, True
+    return nx, nz, domain.width / nx, domain.depth / nz, False
+
+
+def auto_layout(scene, *, water_ppw: float = 6.0, water_order: int = 8, fine_ppw: float | None = None,
+                fine_order: int = 4, band: float | None = None,
+                band_wavelengths: float | None = None) -> TileLayout:
+    """A layout chosen from the scene: coarse water, a fine band around the seabed.
+
+    The rule (docs/tiles.md): λ = c_min / f_max; the ratio m = ⌊fine_ppw / water_ppw⌋ (1 to 8);
+    the coarse spacing along each axis is the largest that is at most m·λ/fine_ppw and divides
+    the domain into whole cells (one spacing for both axes, square cells, when one within 2 %
+    of the target divides both extents), the fine one is the coarse one over m, so neither tile
+    gets fewer points per wavelength than asked. The band reaches ``band`` m (or
+    ``band_wavelengths`` λ; default one wavelength) above the shallowest and below the deepest
+    point of the seabed, snapped outwards to coarse nodes and clipped to the domain; it spans
+    the whole width. Coarse tiles fill the domain above ("water") and below ("below") it; one
+    thinner than its interface needs is absorbed into the band. Without a seabed (or with one
+    below the domain) the layout is one coarse tile. ``fine_ppw`` defaults to the scene's.
+    """
+    from .scene import Scene
+
+    if not isinstance(scene, Scene):
+        raise SceneError(f"auto_layout needs a Scene, got {describe_value(scene)}")
+    water_ppw = check_number(water_ppw, "auto_layout water_ppw", "points per wavelength", positive=True)
+    fine_ppw = check_number(scene.points_per_wavelength() if fine_ppw is None else fine_ppw,
+                            "auto_layout fine_ppw", "points per wavelength", positive=True)
+    for key, order in (("water_order", water_order), ("fine_order", fine_order)):
+        if isinstance(order, bool) or order not in ORDERS:
+            raise SceneError(f"auto_layout {key} = {order!r} is not a valid stencil order: choose one of "
+                             f"{', '.join(str(o) for o in ORDERS)}")
+    if band is not None and band_wavelengths is not None:
+        raise SceneError("auto_layout band and band_wavelengths cannot both be given: choose the band's "
+                         "reach in m (band) or in wavelengths (band_wavelengths)")
+    if fine_ppw < water_ppw:
+        raise SceneError(f"auto_layout fine_ppw = {fine_ppw:g} is below water_ppw = {water_ppw:g}: the band "
+                         f"at the seabed must be at least as fine as the water")
+    d = scene.domain
+    lam = scene.min_sound_speed() / scene.max_frequency()
+    m = math.floor(fine_ppw / water_ppw * (1 + 1e-9))
+    if m > MAX_RATIO:
+        raise SceneError(f"auto_layout fine_ppw / water_ppw = {fine_ppw / water_ppw:.3g} needs a spacing ratio "
+                         f"above {MAX_RATIO}: raise water_ppw to at least {fine_ppw / MAX_RATIO:.3g} or lower "
+                         f"fine_ppw")
+    m = max(1, m)
+    if band is not None:
+        reach = check_number(band, "auto_layout band", "m", positive=True)
+    else:
+        reach = lam * check_number(1.0 if band_wavelengths is None else band_wavelengths,
+                                   "auto_layout band_wavelengths", "wavelengths", positive=True)
+    header = (f"# automatic layout (warpsonar.layout.auto_layout): water ppw {water_ppw:g} order {water_order}, "
+              f"fine ppw {fine_ppw:g} order {fine_order}, ratio {m}")
+
+    def layout(specs: list[TileSpec], note: str) -> TileLayout:
+        lay = TileLayout(tuple(specs), source="auto")
+        return dataclasses.replace(lay, text=f"{header}; {note}\n{lay.to_toml()}")
+
+    def one_tile(note: str) -> TileLayout:
+        _, _, hx, hz, square = _coarse_grid(d, lam / water_ppw)
+        return layout([TileSpec("water", d.x, d.z, water_order, dx=hx, dz=None if square else hz)], note)
+
+    if scene.seabed is None:
+        return one_tile("no seabed: one coarse tile")
+    nx, nz, hx, hz, square = _coarse_grid(d, m * lam / fine_ppw)
+    xs = np.linspace(d.x[0], d.x[1], m * nx + 1)                 # the fine nodes along x
+    zb = np.asarray(scene.seabed.shape.depth(xs), dtype=np.float64)
+    top, bottom = float(zb.min()) - reach, float(zb.max()) + reach
+    k0 = max(0, min(nz, math.floor((top - d.z[0]) / hz + 1e-9)))
+    k1 = max(0, min(nz, math.ceil((bottom - d.z[0]) / hz - 1e-9)))
+    if k0 >= nz:
+        return one_tile("the seabed lies below the domain: one coarse tile")
+    need_coarse = max(water_order, fine_order) // 2               # coarse cells across an interface
+    need_band = max(water_order // 2, math.ceil(fine_order // 2 / m))   # band thickness, coarse cells
+    if k1 - k0 < need_band:
+        k1 = min(nz, k0 + need_band)
+        k0 = max(0, k1 - need_band)
+    if 0 < k0 < need_coarse:
+        k0 = 0
+    if 0 < nz - k1 < need_coarse:
+        k1 = nz
+
+    def z_at(k: int) -> float:
+        return d.z[0] if k == 0 else d.z[1] if k == nz else d.z[0] + k * hz
+
+    dz_c = None if square else hz
+    band_z = (z_at(k0), z_at(k1))
+    specs = [TileSpec("water", d.x, (d.z[0], z_at(k0)), water_order, dx=hx, dz=dz_c)] if k0 > 0 else []
+    specs.append(TileSpec("band", d.x, band_z, fine_order, dx=hx / m, dz=None if square else hz / m))
+    if k1 < nz:
+        specs.append(TileSpec("below", d.x, (z_at(k1), d.z[1]), water_order, dx=hx, dz=dz_c))
+    note = (f"band z = {_iv(band_z)} m around the seabed at z = {_iv((float(zb.min()), float(zb.max())))} m "
+            f"(reach {_h(reach)} m)")
+    return layout(specs, note)
