@@ -11,8 +11,7 @@ so that the interface sits at its exact position wherever it falls relative to t
 (Moczo, Kristek, Vavryčuk, Archuleta & Halada 2002; the harmonic mean of ρ across a face is
 the classical rule for a face normal to an interface, Tikhonov & Samarskii 1962):
 
-* nodes: 1/K = ⟨1/K⟩ over the cell [x_i ± h/2] × [z_j ± h/2] (harmonic mean; rigid parts are
-  left out, a node inside a pressure-release object has K = 0: p stays 0 there);
+* nodes: 1/K = ⟨1/K⟩ over the cell [x_i ± h/2] × [z_j ± h/2] (harmonic mean);
 * z-faces: along each vertical line of the face's cell [x_i ± h/2] × [z_j, z_{j+1}],
   ρ̄ = ⟨ρ⟩ (the arithmetic mean of ρ along the flux: series resistances), then b = ⟨1/ρ̄⟩
   across the lines (parallel conductances);
@@ -22,9 +21,16 @@ the classical rule for a face normal to an interface, Tikhonov & Samarskii 1962)
 For a flat horizontal interface this is exact: the arithmetic mean of ρ on the faces normal to
 it, of 1/ρ on the faces along it, the harmonic mean of K at the nodes. Along z every mean is an
 exact integral (the seabed, its layers and the objects are intervals on each vertical line);
-along x it is the midpoint rule with ``subsamples`` lines per cell. A rigid body is ρ = ∞
-(b = 0: no flux enters it). ``averaging = "staircase"`` instead takes each quantity at its own
-point (node or face centre), for comparison.
+along x it is the midpoint rule with ``subsamples`` lines per cell. ``averaging = "staircase"``
+instead takes each quantity at its own point (node or face centre), for comparison.
+
+**Rigid and pressure-release bodies are staircased at the nodes** (first-order in their
+position): a node strictly inside a rigid body (or below a rigid seabed) is decoupled — every
+face touching it has b = 0, so the wall lies on the faces nearest the true surface — and the
+averages above are taken over the open (non-rigid) part of each line; a node inside a
+pressure-release body has K = 0 (p stays 0). (Partly open faces around a full-capacity node
+were tried for rigid bodies: such nodes ring at low frequency and leak their energy back only
+slowly.)
 
 **Losses** (dB per wavelength, constant over the band: a power law of exponent 1) come from L
 standard linear solids with relaxation times spread over the band (the τ-method of Blanch,
@@ -78,10 +84,16 @@ def loss_tangent(db_per_wavelength: float) -> float:
     return math.tan(2 * math.atan(db_per_wavelength / (2 * math.pi * DB_PER_NEPER)))
 
 
+#: The fit reaches this factor beyond each end of the band: the ripple at the band's edges
+#: falls from 3–4 % to 1.3–1.6 % (three mechanisms, one decade).
+FIT_MARGIN = 1.3
+
+
 def constant_q(db_per_wavelength: float, band: tuple[float, float], mechanisms: int = MECHANISMS) -> Relaxation:
-    """Relaxation times log-spaced over ``band`` (Hz) and strengths fitted (least squares, 64
-    log-spaced frequencies) to the constant 1/Q of the requested loss."""
-    f1, f2 = band
+    """Relaxation times log-spaced over ``band`` (Hz, widened by :data:`FIT_MARGIN` at each end)
+    and strengths fitted (least squares, 64 log-spaced frequencies) to the constant 1/Q of the
+    requested loss."""
+    f1, f2 = band[0] / FIT_MARGIN, band[1] * FIT_MARGIN
     inv_q = loss_tangent(db_per_wavelength)
     taus = 1 / (2 * np.pi * np.geomspace(f1, f2, mechanisms))
     w = 2 * np.pi * np.geomspace(f1, f2, 64)[:, None]
@@ -89,7 +101,7 @@ def constant_q(db_per_wavelength: float, band: tuple[float, float], mechanisms: 
     # Im m − (1/Q) Re m = 0, linear in φ: Σ φ_l (ωτ − (1/Q) ω²τ²) / (1 + ω²τ²) = 1/Q
     a = (wt - inv_q * wt ** 2) / (1 + wt ** 2)
     phis, *_ = np.linalg.lstsq(a, np.full(len(w), inv_q), rcond=None)
-    return Relaxation(taus=taus, phis=phis, band=(float(f1), float(f2)))
+    return Relaxation(taus=taus, phis=phis, band=(float(band[0]), float(band[1])))
 
 
 def attenuation_db_per_wavelength(relax: Relaxation, f) -> np.ndarray:
@@ -148,6 +160,8 @@ class MediumGrid:
     weights: np.ndarray | None         # [L, nz1, nx1] Pa, K_R φ_l (None: lossless)
     taus: np.ndarray                   # [L] s
     averaging: str
+    x_reach: np.ndarray | None = None  # [nz1, nx1 − 1] half-stencil width of each x-face (rigid bodies)
+    z_reach: np.ndarray | None = None  # [nz1 − 1, nx1]
 
     @property
     def mechanisms(self) -> int:
@@ -249,8 +263,7 @@ def medium_grid(scene, tile, f_ref: float | None = None, band: tuple[float, floa
     lossy = any(getattr(m, "attenuation", 0) > 0 for m in stack + objs)
     relax = None
     if lossy:
-        relax = Relaxation(taus=1 / (2 * np.pi * np.geomspace(*band, MECHANISMS)), phis=np.zeros(MECHANISMS),
-                           band=band)
+        relax = constant_q(0.0, band)             # the shared relaxation times of every lossy material
     rho_w = float(scene.water.density)
     mats = [grid_material(m, relax, f_ref, rho_w) for m in stack]
     omats = [grid_material(m, relax, f_ref, rho_w) for m in objs]
@@ -317,6 +330,7 @@ def medium_grid(scene, tile, f_ref: float | None = None, band: tuple[float, floa
     w = np.where(released[None] | isolated[None], 0.0, w)
 
     # --- z-faces: ⟨ρ⟩ along each vertical line of [x_i ± h/2] × [z_j, z_j+1], then ⟨1/ρ̄⟩
+    #     (over the open, non-rigid part of each line; a rigid body is staircased below)
     zc = 0.5 * (zn[:-1] + zn[1:])
     kwf = 0.5 * (k_w[:-1] + k_w[1:])
     if averaging == "staircase":
@@ -324,10 +338,14 @@ def medium_grid(scene, tile, f_ref: float | None = None, band: tuple[float, floa
     else:
         za, zb = zn[:-1], zn[1:]
     bz = np.zeros((nz1 - 1, nx1))
+    seen = np.zeros((nz1 - 1, nx1))
     for q in range(Xn.shape[1]):
-        rho_line = integrate(Xn[:, q], za, zb, "rho", kwf) / (zb - za)[:, None]
-        bz += np.where(np.isfinite(rho_line), 1 / rho_line, 0.0)
-    bz /= Xn.shape[1]
+        open_len = integrate(Xn[:, q], za, zb, "open", kwf)
+        rho_sum = integrate(Xn[:, q], za, zb, "rho", kwf)
+        ok = open_len > 0
+        bz += np.where(ok, open_len / np.where(ok, rho_sum, 1.0), 0.0)
+        seen += ok
+    bz = np.where(seen > 0, bz / np.maximum(seen, 1), 0.0)
 
     # --- x-faces: ⟨1/ρ⟩ along each vertical line of [x_i, x_i+1] × [z_j ± h/2], then 1/⟨1/b̄⟩
     if averaging == "staircase":
@@ -337,14 +355,49 @@ def medium_grid(scene, tile, f_ref: float | None = None, band: tuple[float, floa
     Xf = sample_lines(xn[:-1], xn[1:], s)
     kwx = 0.5 * (k_w[:, :-1] + k_w[:, 1:])
     inv_bsum = np.zeros((nz1, nx1 - 1))
-    blocked = np.zeros((nz1, nx1 - 1), dtype=bool)
+    seen = np.zeros((nz1, nx1 - 1))
     for q in range(Xf.shape[1]):
-        bbar = integrate(Xf[:, q], za, zb, "b", kwx) / (zb - za)[:, None]
-        blocked |= bbar <= 0
-        inv_bsum += np.where(bbar > 0, 1 / np.where(bbar > 0, bbar, 1.0), 0.0)
-    bx = np.where(blocked, 0.0, Xf.shape[1] / np.where(inv_bsum > 0, inv_bsum, 1.0))
+        open_len = integrate(Xf[:, q], za, zb, "open", kwx)
+        b_sum = integrate(Xf[:, q], za, zb, "b", kwx)
+        ok = open_len > 0
+        inv_bsum += np.where(ok, open_len / np.where(ok, b_sum, 1.0), 0.0)
+        seen += ok
+    bx = np.where(seen > 0, seen / np.where(inv_bsum > 0, inv_bsum, 1.0), 0.0)
+
+    # --- rigid bodies, staircased at the nodes: a node strictly inside is decoupled (every face
+    #     touching it carries no flux), so the wall lies on the faces nearest the true surface;
+    #     (a partly open face around a full-capacity node would ring at low frequency)
+    rigid = _rigid_nodes(scene, xn, zn, dom_x)
+    x_reach = z_reach = None
+    if rigid.any():
+        M = tile.order // 2
+        x_reach, z_reach = _face_reach(rigid, M, 1), _face_reach(rigid, M, 0)
+        bx = np.where(x_reach == 0, 0.0, bx)
+        bz = np.where(z_reach == 0, 0.0, bz)
+        K = np.where(rigid, 0.0, K)                 # not unknowns: p stays 0, and no face reads it
+        if L:
+            w = np.where(rigid[None], 0.0, w)
     taus = relax.taus if relax is not None else np.zeros(0)
-    return MediumGrid(k_unrelaxed=K, bx=bx, bz=bz, weights=w if L else None, taus=taus, averaging=averaging)
+    return MediumGrid(k_unrelaxed=K, bx=bx, bz=bz, weights=w if L else None, taus=taus, averaging=averaging,
+                      x_reach=x_reach, z_reach=z_reach)
+
+
+def _face_reach(rigid: np.ndarray, M: int, axis: int) -> np.ndarray:
+    """Per face along ``axis`` (1: x-faces [nz1, nx1 − 1], 0: z-faces [nz1 − 1, nx1]), the widest
+    half-stencil m ≤ M whose nodes f ± (m − ½) are all outside rigid bodies (0: a wall face).
+    Beyond the tile's edges the nodes mirror the inner ones."""
+    pad = [(0, 0), (0, 0)]
+    pad[axis] = (M, M)
+    rp = np.pad(rigid, pad, mode="symmetric")
+    n = rigid.shape[axis] - 1
+    reach = np.zeros(np.take(rigid, np.arange(n), axis=axis).shape, dtype=np.int32)
+    ok = np.ones_like(reach, dtype=bool)
+    for m in range(1, M + 1):
+        lo = np.take(rp, np.arange(n) + M - m + 1, axis=axis)
+        hi = np.take(rp, np.arange(n) + M + m, axis=axis)
+        ok &= ~lo & ~hi
+        reach += ok
+    return reach
 
 
 @dataclass(frozen=True)
@@ -362,11 +415,26 @@ def _value(what, prop: _Props, length: np.ndarray):
         return prop.inv_k * length
     if what == "fluid":
         return length if prop.active else 0.0 * length
-    if what == "rho":
-        return np.where(length > 0, np.inf, 0.0) if prop.rho == np.inf else prop.rho * length
+    if what == "open":                # length of anything but a rigid body
+        return 0.0 * length if prop.rho == np.inf else length
+    if what == "rho":                 # over the open part
+        return 0.0 * length if prop.rho == np.inf else prop.rho * length
     if what == "b":
         return prop.b * length
     return prop.weights[what[1]] * length
+
+
+def _rigid_nodes(scene, xn, zn, dom_x) -> np.ndarray:
+    """Nodes inside a rigid object, or strictly below a rigid seabed."""
+    X, Z = np.meshgrid(np.clip(xn, *dom_x), zn)
+    out = np.zeros(X.shape, dtype=bool)
+    for ob in getattr(scene, "objects", ()):
+        if ob.material == "rigid":
+            out |= np.asarray(ob.contains(X, Z), dtype=bool)
+    sb = scene.seabed
+    if sb is not None and sb.kind == "rigid":
+        out |= Z > np.asarray(sb.shape.depth(np.clip(xn, *dom_x)))[None, :]
+    return out
 
 
 def _released_nodes(scene, xn, zn, dom_x) -> np.ndarray:

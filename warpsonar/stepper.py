@@ -38,6 +38,7 @@ from .kernels.mask import seabed_mask_kernels
 from .kernels.pml import pml_kernels
 from .kernels.points import point_kernels
 from .kernels.update import update_kernels
+from .stencils import staggered_coefficients
 
 log = logging.getLogger("warpsonar")
 
@@ -283,13 +284,63 @@ class TileStepper:
         if L:
             decay = np.exp(-dt / medium.taus)
             self.xi = wp.zeros((L, nz1, nx1), dtype=T, device=dev)
-            self.w_relax = arr((1 - decay)[:, None, None] * medium.weights * dt * dt)
+            self.w_relax = arr(0.5 * (1 - decay)[:, None, None] * medium.weights * dt * dt)
             self.decay = arr(decay)
         else:                                   # 1-element stand-ins, unused by the lossless kernels
             self.xi = wp.zeros((1, 1, 1), dtype=T, device=dev)
             self.w_relax = wp.zeros((1, 1, 1), dtype=T, device=dev)
             self.decay = wp.zeros(1, dtype=T, device=dev)
         self._dk = density_kernels(t.order, self.dtype, L)
+        self._walls = self._wall_lists(medium, T, npt) if medium.x_reach is not None else None
+
+    def _wall_lists(self, medium, T, npt) -> dict:
+        """Faces with a reduced stencil next to rigid bodies, the nodes whose divergence reads
+        them, and the reach of every face in the fluxes' index space (kernels/density.py)."""
+        t, dev = self.tile, self.device
+        nz1, nx1 = t.shape
+        M = t.halo
+        # ghost faces mirror the inner ones (face −1−k ↔ k), their reach with them
+        ox = np.pad(medium.x_reach.astype(np.int32), ((0, 0), (M, M)), mode="symmetric")
+        oz = np.pad(medium.z_reach.astype(np.int32), ((M, M), (0, 0)), mode="symmetric")
+        faces = [(0, j, i, medium.x_reach[j, i]) for j, i in zip(*np.nonzero(
+                    (medium.x_reach < M) & (medium.x_reach > 0)))]
+        faces += [(1, j, i, medium.z_reach[j, i]) for j, i in zip(*np.nonzero(
+                    (medium.z_reach < M) & (medium.z_reach > 0)))]
+        rx, rz = ox < M, oz < M
+        node = np.zeros((nz1, nx1), dtype=bool)
+        for m in range(1, M + 1):            # node (j, i) reads x-faces i+m−1 and i−m (padded: +M)
+            node |= rx[:, M + m - 1:M + m - 1 + nx1] | rx[:, M - m:M - m + nx1]
+            node |= rz[M + m - 1:M + m - 1 + nz1, :] | rz[M - m:M - m + nz1, :]
+        node &= medium.k_unrelaxed > 0
+        beta = [staggered_coefficients(2 * m) for m in range(1, M + 1)]
+        table = np.zeros((M + 1, M))
+        for m in range(1, M + 1):
+            table[m, :m] = beta[m - 1]
+        ia = lambda a: wp.array(np.asarray(a, dtype=np.int32), dtype=int, device=dev)
+        fa = np.array(faces, dtype=np.int64).reshape(-1, 4)
+        nj, ni = np.nonzero(node)
+        return dict(ox=ia(ox), oz=ia(oz), table=wp.array(table.astype(npt), dtype=T, device=dev),
+                    faces=fa, nodes=np.stack([nj, ni], axis=1))
+
+    def _wall_launches(self, rec, cur, prev, r0: int, r1: int):
+        """The rigid-wall face and node corrections of rows [r0, r1) (none: two empty lists)."""
+        W, D, dev = self._walls, self._dk, self.device
+        if W is None:
+            return [], []
+        ia = lambda a: wp.array(np.ascontiguousarray(a, dtype=np.int32), dtype=int, device=dev)
+        fa = W["faces"][(W["faces"][:, 1] >= r0) & (W["faces"][:, 1] < r1)] if len(W["faces"]) else W["faces"]
+        na = W["nodes"][(W["nodes"][:, 0] >= r0) & (W["nodes"][:, 0] < r1)]
+        faces, nodes = [], []
+        if len(fa):
+            arrs = [ia(fa[:, k]) for k in range(4)]
+            self._keep += arrs
+            faces.append(rec(D.wall_faces, len(fa), [cur, self.fx, self.fz, self.bx, self.bz, *arrs, W["table"]]))
+        if len(na):
+            arrs = [ia(na[:, 0]), ia(na[:, 1])]
+            self._keep += arrs
+            nodes.append(rec(D.wall_nodes, len(na), [self.fx, self.fz, prev, self.kt, self.xi, self.w_relax,
+                                                      self.decay, *arrs, W["ox"], W["oz"], W["table"]]))
+        return faces, nodes
 
     def _density_strip(self, side, nodes, faces, T, npt) -> _Strip:
         """One absorbing strip of a variable-density tile: ψ on its N faces, ζ on its N nodes."""
@@ -378,6 +429,7 @@ class TileStepper:
             kern.module.load(dev, 1 if dev.is_cpu else 256)
         rec = lambda kern, dim, inputs: wp.launch(kern, dim=dim, inputs=inputs, device=dev, record_cmd=True)
         self._sample, self._fill, self._inject, self._mask = [], [], [], []
+        self._keep = []                     # index arrays the recorded launches refer to
         cell = self.form == "cell"
         split = self._row_split(nz1, D.band, margin=1) if not cell else [0, nz1]
         nthreads = len(split) - 1
@@ -409,12 +461,12 @@ class TileStepper:
                         faces.append(rec(D.psi_x, (r1 - r0, st.n), [cur, self.fx, self.bx, st.psi, fa, fb, fk,
                                                                      st.wall, r0]))
                         nodes.append(rec(D.zeta_x, (r1 - r0, st.n), [self.fx, prev, self.kt, self.xi, self.w_relax,
-                                                                     st.zeta, na, nb, nk, st.start, r0]))
+                                                                     self.decay, st.zeta, na, nb, nk, st.start, r0]))
                     elif r0 <= st.start < r1:           # a z-strip belongs to the rows' owner
                         faces.append(rec(D.psi_z, (st.n, nx1), [cur, self.fz, self.bz, st.psi, fa, fb, fk,
                                                                 st.wall, 0]))
                         nodes.append(rec(D.zeta_z, (st.n, nx1), [self.fz, prev, self.kt, self.xi, self.w_relax,
-                                                                 st.zeta, na, nb, nk, st.start, 0]))
+                                                                 self.decay, st.zeta, na, nb, nk, st.start, 0]))
                 ghosts = []
                 for side, sign in enumerate(face_sign):
                     if sign == 0:
@@ -425,7 +477,8 @@ class TileStepper:
                     elif (side == 0 and r0 == 0) or (side == 1 and r1 == nz1):
                         ghosts.append(rec(D.ghost_faces, (M, nx1), [self.fx, self.fz, side, self._np(sign),
                                                                     nz1, nx1, 0]))
-                per_worker[w][parity] = [flux + faces + ghosts, upd + nodes]
+                wall_f, wall_n = self._wall_launches(rec, cur, prev, r0, r1)
+                per_worker[w][parity] = [flux + faces + wall_f + ghosts, upd + nodes + wall_n]
             if self._src_rows is not None:
                 self._inject.append(rec(pk["inject_sources"], self._src_rows.shape[0],
                                         [self._src_rows, self._src_cols, self._src_w, self._src_id,

@@ -185,3 +185,66 @@ def test_time_step_bound_is_the_staggered_cfl_limit_in_a_uniform_medium():
     assert med.max_time_step(4, tile.spacing) * 1500.0 / 1e-3 == pytest.approx(staggered_cfl_limit(4), rel=1e-12)
     assert staggered_cfl_limit(4) == pytest.approx(0.6061, abs=1e-4)      # brief §3
     assert staggered_cfl_limit(8) == pytest.approx(0.5497, abs=1e-4)
+
+
+@pytest.mark.parametrize("order", [2, 4, 8])
+@pytest.mark.parametrize("form", ["cell", "rows"])
+def test_energy_is_conserved_around_a_rigid_body(order, form):
+    """A rigid blob inside the box: faces whose stencils would reach into it use narrower
+    stencils and the nodes reading them are corrected (kernels/density.py); the operator stays
+    symmetric, so the discrete energy over the open nodes is conserved, and nothing inside the
+    body moves."""
+    from warpsonar.media import _face_reach
+
+    rng = np.random.default_rng(order)
+    tile = Tile(x=(0.0, 0.03), z=(0.0, 0.024), nx=30, nz=24, order=order)
+    nz1, nx1 = tile.shape
+    Z, X = np.mgrid[0:nz1, 0:nx1]
+    rigid = (X - 14.3) ** 2 + (Z - 11.6) ** 2 <= 5.2 ** 2
+    rho = np.where(rng.random((nz1, nx1)) > 0.5, 1000.0, 1900.0)
+    c = np.where(rng.random((nz1, nx1)) > 0.5, 1500.0, 1700.0)
+    M = order // 2
+    xr, zr = _face_reach(rigid, M, 1), _face_reach(rigid, M, 0)
+    bx = np.where(xr == 0, 0.0, 2 / (rho[:, 1:] + rho[:, :-1]))
+    bz = np.where(zr == 0, 0.0, 2 / (rho[1:] + rho[:-1]))
+    K = np.where(rigid, 0.0, rho * c * c)
+    med = MediumGrid(k_unrelaxed=K, bx=bx, bz=bz, weights=None, taus=np.zeros(0), averaging="harmonic",
+                     x_reach=xr, z_reach=zr)
+    assert 0 < np.count_nonzero((xr > 0) & (xr < M)) or order == 2
+    dt = 0.9 * med.max_time_step(order, tile.spacing)
+    bnd = SimpleNamespace(**{k: "pressure-release" for k in ("top", "bottom", "left", "right")})
+    st = TileStepper(tile, bnd, None, dt, 4, None, (), dtype="float64", form=form, medium=med)
+    p0 = np.where(rigid, 0.0, rng.standard_normal(tile.shape))
+    p0[0] = p0[-1] = p0[:, 0] = p0[:, -1] = 0.0
+    st.set_fields(p0, p0)
+    open_ = ~rigid & (K > 0)
+    open_[0] = open_[-1] = open_[:, 0] = open_[:, -1] = False
+    # the energy: Σ (Δp)²/(Δt² K) + Σ_faces B (G pⁿ⁺¹)(G pⁿ), G the reduced-stencil gradient
+    beta_of = {m: staggered_coefficients(2 * m) for m in range(1, M + 1)}
+
+    def grad(p):
+        P = -np.pad(p, M, mode="reflect")     # odd mirror beyond the p = 0 sides
+        P[M:-M, M:-M] = p
+        gx = np.zeros((nz1, nx1 - 1))
+        gz = np.zeros((nz1 - 1, nx1))
+        for m_r in range(1, M + 1):
+            cx = sum(b * (P[M:-M, M + m:M + m + nx1 - 1] - P[M:-M, M - m + 1:M - m + nx1]) for m, b in enumerate(beta_of[m_r], 1))
+            cz = sum(b * (P[M + m:M + m + nz1 - 1, M:-M] - P[M - m + 1:M - m + nz1, M:-M]) for m, b in enumerate(beta_of[m_r], 1))
+            gx = np.where(xr == m_r, cx, gx)
+            gz = np.where(zr == m_r, cz, gz)
+        return gx, gz
+
+    def energy():
+        a, b = st.pressure_previous(), st.pressure()
+        ga, gb = grad(a), grad(b)
+        kin = np.sum(np.where(open_, (b - a) ** 2 / (dt * dt * np.where(K > 0, K, 1.0)), 0.0))
+        pot = np.sum(bx / tile.dx ** 2 * ga[0] * gb[0]) + np.sum(bz / tile.dz ** 2 * ga[1] * gb[1])
+        return 0.5 * (kin + pot)
+
+    st.step()
+    e0 = energy()
+    for _ in range(3000):
+        st.step()
+    assert abs(energy() / e0 - 1) <= 1e-10
+    assert np.all(st.pressure()[rigid] == 0.0)
+    st.close()

@@ -8,12 +8,14 @@ with β_m the staggered first-derivative coefficients of order 2M
     pass 1 (faces):  Fx[j, i+½] = Bx[j, i+½] Σ_m β_m (p[j, i+m] − p[j, i−m+1])
                      Fz[j+½, i] = Bz[j+½, i] Σ_m β_m (p[j+m, i] − p[j−m+1, i])
     pass 2 (nodes):  δ[j, i] = Σ_m β_m (Fx[j, i+m−½] − Fx[j, i−m+½] + Fz[j+m−½, i] − Fz[j−m+½, i])
-                     ξ_l ← e_l ξ_l + W_l δ                      (l = 1..L, lossy media only)
+                     ξ_l = η_l + W_l δ,   η_l ← e_l η_l + (1 + e_l) W_l δ   (l = 1..L, lossy only)
                      q[j, i] ← 2 p[j, i] − q[j, i] + Kt[j, i] δ − Σ_l ξ_l
 
 with p = pⁿ, q = pⁿ⁻¹ on entry and pⁿ⁺¹ on exit, Bx = b/Δx², Bz = b/Δz² (face-averaged,
 warpsonar/media.py), Kt = Δt² K_U and, for L relaxation mechanisms (standard linear solids,
-constant Q over the band), e_l = exp(−Δt/τ_l) and W_l = (1 − e_l) Δt² K_R φ_l. D⁻ = −(D⁺)ᵀ,
+constant Q over the band), e_l = exp(−Δt/τ_l) and W_l = (1 − e_l) Δt² K_R φ_l / 2: the memory
+ξ_l' = −ξ_l/τ_l + (K_R φ_l/τ_l) δ integrated exactly for δ linear over a step,
+ξⁿ = e ξⁿ⁻¹ + W (δⁿ + δⁿ⁻¹) (second order), stored as η = ξ − W δ so that no δⁿ⁻¹ is kept. D⁻ = −(D⁺)ᵀ,
 so the operator K·D⁻(B D⁺) is self-adjoint in the 1/K-weighted inner product: the leapfrog
 conserves a discrete energy and is stable for Δt below the limit of its largest eigenvalue.
 
@@ -25,7 +27,13 @@ constant-density update (kernels/boundary.py).
 Absorbing strips (staggered CPML, warpsonar/pml.py): pass 1b on the strip's faces recomputes
 d = Σ β_m(…) and sets ψ ← b ψ + a d, F = B (d/κ + ψ); pass 2b on its nodes takes
 d = Σ β_m(F…) along the strip's axis, ζ ← b ζ + a d and adds E = (1/κ − 1) d + ζ to δ:
-q += Kt E − Σ_l W_l E, ξ_l += W_l E.
+q += Kt E − Σ_l W_l E, η_l += (1 + e_l) W_l E.
+
+Rigid walls (pass 1c, 2c): a face whose stencil would read a node inside a rigid body uses the
+widest staggered stencil that does not (order 2m, m = ``reach`` ≤ M; reach 0: no flux), and
+every node whose divergence reads such a face is corrected by
+Σ_m (β_m^(reach) − β_m) (F_{f+} − …) — the divergence stays minus the transpose of the
+gradient, so the operator stays symmetric (stable) and no value inside the body is read.
 
 Forms: the interior passes have a per-cell Warp kernel (CUDA) and a row-band kernel running a
 native C++ loop (CPU); the ghost-face fill and the strip corrections are Warp kernels over
@@ -79,11 +87,13 @@ class DensityKernels:
     psi_z: wp.Kernel
     zeta_x: wp.Kernel
     zeta_z: wp.Kernel
+    wall_faces: wp.Kernel
+    wall_nodes: wp.Kernel
     band: int = ROW_BAND
 
     def all(self) -> tuple:
         return (self.flux_cell, self.flux_rows, self.update_cell, self.update_rows, self.ghost_faces,
-                self.psi_x, self.psi_z, self.zeta_x, self.zeta_z)
+                self.psi_x, self.psi_z, self.zeta_x, self.zeta_z, self.wall_faces, self.wall_nodes)
 
 
 def _lit(ctype):
@@ -128,7 +138,7 @@ def _update_snippet(order: int, ctype: str, mechanisms: int) -> str:
         lossy = "\n".join(
             f"""            {{ {T}* __restrict__ x = ({T}*)xi.data + {l}L * plane + (long)r * nx1;
               const {T}* __restrict__ ww = (const {T}*)w.data + {l}L * plane + (long)r * nx1;
-              const {T} v = e{l} * x[i] + ww[i] * d; x[i] = v; acc -= v; }}"""
+              const {T} v = x[i] + ww[i] * d; acc -= v; x[i] = e{l} * x[i] + (({T})1 + e{l}) * ww[i] * d; }}"""
             for l in range(mechanisms))
     decays = "".join(f"    const {T} e{l} = ((const {T}*)decay.data)[{l}];\n" for l in range(mechanisms))
     return f"""
@@ -212,9 +222,9 @@ def density_kernels(order: int, dtype: str = "float32", mechanisms: int = 0) -> 
             d += T(wp.static(beta[m - 1])) * (fx[j, c + m - 1] - fx[j, c - m] + fz[r + m - 1, i] - fz[r - m, i])
         acc = kt[j, i] * d
         for l in range(wp.static(L)):
-            v = decay[l] * xi[l, j, i] + w[l, j, i] * d
-            xi[l, j, i] = v
-            acc -= v
+            eta = xi[l, j, i]
+            acc -= eta + w[l, j, i] * d
+            xi[l, j, i] = decay[l] * eta + (T(1.0) + decay[l]) * w[l, j, i] * d
         q[r, c] = T(2.0) * p[r, c] - q[r, c] + acc
 
     def update_native(p: wp.array2d(dtype=T), q: wp.array2d(dtype=T), fx: wp.array2d(dtype=T),
@@ -279,18 +289,18 @@ def density_kernels(order: int, dtype: str = "float32", mechanisms: int = 0) -> 
         fz[r, i] = bz[j, i] * (ik[f] * d + s)
 
     def _lossy_add(q: wp.array2d(dtype=T), kt: wp.array2d(dtype=T), xi: wp.array3d(dtype=T),
-                   w: wp.array3d(dtype=T), j: int, i: int, e: T):
+                   w: wp.array3d(dtype=T), decay: wp.array(dtype=T), j: int, i: int, e: T):
         acc = kt[j, i] * e
         for l in range(wp.static(L)):
             v = w[l, j, i] * e
-            xi[l, j, i] = xi[l, j, i] + v
+            xi[l, j, i] = xi[l, j, i] + (T(1.0) + decay[l]) * v
             acc -= v
         q[j + M, i + M] = q[j + M, i + M] + acc
 
     lossy_add = wp.func(named(_lossy_add, "lossy_add"), module="unique")
 
     def zeta_x(fx: wp.array2d(dtype=T), q: wp.array2d(dtype=T), kt: wp.array2d(dtype=T),
-               xi: wp.array3d(dtype=T), w: wp.array3d(dtype=T), zeta: wp.array2d(dtype=T),
+               xi: wp.array3d(dtype=T), w: wp.array3d(dtype=T), decay: wp.array(dtype=T), zeta: wp.array2d(dtype=T),
                a: wp.array(dtype=T), b: wp.array(dtype=T), ik: wp.array(dtype=T), start: int, o0: int):
         t, n = wp.tid()
         j = o0 + t
@@ -301,10 +311,10 @@ def density_kernels(order: int, dtype: str = "float32", mechanisms: int = 0) -> 
             d += T(wp.static(beta[m - 1])) * (fx[j, c + m - 1] - fx[j, c - m])
         z = b[n] * zeta[j, n] + a[n] * d
         zeta[j, n] = z
-        lossy_add(q, kt, xi, w, j, i, (ik[n] - T(1.0)) * d + z)
+        lossy_add(q, kt, xi, w, decay, j, i, (ik[n] - T(1.0)) * d + z)
 
     def zeta_z(fz: wp.array2d(dtype=T), q: wp.array2d(dtype=T), kt: wp.array2d(dtype=T),
-               xi: wp.array3d(dtype=T), w: wp.array3d(dtype=T), zeta: wp.array2d(dtype=T),
+               xi: wp.array3d(dtype=T), w: wp.array3d(dtype=T), decay: wp.array(dtype=T), zeta: wp.array2d(dtype=T),
                a: wp.array(dtype=T), b: wp.array(dtype=T), ik: wp.array(dtype=T), start: int, o0: int):
         n, t = wp.tid()
         i = o0 + t
@@ -315,10 +325,53 @@ def density_kernels(order: int, dtype: str = "float32", mechanisms: int = 0) -> 
             d += T(wp.static(beta[m - 1])) * (fz[r + m - 1, i] - fz[r - m, i])
         z = b[n] * zeta[n, i] + a[n] * d
         zeta[n, i] = z
-        lossy_add(q, kt, xi, w, j, i, (ik[n] - T(1.0)) * d + z)
+        lossy_add(q, kt, xi, w, decay, j, i, (ik[n] - T(1.0)) * d + z)
+
+    # ------------------------------------------------------------------ rigid walls
+    # table[m_reach, m - 1] = β_m of the order-2·m_reach staggered stencil (row 0: no flux)
+    def wall_faces(p: wp.array2d(dtype=T), fx: wp.array2d(dtype=T), fz: wp.array2d(dtype=T),
+                   bx: wp.array2d(dtype=T), bz: wp.array2d(dtype=T), axis: wp.array(dtype=int),
+                   fj: wp.array(dtype=int), fi: wp.array(dtype=int), reach: wp.array(dtype=int),
+                   table: wp.array2d(dtype=T)):
+        """Recompute the listed faces with their reduced stencils."""
+        k = wp.tid()
+        j = fj[k]
+        i = fi[k]
+        mr = reach[k]
+        r = j + M
+        c = i + M
+        d = T(0.0)
+        if axis[k] == 0:
+            for m in range(1, wp.static(M + 1)):
+                d += table[mr, m - 1] * (p[r, c + m] - p[r, c - m + 1])
+            fx[j, c] = bx[j, i] * d
+        else:
+            for m in range(1, wp.static(M + 1)):
+                d += table[mr, m - 1] * (p[r + m, c] - p[r - m + 1, c])
+            fz[r, i] = bz[j, i] * d
+
+    def wall_nodes(fx: wp.array2d(dtype=T), fz: wp.array2d(dtype=T), q: wp.array2d(dtype=T),
+                   kt: wp.array2d(dtype=T), xi: wp.array3d(dtype=T), w: wp.array3d(dtype=T),
+                   decay: wp.array(dtype=T), nj: wp.array(dtype=int), ni: wp.array(dtype=int),
+                   ox: wp.array2d(dtype=int), oz: wp.array2d(dtype=int), table: wp.array2d(dtype=T)):
+        """Add Σ_m (β_m^(reach of the face) − β_m) × (±F) to the listed nodes' divergence
+        (``ox``/``oz``: the reach of every face, in the fluxes' index space)."""
+        k = wp.tid()
+        j = nj[k]
+        i = ni[k]
+        r = j + M
+        c = i + M
+        e = T(0.0)
+        for m in range(1, wp.static(M + 1)):
+            full = T(wp.static(beta[m - 1]))
+            e += (table[ox[j, c + m - 1], m - 1] - full) * fx[j, c + m - 1]
+            e -= (table[ox[j, c - m], m - 1] - full) * fx[j, c - m]
+            e += (table[oz[r + m - 1, i], m - 1] - full) * fz[r + m - 1, i]
+            e -= (table[oz[r - m, i], m - 1] - full) * fz[r - m, i]
+        lossy_add(q, kt, xi, w, decay, j, i, e)
 
     k = {}
-    for fn, name in ((flux_cell, "flux_cell"), (flux_rows, "flux_rows"), (update_cell, "update_cell"),
+    for fn, name in ((flux_cell, "flux_cell"), (wall_faces, "wall_faces"), (wall_nodes, "wall_nodes"), (flux_rows, "flux_rows"), (update_cell, "update_cell"),
                      (update_rows, "update_rows"), (ghost_faces, "ghost_faces"), (psi_x, "psi_x"),
                      (psi_z, "psi_z"), (zeta_x, "zeta_x"), (zeta_z, "zeta_z")):
         k[name] = wp.kernel(named(fn, f"density_{name}"), **opts)
