@@ -90,7 +90,8 @@ def _stepper_bytes(sim_like) -> int:
     n_samples, n_src, n_rec = sim_like["n_samples"], sim_like["n_sources"], sim_like["n_receivers"]
     rows, cols = t.padded_shape
     total = 2 * rows * cols * it                                      # pⁿ, pⁿ⁻¹ with ghost nodes
-    total += (t.cells if sim_like["field"] else 1) * it               # (cΔt)² per node, or a 1x1 stand-in
+    if not sim_like.get("density"):
+        total += (t.cells if sim_like["field"] else 1) * it           # (cΔt)² per node, or a 1x1 stand-in
     total += 4 + it + 4                                               # clock, max, non-finite flag
     e = sim_like["source_entries"]
     if n_src:
@@ -103,17 +104,51 @@ def _stepper_bytes(sim_like) -> int:
     return total
 
 
+def _density_bytes(tile: Tile, it: int, medium) -> int:
+    """Device bytes of a variable-density tile's own arrays (TileStepper._density_arrays and
+    _wall_lists): fluxes with ghost faces, face buoyancies, Kt, relaxation memories, walls."""
+    nz1, nx1 = tile.shape
+    m = tile.halo
+    L = medium.mechanisms
+    total = it * (nz1 * (nx1 - 1 + 2 * m) + (nz1 - 1 + 2 * m) * nx1)           # fluxes
+    total += it * (nz1 * (nx1 - 1) + (nz1 - 1) * nx1 + nz1 * nx1)               # B and Kt
+    total += it * (2 * L * nz1 * nx1 + L) if L else it * 3                      # ξ, W, e (or stand-ins)
+    if medium.x_reach is not None:
+        total += 4 * (nz1 * (nx1 - 1 + 2 * m) + (nz1 - 1 + 2 * m) * nx1) + it * (m + 1) * m
+        faces = [np.count_nonzero((r > 0) & (r < m)) for r in (medium.x_reach, medium.z_reach)]
+        total += 4 * 4 * sum(faces) + 4 * 2 * _wall_node_count(medium, m)        # index lists
+    return total
+
+
+def _wall_node_count(medium, m: int) -> int:
+    """Nodes whose divergence reads a narrowed face (as TileStepper._wall_lists)."""
+    ox = np.pad(medium.x_reach, ((0, 0), (m, m)), mode="symmetric") < m
+    oz = np.pad(medium.z_reach, ((m, m), (0, 0)), mode="symmetric") < m
+    nz1, nx1 = medium.k_unrelaxed.shape
+    node = np.zeros((nz1, nx1), dtype=bool)
+    for k in range(1, m + 1):
+        node |= ox[:, m + k - 1:m + k - 1 + nx1] | ox[:, m - k:m - k + nx1]
+        node |= oz[m + k - 1:m + k - 1 + nz1, :] | oz[m - k:m - k + nz1, :]
+    return int(np.count_nonzero(node & (medium.k_unrelaxed > 0)))
+
+
 def plan_scene(scene, device: str = "cpu", calibrate: bool = True, courant: float | None = None) -> Plan:
-    """The :class:`Plan` of a scene's run on ``device``; nothing of the grid is allocated
-    (a calibration, if asked for, runs a small tile of the same kernels)."""
-    from .simulation import time_stepping
+    """The :class:`Plan` of a scene's run on ``device``; nothing of the grid is allocated on
+    the device (a variable-density scene builds its material arrays on the host: the time step
+    depends on them; a calibration, if asked for, runs a small tile of the same kernels)."""
+    from .simulation import needs_density, time_stepping
 
     g = scene.grid
     tile = single_tile(scene)
     r = g.courant if courant is None else courant
-    c_nodes, c_max, dt, steps = time_stepping(scene, tile, r)
+    medium = None
+    if needs_density(scene):
+        from .media import medium_grid
+
+        medium = medium_grid(scene, tile, averaging=g.averaging)
+    c_nodes, c_max, dt, steps = time_stepping(scene, tile, r, medium)
     it = 4 if g.dtype == "float32" else 8
-    field = not np.isscalar(c_nodes)
+    field = medium is None and not np.isscalar(c_nodes)
     m = tile.halo
     pml_sides = [s for s, n in zip(("top", "bottom", "left", "right"), tile.pml) if n]
     nz1, nx1 = tile.shape
@@ -121,10 +156,13 @@ def plan_scene(scene, device: str = "cpu", calibrate: bool = True, courant: floa
     for side in pml_sides:
         n = tile.pml[("top", "bottom", "left", "right").index(side)]
         along = nz1 if side in ("left", "right") else nx1
-        layer_bytes += it * (along * (n + 2 * m) + along * n + 4 * n)
+        if medium is None:
+            layer_bytes += it * (along * (n + 2 * m) + along * n + 4 * n)
+        else:                                   # ψ on the faces, ζ on the nodes, 6 profiles
+            layer_bytes += it * (2 * along * n + 6 * n)
     stencils = [point_stencil(tile, scene.boundary, *s.position, g.interpolation) for s in scene.sources]
     rec = [point_stencil(tile, scene.boundary, *p.position, g.interpolation) for p in scene.receivers]
-    seabed = scene.seabed is not None
+    seabed = scene.seabed is not None and medium is None
     if seabed:
         zb = scene.seabed.shape.depth(tile.x_nodes())
         seabed = bool(np.ceil((zb - tile.z[0]) / tile.dz - 1e-9).min() <= tile.nz)
@@ -132,22 +170,36 @@ def plan_scene(scene, device: str = "cpu", calibrate: bool = True, courant: floa
                                  n_receivers=len(rec), field=field,
                                  source_entries=sum(len(s.rows) for s in stencils),
                                  receiver_points=max((len(s.rows) for s in rec), default=1),
-                                 layer_bytes=layer_bytes, seabed=seabed))
+                                 layer_bytes=layer_bytes, seabed=seabed, density=medium is not None))
+    if medium is not None:
+        nbytes += _density_bytes(tile, it, medium)
     f_max = scene.max_frequency()
     ppw = scene.min_sound_speed() / (f_max * max(tile.dx, tile.dz))
     kind = "field" if field else "uniform"
-    kernels = [f"update o{tile.order} {g.dtype} {kind} (cell and row forms)", f"ghost fill h{m}",
-               f"sources and receivers {g.dtype}"]
     left_out = []
-    if not field:
-        left_out.append("sound-speed array: the water's sound speed is uniform (a scalar in the kernel)")
+    if medium is not None:
+        L = medium.mechanisms
+        kernels = [f"variable-density update o{tile.order} {g.dtype}, {L} relaxation mechanisms (cell and row "
+                   f"forms)", f"ghost fill h{m}", f"sources and receivers {g.dtype}"]
+        if not L:
+            left_out.append("relaxation memories: no material has attenuation > 0")
+        if medium.x_reach is not None:
+            kernels.append(f"rigid walls: {_wall_node_count(medium, m)} nodes next to narrowed stencils")
+        else:
+            left_out.append("rigid-wall corrections: no rigid body")
+    else:
+        kernels = [f"update o{tile.order} {g.dtype} {kind} (cell and row forms)", f"ghost fill h{m}",
+                   f"sources and receivers {g.dtype}"]
+        left_out.append("variable-density operator: one density, no losses, no objects")
+        if not field:
+            left_out.append("sound-speed array: the water's sound speed is uniform (a scalar in the kernel)")
     if pml_sides:
         kernels.append(f"absorbing layers o{tile.order} {g.dtype} {kind} ({', '.join(pml_sides)})")
     else:
         left_out.append("absorbing-layer kernels and memory: no side is absorbing")
     if seabed:
         kernels.append(f"pressure-release seabed h{m}")
-    else:
+    elif medium is None:
         left_out.append("seabed mask: no [seabed]")
     left_out.append("interface buffers: one tile")
     rate, how = None, ""

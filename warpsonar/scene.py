@@ -49,6 +49,7 @@ ORDERS = (2, 4, 6, 8)
 #: Largest stable r = c Δt / h of the leapfrog pressure form in 2-D (design brief §3).
 CFL_LIMITS_2D = {2: 0.7071, 4: 0.6124, 6: 0.5752, 8: 0.5546}
 DTYPES = ("float32", "float64")
+AVERAGINGS = ("harmonic", "staircase")
 INTERPOLATIONS = ("bilinear", "cubic", "quintic")
 BOUNDARY_KINDS = ("pressure-release", "rigid", "absorbing")
 DEFAULT_PPW = 20.0
@@ -724,7 +725,10 @@ class GridSpec:
     :meth:`Scene.max_frequency`, and slowest sound speed) and ``dx`` (node spacing, m); if
     neither is given, ``ppw = 20``. ``order`` of the space stencil: 2, 4, 6 or 8. ``courant``:
     the time step as a fraction of the CFL limit, in (0, 1). ``dtype``: "float32" or
-    "float64". ``interpolation`` of sources/receivers off the nodes: "bilinear", "cubic" or
+    "float64". ``averaging`` of materials where an interface cuts the cells of a
+    variable-density tile: "harmonic" (the interface at its exact position, warpsonar/media.py)
+    or "staircase" (each node and face takes the material at its own point, for comparison).
+    ``interpolation`` of sources/receivers off the nodes: "bilinear", "cubic" or
     "quintic". A ppw below 4 is logged as a warning.
     """
 
@@ -734,6 +738,7 @@ class GridSpec:
     courant: float = 0.5
     dtype: str = "float32"
     interpolation: str = "bilinear"
+    averaging: str = "harmonic"
 
     def __post_init__(self):
         pk, dk = key_name(self, "ppw"), key_name(self, "dx")
@@ -770,6 +775,7 @@ class GridSpec:
         _set(self, "courant", courant)
         check_string(self.dtype, key_name(self, "dtype"), DTYPES)
         check_string(self.interpolation, key_name(self, "interpolation"), INTERPOLATIONS)
+        check_string(self.averaging, key_name(self, "averaging"), AVERAGINGS)
 
     @property
     def cfl_limit(self) -> float:

@@ -35,7 +35,7 @@ _KEYS = {
                      "delays", "steer", "name"),
     "receiver": ("position", "name"),
     "receiver_array": ("centre", "count", "spacing", "orientation", "name"),
-    "grid": ("ppw", "dx", "order", "courant", "dtype", "interpolation"),
+    "grid": ("ppw", "dx", "order", "courant", "dtype", "interpolation", "averaging"),
     "time": ("duration",),
     "output": ("file", "snapshot_interval"),
     "seabed": ("kind", "depth", "profile", "file", "fractal", "sound_speed", "density", "attenuation",

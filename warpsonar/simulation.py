@@ -129,16 +129,17 @@ class Simulation:
     form: ``"rows"`` or ``"cell"`` to force one form of the update (tests compare them).
     courant: overrides ``scene.grid.courant`` (fraction of the CFL limit).
     allow_unstable: accept ``courant >= 1`` (to study instability; the blow-up check stays on).
-    averaging: how a variable-density tile averages materials where an interface cuts its cells:
-        ``"harmonic"`` (the interface at its exact position, warpsonar/media.py) or
-        ``"staircase"`` (each node and face takes the material at its own point).
+    averaging: overrides ``scene.grid.averaging``: how a variable-density tile averages
+        materials where an interface cuts its cells, ``"harmonic"`` (the interface at its exact
+        position, warpsonar/media.py) or ``"staircase"`` (each node and face takes the material
+        at its own point).
     time_step: a Δt (s) to use instead of courant × the limit (several runs compared sample by
         sample share one); refused above the stable limit unless ``allow_unstable``.
     """
 
     def __init__(self, scene, device: str = "cpu", tile: Tile | None = None, threads: int | None = None,
                  check_interval: int = 25, growth_limit: float = 1e3, form: str | None = None,
-                 courant: float | None = None, allow_unstable: bool = False, averaging: str = "harmonic",
+                 courant: float | None = None, allow_unstable: bool = False, averaging: str | None = None,
                  time_step: float | None = None):
         from . import device as _device
 
@@ -155,7 +156,7 @@ class Simulation:
         if needs_density(scene):
             from .media import medium_grid
 
-            self.medium = medium_grid(scene, t, averaging=averaging)
+            self.medium = medium_grid(scene, t, averaging=averaging or g.averaging)
         c_nodes, self.c_max, self.dt, self.steps = time_stepping(scene, t, self.courant, self.medium)
         if time_step is not None:
             limit = self.dt / self.courant

@@ -320,26 +320,23 @@ class TileStepper:
         fa = np.array(faces, dtype=np.int64).reshape(-1, 4)
         nj, ni = np.nonzero(node)
         return dict(ox=ia(ox), oz=ia(oz), table=wp.array(table.astype(npt), dtype=T, device=dev),
-                    faces=fa, nodes=np.stack([nj, ni], axis=1))
+                    faces=fa, nodes=np.stack([nj, ni], axis=1), rows={})
 
     def _wall_launches(self, rec, cur, prev, r0: int, r1: int):
         """The rigid-wall face and node corrections of rows [r0, r1) (none: two empty lists)."""
         W, D, dev = self._walls, self._dk, self.device
         if W is None:
             return [], []
-        ia = lambda a: wp.array(np.ascontiguousarray(a, dtype=np.int32), dtype=int, device=dev)
-        fa = W["faces"][(W["faces"][:, 1] >= r0) & (W["faces"][:, 1] < r1)] if len(W["faces"]) else W["faces"]
-        na = W["nodes"][(W["nodes"][:, 0] >= r0) & (W["nodes"][:, 0] < r1)]
-        faces, nodes = [], []
-        if len(fa):
-            arrs = [ia(fa[:, k]) for k in range(4)]
-            self._keep += arrs
-            faces.append(rec(D.wall_faces, len(fa), [cur, self.fx, self.fz, self.bx, self.bz, *arrs, W["table"]]))
-        if len(na):
-            arrs = [ia(na[:, 0]), ia(na[:, 1])]
-            self._keep += arrs
-            nodes.append(rec(D.wall_nodes, len(na), [self.fx, self.fz, prev, self.kt, self.xi, self.w_relax,
-                                                      self.decay, *arrs, W["ox"], W["oz"], W["table"]]))
+        if (r0, r1) not in W["rows"]:           # the index arrays of these rows, made once
+            ia = lambda a: wp.array(np.ascontiguousarray(a, dtype=np.int32), dtype=int, device=dev)
+            fa = W["faces"][(W["faces"][:, 1] >= r0) & (W["faces"][:, 1] < r1)]
+            na = W["nodes"][(W["nodes"][:, 0] >= r0) & (W["nodes"][:, 0] < r1)]
+            W["rows"][(r0, r1)] = ([ia(fa[:, k]) for k in range(4)] if len(fa) else None,
+                                   [ia(na[:, 0]), ia(na[:, 1])] if len(na) else None)
+        fa, na = W["rows"][(r0, r1)]
+        faces = [rec(D.wall_faces, fa[0].shape[0], [cur, self.fx, self.fz, self.bx, self.bz, *fa, W["table"]])] if fa else []
+        nodes = [rec(D.wall_nodes, na[0].shape[0], [self.fx, self.fz, prev, self.kt, self.xi, self.w_relax,
+                                                    self.decay, *na, W["ox"], W["oz"], W["table"]])] if na else []
         return faces, nodes
 
     def _density_strip(self, side, nodes, faces, T, npt) -> _Strip:
@@ -364,6 +361,10 @@ class TileStepper:
         arrays = [v for v in vars(self).values() if isinstance(v, wp.array)]
         if self._seabed is not None:
             arrays.append(self._seabed[0])
+        if getattr(self, "_walls", None) is not None:
+            W = self._walls
+            arrays += [W["ox"], W["oz"], W["table"]]
+            arrays += [a for pair in W["rows"].values() for group in pair if group for a in group]
         return sum(a.capacity for a in arrays) + self.pml_bytes
 
     @property
@@ -429,7 +430,6 @@ class TileStepper:
             kern.module.load(dev, 1 if dev.is_cpu else 256)
         rec = lambda kern, dim, inputs: wp.launch(kern, dim=dim, inputs=inputs, device=dev, record_cmd=True)
         self._sample, self._fill, self._inject, self._mask = [], [], [], []
-        self._keep = []                     # index arrays the recorded launches refer to
         cell = self.form == "cell"
         split = self._row_split(nz1, D.band, margin=1) if not cell else [0, nz1]
         nthreads = len(split) - 1
@@ -457,16 +457,22 @@ class TileStepper:
                 faces, nodes = [], []
                 for st in self.strips:
                     fa, fb, fk, na, nb, nk = st.coef
-                    if st.axis == "x":
+                    lossy = [self.kt, self.xi, self.w_relax, self.decay, st.zeta, na, nb, nk, st.start]
+                    if st.axis == "x" and cell:
                         faces.append(rec(D.psi_x, (r1 - r0, st.n), [cur, self.fx, self.bx, st.psi, fa, fb, fk,
                                                                      st.wall, r0]))
-                        nodes.append(rec(D.zeta_x, (r1 - r0, st.n), [self.fx, prev, self.kt, self.xi, self.w_relax,
-                                                                     self.decay, st.zeta, na, nb, nk, st.start, r0]))
-                    elif r0 <= st.start < r1:           # a z-strip belongs to the rows' owner
+                        nodes.append(rec(D.zeta_x, (r1 - r0, st.n), [self.fx, prev, *lossy, r0]))
+                    elif st.axis == "x":
+                        faces.append(rec(D.psi_x_rows, 1, [cur, self.fx, self.bx, st.psi, fa, fb, fk, st.wall,
+                                                           r0, r1, st.n]))
+                        nodes.append(rec(D.zeta_x_rows, 1, [self.fx, prev, *lossy, r0, r1, st.n]))
+                    elif r0 <= st.start < r1 and cell:  # a z-strip belongs to the rows' owner
                         faces.append(rec(D.psi_z, (st.n, nx1), [cur, self.fz, self.bz, st.psi, fa, fb, fk,
                                                                 st.wall, 0]))
-                        nodes.append(rec(D.zeta_z, (st.n, nx1), [self.fz, prev, self.kt, self.xi, self.w_relax,
-                                                                 self.decay, st.zeta, na, nb, nk, st.start, 0]))
+                        nodes.append(rec(D.zeta_z, (st.n, nx1), [self.fz, prev, *lossy, 0]))
+                    elif r0 <= st.start < r1:
+                        faces.append(rec(D.psi_z_rows, 1, [cur, self.fz, self.bz, st.psi, fa, fb, fk, st.wall, st.n]))
+                        nodes.append(rec(D.zeta_z_rows, 1, [self.fz, prev, *lossy, st.n]))
                 ghosts = []
                 for side, sign in enumerate(face_sign):
                     if sign == 0:

@@ -248,3 +248,39 @@ def test_energy_is_conserved_around_a_rigid_body(order, form):
     assert abs(energy() / e0 - 1) <= 1e-10
     assert np.all(st.pressure()[rigid] == 0.0)
     st.close()
+
+
+def _seabed_scene(dtype="float64"):
+    from warpsonar.scene import (Boundary, Circle, Domain, Fluid, GridSpec, OutputSpec, PointSource, Receiver,
+                                 Scene, SeabedSpec, TimeSpec, Water)
+    from warpsonar.seabed import FractalSeabed
+    from warpsonar.signals import Ricker
+
+    return Scene(domain=Domain((0.0, 0.08), (0.0, 0.06)), water=Water(1500.0, 1000.0),
+                 boundary=Boundary(top="pressure-release", bottom="absorbing", left="absorbing", right="rigid"),
+                 sources=(PointSource((0.03, 0.015), Ricker(60e3), "tx"),),
+                 receivers=(Receiver((0.05, 0.02), "rx"), Receiver((0.04, 0.045), "buried")),
+                 grid=GridSpec(ppw=10, order=4, courant=0.5, dtype=dtype), time=TimeSpec(8e-5),
+                 output=OutputSpec("unused.h5"),
+                 seabed=SeabedSpec(FractalSeabed(0.035, 1.5, 0.002, 0.04, (0.0, 0.08), seed=3),
+                                   kind="fluid", sediment=Fluid(1700.0, 1900.0, 0.5)),
+                 objects=(Circle((0.055, 0.034), 0.004, "rigid", name="cylinder"),))
+
+
+def test_whole_runs_agree_between_forms_and_threads():
+    """A rough lossy sediment, a rigid cylinder, absorbing layers crossing the interface: the
+    CPU form equals the CUDA form to 1e-12 (float64), and two threads equal one bit for bit."""
+    from warpsonar.simulation import Simulation
+
+    out = {}
+    for key, kw in (("cell", dict(form="cell", threads=1)), ("rows1", dict(form="rows", threads=1)),
+                    ("rows2", dict(form="rows", threads=2))):
+        sim = Simulation(_seabed_scene(), **kw)
+        if key == "rows2":
+            assert sim.stepper.threads_used == 2
+        out[key] = sim.run(progress=False).receiver_pressure
+        sim.close()
+    peak = np.abs(out["cell"]).max()
+    assert peak > 0
+    assert np.abs(out["cell"] - out["rows1"]).max() <= 1e-12 * peak
+    assert np.array_equal(out["rows1"], out["rows2"])

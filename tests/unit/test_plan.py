@@ -11,7 +11,11 @@ TONE = '{ type = "tone-burst", frequency = 75e3, cycles = 4 }'
 SEABED = '\n[seabed]\nkind = "pressure-release"\ndepth = 0.08\nfractal = { dimension = 1.5, rms = 0.003, outer_scale = 0.05 }\n'
 
 
-@pytest.mark.parametrize("variant", ["plain", "layers", "profile-float64", "seabed"])
+FLUID = ('\n[seabed]\ndepth = 0.08\nsound_speed = 1700.0\ndensity = 1900.0\nattenuation = 0.5\n'
+         '\n[[object]]\nshape = "circle"\ncentre = [0.05, 0.07]\nradius = 0.006\nmaterial = "rigid"\n')
+
+
+@pytest.mark.parametrize("variant", ["plain", "layers", "profile-float64", "seabed", "fluid-seabed"])
 def test_plan_counts_what_the_run_allocates(variant):
     kw = dict(sources=[(0.05, 0.03, TONE)], receivers=[(0.06, 0.04), (0.031, 0.0513)], grid="ppw = 12",
               duration=4e-5)
@@ -24,6 +28,8 @@ def test_plan_counts_what_the_run_allocates(variant):
         text = text.replace("sound_speed = 1500.0", "sound_speed = { z = [0.0, 0.1], c = [1500.0, 1540.0] }")
     if variant == "seabed":
         text += SEABED
+    if variant == "fluid-seabed":
+        text = scene_text(**dict(kw, bottom="absorbing", left="absorbing")) + FLUID
     scene = parse_scene(text)
     plan = plan_scene(scene, calibrate=False)
     sim = Simulation(scene)
@@ -36,8 +42,14 @@ def test_plan_counts_what_the_run_allocates(variant):
         sim.close()
     left = " ".join(plan.left_out)
     assert ("no side is absorbing" in left) == (variant in ("plain", "seabed"))
+    if variant == "fluid-seabed":
+        assert sim.medium.mechanisms == 3 and sim.medium.x_reach is not None
+        assert any("variable-density update" in k for k in plan.kernels)
+        assert any("rigid walls" in k for k in plan.kernels)
+        return
     assert ("uniform" in left) == (variant != "profile-float64")
     assert ("no [seabed]" in left) == (variant != "seabed")
+    assert "variable-density operator" in left
 
 
 def test_plan_calibrates_an_estimate_and_formats():

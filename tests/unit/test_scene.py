@@ -106,9 +106,9 @@ def test_unknown_key_with_suggestion():
 
 
 def test_unknown_key_without_close_match_lists_valid_keys():
-    msg = refused(edit("ppw = 20", "spacing = 20"))
-    assert "unknown key 'grid.spacing'" in msg
-    assert "ppw, dx, order, courant, dtype, interpolation" in msg
+    msg = refused(edit("ppw = 20", "mesh = 20"))
+    assert "unknown key 'grid.mesh'" in msg
+    assert "ppw, dx, order, courant, dtype, interpolation, averaging" in msg
 
 
 def test_wrong_type_or_unit():

@@ -35,9 +35,9 @@ every node whose divergence reads such a face is corrected by
 Σ_m (β_m^(reach) − β_m) (F_{f+} − …) — the divergence stays minus the transpose of the
 gradient, so the operator stays symmetric (stable) and no value inside the body is read.
 
-Forms: the interior passes have a per-cell Warp kernel (CUDA) and a row-band kernel running a
-native C++ loop (CPU); the ghost-face fill and the strip corrections are Warp kernels over
-their (few) faces and nodes, used by both devices.
+Forms: the interior passes and the strips have a per-cell Warp kernel (CUDA) and a kernel
+running a native C++ loop over rows (CPU); the ghost-face fill and the rigid-wall corrections
+are Warp kernels over their (few) faces and nodes, used by both devices.
 """
 
 from dataclasses import dataclass
@@ -72,7 +72,9 @@ class DensityKernels:
     (args ``p, fx, fz, bx, bz, first_band, nz1, nx1``); ``update_cell`` over ``(nz1, nx1)``;
     ``update_rows`` over bands (args ``p, q, fx, fz, kt, xi, w, decay, first_band, nz1, nx1``).
     ``ghost_faces`` over ``(M, o1 - o0)`` for one side (args ``fx, fz, side, sign, nz1, nx1, o0``).
-    Strips: ``psi_x``/``psi_z`` over the strip's faces, ``zeta_x``/``zeta_z`` over its nodes.
+    Strips: ``psi_x``/``psi_z`` over the strip's faces, ``zeta_x``/``zeta_z`` over its nodes
+    (CUDA form); ``*_rows``: the same as one native loop over the strip's rows [o0, o1) (x) or
+    all of it (z), launched over 1 (CPU form).
     """
 
     order: int
@@ -89,11 +91,16 @@ class DensityKernels:
     zeta_z: wp.Kernel
     wall_faces: wp.Kernel
     wall_nodes: wp.Kernel
+    psi_x_rows: wp.Kernel
+    psi_z_rows: wp.Kernel
+    zeta_x_rows: wp.Kernel
+    zeta_z_rows: wp.Kernel
     band: int = ROW_BAND
 
     def all(self) -> tuple:
         return (self.flux_cell, self.flux_rows, self.update_cell, self.update_rows, self.ghost_faces,
-                self.psi_x, self.psi_z, self.zeta_x, self.zeta_z, self.wall_faces, self.wall_nodes)
+                self.psi_x, self.psi_z, self.zeta_x, self.zeta_z, self.wall_faces, self.wall_nodes,
+                self.psi_x_rows, self.psi_z_rows, self.zeta_x_rows, self.zeta_z_rows)
 
 
 def _lit(ctype):
@@ -163,6 +170,108 @@ def _update_snippet(order: int, ctype: str, mechanisms: int) -> str:
     }}
 {_FTZ_OFF}
 """
+
+
+def _strip_snippets(order: int, ctype: str, mechanisms: int) -> dict[str, str]:
+    """Native loops of the strips' face (ψ) and node (ζ) passes."""
+    beta = staggered_coefficients(order)
+    M = order // 2
+    lit = _lit(ctype)
+    T = ctype
+    dpx = " + ".join(f"{lit(b)} * (pr[f + {m}] - pr[f - {m - 1}])" for m, b in enumerate(beta, 1))
+    dpz = " + ".join(f"{lit(b)} * (pr[i + {m} * sp] - pr[i - {m - 1} * sp])" for m, b in enumerate(beta, 1))
+    dfx = " + ".join(f"{lit(b)} * (fr[k + {m - 1}] - fr[k - {m}])" for m, b in enumerate(beta, 1))
+    dfz = " + ".join(f"{lit(b)} * (fr[i + {m - 1} * sf] - fr[i - {m} * sf])" for m, b in enumerate(beta, 1))
+    coef = f"""
+    const {T}* __restrict__ aa = (const {T}*)a.data;
+    const {T}* __restrict__ bb = (const {T}*)b.data;
+    const {T}* __restrict__ kk = (const {T}*)ik.data;
+"""
+    lossy = "".join(
+        f"""
+            {{ const {T} v = ((const {T}*)w.data)[{l}L * plane + idx] * e;
+              (({T}*)xi.data)[{l}L * plane + idx] += (({T})1 + ((const {T}*)decay.data)[{l}]) * v; acc -= v; }}"""
+        for l in range(mechanisms))
+    psi_x = f"""{_FTZ_ON}{coef}
+    const long sp = p.shape[1], sf = fx.shape[1];
+    for (int j = o0; j < o1; ++j) {{
+        const {T}* __restrict__ pr = (const {T}*)p.data + (long)(j + {M}) * sp + {M} + start;
+        {T}* __restrict__ fr = ({T}*)fx.data + (long)j * sf + {M} + start;
+        const {T}* __restrict__ br = (const {T}*)bx.data + (long)j * bx.shape[1] + start;
+        {T}* __restrict__ ps = ({T}*)psi.data + (long)j * n;
+        for (int f = 0; f < n; ++f) {{
+            const {T} d = {dpx};
+            const {T} v = bb[f] * ps[f] + aa[f] * d;
+            ps[f] = v;
+            fr[f] = br[f] * (kk[f] * d + v);
+        }}
+    }}
+{_FTZ_OFF}"""
+    psi_z = f"""{_FTZ_ON}{coef}
+    const long sp = p.shape[1], sf = fz.shape[1];
+    const int nx1 = fz.shape[1];
+    for (int f = 0; f < n; ++f) {{
+        const int j = start + f;
+        const {T}* __restrict__ pr = (const {T}*)p.data + (long)(j + {M}) * sp + {M};
+        {T}* __restrict__ fr = ({T}*)fz.data + (long)(j + {M}) * sf;
+        const {T}* __restrict__ br = (const {T}*)bz.data + (long)j * nx1;
+        {T}* __restrict__ ps = ({T}*)psi.data + (long)f * nx1;
+        const {T} af = aa[f], bf = bb[f], kf = kk[f];
+        for (int i = 0; i < nx1; ++i) {{
+            const {T} d = {dpz};
+            const {T} v = bf * ps[i] + af * d;
+            ps[i] = v;
+            fr[i] = br[i] * (kf * d + v);
+        }}
+    }}
+{_FTZ_OFF}"""
+    zeta_x = f"""{_FTZ_ON}{coef}
+    const long sf = fx.shape[1], sq = q.shape[1];
+    const int nz1 = kt.shape[0], nx1 = kt.shape[1];
+    const long plane = (long)nz1 * nx1;
+    (void)plane;
+    for (int j = o0; j < o1; ++j) {{
+        const {T}* __restrict__ fr = (const {T}*)fx.data + (long)j * sf + {M} + start;
+        {T}* __restrict__ qr = ({T}*)q.data + (long)(j + {M}) * sq + {M} + start;
+        const {T}* __restrict__ kr = (const {T}*)kt.data + (long)j * nx1 + start;
+        {T}* __restrict__ zr = ({T}*)zeta.data + (long)j * n;
+        for (int k = 0; k < n; ++k) {{
+            const {T} d = {dfx};
+            const {T} z = bb[k] * zr[k] + aa[k] * d;
+            zr[k] = z;
+            const {T} e = (kk[k] - ({T})1) * d + z;
+            {T} acc = kr[k] * e;
+            const long idx = (long)j * nx1 + start + k;
+            (void)idx;{lossy}
+            qr[k] += acc;
+        }}
+    }}
+{_FTZ_OFF}"""
+    zeta_z = f"""{_FTZ_ON}{coef}
+    const long sf = fz.shape[1], sq = q.shape[1];
+    const int nz1 = kt.shape[0], nx1 = kt.shape[1];
+    const long plane = (long)nz1 * nx1;
+    (void)plane;
+    for (int k = 0; k < n; ++k) {{
+        const int j = start + k;
+        const {T}* __restrict__ fr = (const {T}*)fz.data + (long)(j + {M}) * sf;
+        {T}* __restrict__ qr = ({T}*)q.data + (long)(j + {M}) * sq + {M};
+        const {T}* __restrict__ kr = (const {T}*)kt.data + (long)j * nx1;
+        {T}* __restrict__ zr = ({T}*)zeta.data + (long)k * nx1;
+        const {T} ak = aa[k], bk = bb[k], kk1 = kk[k] - ({T})1;
+        for (int i = 0; i < nx1; ++i) {{
+            const {T} d = {dfz};
+            const {T} z = bk * zr[i] + ak * d;
+            zr[i] = z;
+            const {T} e = kk1 * d + z;
+            {T} acc = kr[i] * e;
+            const long idx = (long)j * nx1 + i;
+            (void)idx;{lossy}
+            qr[i] += acc;
+        }}
+    }}
+{_FTZ_OFF}"""
+    return dict(psi_x=psi_x, psi_z=psi_z, zeta_x=zeta_x, zeta_z=zeta_z)
 
 
 @lru_cache(maxsize=None)
@@ -370,8 +479,62 @@ def density_kernels(order: int, dtype: str = "float32", mechanisms: int = 0) -> 
             e -= (table[oz[r - m, i], m - 1] - full) * fz[r - m, i]
         lossy_add(q, kt, xi, w, decay, j, i, e)
 
+    # ------------------------------------------------------------------ strips, CPU form
+    snip = _strip_snippets(order, c_type(dtype), L)
+
+    def psi_x_native(p: wp.array2d(dtype=T), fx: wp.array2d(dtype=T), bx: wp.array2d(dtype=T),
+                     psi: wp.array2d(dtype=T), a: wp.array(dtype=T), b: wp.array(dtype=T),
+                     ik: wp.array(dtype=T), start: int, o0: int, o1: int, n: int):
+        ...
+
+    def psi_z_native(p: wp.array2d(dtype=T), fz: wp.array2d(dtype=T), bz: wp.array2d(dtype=T),
+                     psi: wp.array2d(dtype=T), a: wp.array(dtype=T), b: wp.array(dtype=T),
+                     ik: wp.array(dtype=T), start: int, n: int):
+        ...
+
+    def zeta_x_native(fx: wp.array2d(dtype=T), q: wp.array2d(dtype=T), kt: wp.array2d(dtype=T),
+                      xi: wp.array3d(dtype=T), w: wp.array3d(dtype=T), decay: wp.array(dtype=T),
+                      zeta: wp.array2d(dtype=T), a: wp.array(dtype=T), b: wp.array(dtype=T),
+                      ik: wp.array(dtype=T), start: int, o0: int, o1: int, n: int):
+        ...
+
+    def zeta_z_native(fz: wp.array2d(dtype=T), q: wp.array2d(dtype=T), kt: wp.array2d(dtype=T),
+                      xi: wp.array3d(dtype=T), w: wp.array3d(dtype=T), decay: wp.array(dtype=T),
+                      zeta: wp.array2d(dtype=T), a: wp.array(dtype=T), b: wp.array(dtype=T),
+                      ik: wp.array(dtype=T), start: int, n: int):
+        ...
+
+    nat = {name: wp.func_native(snip[name])(named(fn, f"density_{name}_native"))
+           for name, fn in (("psi_x", psi_x_native), ("psi_z", psi_z_native), ("zeta_x", zeta_x_native),
+                            ("zeta_z", zeta_z_native))}
+    psi_x_n, psi_z_n, zeta_x_n, zeta_z_n = nat["psi_x"], nat["psi_z"], nat["zeta_x"], nat["zeta_z"]
+
+    def psi_x_rows(p: wp.array2d(dtype=T), fx: wp.array2d(dtype=T), bx: wp.array2d(dtype=T),
+                   psi: wp.array2d(dtype=T), a: wp.array(dtype=T), b: wp.array(dtype=T),
+                   ik: wp.array(dtype=T), start: int, o0: int, o1: int, n: int):
+        psi_x_n(p, fx, bx, psi, a, b, ik, start, o0, o1, n)
+
+    def psi_z_rows(p: wp.array2d(dtype=T), fz: wp.array2d(dtype=T), bz: wp.array2d(dtype=T),
+                   psi: wp.array2d(dtype=T), a: wp.array(dtype=T), b: wp.array(dtype=T),
+                   ik: wp.array(dtype=T), start: int, n: int):
+        psi_z_n(p, fz, bz, psi, a, b, ik, start, n)
+
+    def zeta_x_rows(fx: wp.array2d(dtype=T), q: wp.array2d(dtype=T), kt: wp.array2d(dtype=T),
+                    xi: wp.array3d(dtype=T), w: wp.array3d(dtype=T), decay: wp.array(dtype=T),
+                    zeta: wp.array2d(dtype=T), a: wp.array(dtype=T), b: wp.array(dtype=T),
+                    ik: wp.array(dtype=T), start: int, o0: int, o1: int, n: int):
+        zeta_x_n(fx, q, kt, xi, w, decay, zeta, a, b, ik, start, o0, o1, n)
+
+    def zeta_z_rows(fz: wp.array2d(dtype=T), q: wp.array2d(dtype=T), kt: wp.array2d(dtype=T),
+                    xi: wp.array3d(dtype=T), w: wp.array3d(dtype=T), decay: wp.array(dtype=T),
+                    zeta: wp.array2d(dtype=T), a: wp.array(dtype=T), b: wp.array(dtype=T),
+                    ik: wp.array(dtype=T), start: int, n: int):
+        zeta_z_n(fz, q, kt, xi, w, decay, zeta, a, b, ik, start, n)
+
     k = {}
-    for fn, name in ((flux_cell, "flux_cell"), (wall_faces, "wall_faces"), (wall_nodes, "wall_nodes"), (flux_rows, "flux_rows"), (update_cell, "update_cell"),
+    for fn, name in ((psi_x_rows, "psi_x_rows"), (psi_z_rows, "psi_z_rows"), (zeta_x_rows, "zeta_x_rows"),
+                     (zeta_z_rows, "zeta_z_rows"),
+                     (flux_cell, "flux_cell"), (wall_faces, "wall_faces"), (wall_nodes, "wall_nodes"), (flux_rows, "flux_rows"), (update_cell, "update_cell"),
                      (update_rows, "update_rows"), (ghost_faces, "ghost_faces"), (psi_x, "psi_x"),
                      (psi_z, "psi_z"), (zeta_x, "zeta_x"), (zeta_z, "zeta_z")):
         k[name] = wp.kernel(named(fn, f"density_{name}"), **opts)
