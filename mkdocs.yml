@@ -20,6 +20,7 @@ nav:
   - Physics: physics.md
   - Numerical methods: numerics.md
   - Absorbing edges: absorbing.md
+  - Realistic media: media.md
   - Tiles: tiles.md
   - Scene format: scene.md
   - Output format: output.md

@@ -55,7 +55,7 @@ def test_lossless_sediment_does_not_decay():
 
 @pytest.mark.parametrize("att", [0.1, 0.5, 2.0])
 def test_plane_wave_decay_matches_the_requested_loss(att):
-    """Within 5 % of the requested dB/λ (measured +0.7 to +0.9 % at 20 PPW)."""
+    """Within 5 % of the requested dB/λ (measured +1.1 % at 0.1, +1.3 % at 0.5, +1.7 % at 2 dB/λ, 20 PPW)."""
     assert decay_per_wavelength(att) == pytest.approx(att, rel=0.05)
 
 
