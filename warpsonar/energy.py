@@ -1,0 +1,122 @@
+"""The discrete energy that the leapfrog conserves on a closed tile (numpy only, on the host).
+
+For pⁿ⁺¹ − 2pⁿ + pⁿ⁻¹ = Δt² A pⁿ with A self-adjoint and negative semi-definite in a weighted
+inner product ⟨u, v⟩ = Σ w u v / κ, the quantity
+
+    E^{n+½} = ½ ⟨(pⁿ⁺¹ − pⁿ)/Δt, (pⁿ⁺¹ − pⁿ)/Δt⟩ − ½ ⟨pⁿ⁺¹, A pⁿ⟩
+
+is exactly constant (it is positive below the CFL limit). warpsonar's two operators:
+
+* constant density, A = c² L with L the central Laplacian of order 2M: κ = c²;
+* variable density, A = K D⁻(B D⁺): κ = K, and ⟨pⁿ⁺¹, A pⁿ⟩ = −Σ_faces B (G pⁿ⁺¹)(G pⁿ) with G
+  the staggered gradient (narrowed next to rigid bodies, kernels/density.py).
+
+w = ½ on the nodes of rigid sides (the trapezoid rule: the even mirror makes A symmetric with
+these weights), and on the faces that lie along a rigid side; 1 elsewhere; nodes held at
+p = 0 do not count. Sides must be pressure release
+or rigid: absorbing layers remove energy by design, so a tile with any is refused.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .interpolation import MIRROR_SIGN
+from .stencils import d2_coefficients, staggered_coefficients
+
+
+def _mirrored(p: np.ndarray, m: int, signs) -> np.ndarray:
+    """p with m ghost nodes on each side: σ = −1 odd mirror, +1 even (top, bottom, left, right)."""
+    nz1, nx1 = p.shape
+    P = np.zeros((nz1 + 2 * m, nx1 + 2 * m))
+    P[m:-m, m:-m] = p
+    st, sb, sl, sr = signs
+    for k in range(1, m + 1):
+        P[m - k, m:-m] = st * p[k]
+        P[m + nz1 - 1 + k, m:-m] = sb * p[nz1 - 1 - k]
+        P[m:-m, m - k] = sl * p[:, k]
+        P[m:-m, m + nx1 - 1 + k] = sr * p[:, nx1 - 1 - k]
+    return P
+
+
+def laplacian(p: np.ndarray, order: int, spacing: tuple[float, float], signs) -> np.ndarray:
+    """The central Laplacian of ``order`` with mirrored sides (kernels/update.py)."""
+    a = d2_coefficients(order)
+    m = order // 2
+    P = _mirrored(p, m, signs)
+    nz1, nx1 = p.shape
+    c = P[m:-m, m:-m]
+    lx = a[0] * c + sum(a[k] * (P[m:-m, m + k:m + k + nx1] + P[m:-m, m - k:m - k + nx1]) for k in range(1, m + 1))
+    lz = a[0] * c + sum(a[k] * (P[m + k:m + k + nz1, m:-m] + P[m - k:m - k + nz1, m:-m]) for k in range(1, m + 1))
+    return lx / spacing[0] ** 2 + lz / spacing[1] ** 2
+
+
+def staggered_gradient(p: np.ndarray, order: int, signs, x_reach=None, z_reach=None):
+    """(G_x p, G_z p) on the interior faces, raw differences Σ β_m (…) (no 1/h), with the
+    stencils narrowed to ``x_reach``/``z_reach`` half-widths where given."""
+    M = order // 2
+    P = _mirrored(p, M, signs)
+    nz1, nx1 = p.shape
+    gx = np.zeros((nz1, nx1 - 1))
+    gz = np.zeros((nz1 - 1, nx1))
+    for reach in range(1, M + 1):
+        if reach < M and x_reach is None:
+            continue
+        beta = staggered_coefficients(2 * reach)
+        cx = sum(b * (P[M:-M, M + m:M + m + nx1 - 1] - P[M:-M, M - m + 1:M - m + nx1]) for m, b in enumerate(beta, 1))
+        cz = sum(b * (P[M + m:M + m + nz1 - 1, M:-M] - P[M - m + 1:M - m + nz1, M:-M]) for m, b in enumerate(beta, 1))
+        if x_reach is None:
+            gx, gz = cx, cz
+        else:
+            gx = np.where(x_reach == reach, cx, gx)
+            gz = np.where(z_reach == reach, cz, gz)
+    return gx, gz
+
+
+def _weights(shape, signs) -> np.ndarray:
+    w = np.ones(shape)
+    for axis_slice, s in ((np.s_[0, :], signs[0]), (np.s_[-1, :], signs[1]), (np.s_[:, 0], signs[2]),
+                          (np.s_[:, -1], signs[3])):
+        if s > 0:
+            w[axis_slice] *= 0.5
+        else:
+            w[axis_slice] = 0.0
+    return w
+
+
+def discrete_energy(stepper) -> float:
+    """E^{n+½} of a :class:`~warpsonar.stepper.TileStepper`'s current state (see the module
+    docstring). Raises ValueError for a tile with absorbing layers or lossy media."""
+    if stepper.strips:
+        raise ValueError("the discrete energy is conserved only on a closed tile: this one has absorbing layers")
+    t = stepper.tile
+    signs = stepper._sign_list
+    if any(s == 0 for s in signs):
+        raise ValueError("the discrete energy of one tile of several is not conserved on its own")
+    a, b = stepper.pressure_previous(), stepper.pressure()
+    dt = stepper.dt
+    w = _weights(t.shape, signs)
+    med = stepper.medium
+    if med is None:
+        c2 = stepper.k2_field.numpy().astype(float) / dt ** 2 if not stepper.uniform else float(stepper.k2) / dt ** 2
+        kin = np.sum(w * (b - a) ** 2 / c2) / dt ** 2
+        pot = -np.sum(w * b * laplacian(a, t.order, t.spacing, signs))
+        return 0.5 * (kin + pot)
+    if med.mechanisms:
+        raise ValueError("a lossy medium dissipates energy: the discrete energy is not conserved")
+    K = med.k_unrelaxed
+    live = K > 0
+    kin = np.sum(np.where(live, w * (b - a) ** 2 / np.where(live, K, 1.0), 0.0)) / dt ** 2
+    ga = staggered_gradient(a, t.order, signs, med.x_reach, med.z_reach)
+    gb = staggered_gradient(b, t.order, signs, med.x_reach, med.z_reach)
+    # faces along a rigid side lie on its mirror line: half weight, as its nodes
+    wrow = np.where(np.array([signs[0] > 0] + [False] * (t.shape[0] - 2) + [signs[1] > 0]), 0.5, 1.0)
+    wcol = np.where(np.array([signs[2] > 0] + [False] * (t.shape[1] - 2) + [signs[3] > 0]), 0.5, 1.0)
+    pot = (np.sum(wrow[:, None] * med.bx / t.dx ** 2 * ga[0] * gb[0])
+           + np.sum(wcol[None, :] * med.bz / t.dz ** 2 * ga[1] * gb[1]))
+    return 0.5 * (kin + pot)
+
+
+def side_signs(boundary) -> tuple[float, float, float, float]:
+    """σ of each side (top, bottom, left, right): −1 pressure release, +1 rigid."""
+    return tuple(MIRROR_SIGN[getattr(boundary, k)] for k in ("top", "bottom", "left", "right"))

@@ -1,0 +1,286 @@
+"""``warpsonar stability``: stiff and extreme cases run long and checked for growth.
+
+Each case builds a small scene, starts it from random data (closed cases) or a pulse (open
+ones), runs it for many steps and measures
+
+* ``growth``: the slope of log max|p| against the step over the second half of the run, per
+  step (0 for a bounded field; a mode growing as e^{γn} shows γ);
+* ``energy drift``: |E/E₀ − 1| of the discrete energy the leapfrog conserves
+  (:mod:`warpsonar.energy`), for closed lossless cases;
+* a blow-up: max|p| above 10⁶ × its start (or not finite) stops the case at once.
+
+A case passes when nothing blew up, the last quarter's max|p| is at most twice the first
+quarter's (closed cases) or below the early peak (open cases, which must decay), the fitted
+growth over the fitted span is below ln 2 and the energy drift is within the precision's
+bound (1e-8 for float64, 1e-3 for float32). A failing case names the setting to change. One
+case, ``unstable-courant-1.05``, is meant to fail: it checks that the detector catches a
+scheme run above its CFL limit (through the Python API with the safety check disabled) and
+stops it before it overflows.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+import math
+import time
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from .energy import discrete_energy
+from .scene import (Boundary, Circle, Domain, FieldSoundSpeed, Fluid, GridSpec, OutputSpec, PointSource, Receiver,
+                    Scene, SeabedSpec, TimeSpec, Water)
+from .seabed import FractalSeabed
+from .signals import Ricker
+
+log = logging.getLogger("warpsonar")
+
+BLOW_UP = 1e6          # max|p| over its start at which a case is stopped
+SAMPLES = 200          # max|p| samples over a run
+CHECK = 25             # steps between blow-up checks
+
+
+@dataclass(frozen=True)
+class StabilityCase:
+    """One case: ``build(quick)`` returns (scene, Simulation keyword arguments)."""
+
+    name: str
+    description: str
+    build: Callable
+    steps: int
+    quick_steps: int
+    closed: bool                 # started from random data in a closed box (energy measured)
+    advice: str                  # the setting to change if it fails
+    expect_failure: bool = False
+
+
+@dataclass(frozen=True)
+class StabilityResult:
+    """What one case measured, and its verdict."""
+
+    case: str
+    steps: int
+    steps_done: int
+    growth_per_step: float
+    energy_drift: float | None
+    peak_ratio: float            # max|p| over the last quarter / over the first quarter
+    verdict: str                 # "pass", "fail", or "fail (expected)" / "pass (unexpected)"
+    message: str
+    seconds: float
+
+    @property
+    def ok(self) -> bool:
+        """Whether the case behaved as it should (an expected failure counts as ok)."""
+        return self.verdict in ("pass", "fail (expected)")
+
+
+# --------------------------------------------------------------------------- scenes
+
+SILENT = Ricker(40e3, amplitude=0.0)
+
+
+def _box(order, dtype="float64", n=(40, 32), h=1e-3, courant=0.9, seabed=None, objects=(), water=None,
+         sides=("pressure-release", "rigid", "rigid", "pressure-release")) -> Scene:
+    L, D = n[0] * h, n[1] * h
+    return Scene(domain=Domain((0.0, L), (0.0, D)), water=water or Water(1500.0),
+                 boundary=Boundary(top=sides[0], bottom=sides[1], left=sides[2], right=sides[3]),
+                 sources=(PointSource((0.2 * L, 0.2 * D), SILENT, "silent"),), receivers=(Receiver((0.8 * L, 0.2 * D), "rx"),),
+                 grid=GridSpec(dx=h, order=order, courant=courant, dtype=dtype), time=TimeSpec(1.0),
+                 output=OutputSpec("unused.h5"), seabed=seabed, objects=objects)
+
+
+def _random_water(n=(40, 32), h=1e-3, seed=0) -> Water:
+    rng = np.random.default_rng(seed)
+    x, z = np.arange(n[0] + 1) * h, np.arange(n[1] + 1) * h
+    return Water(FieldSoundSpeed(x, z, 1400.0 + 400.0 * rng.random((n[1] + 1, n[0] + 1))))
+
+
+def _courant(order):
+    return lambda quick: (_box(order, courant=0.99, water=_random_water(seed=order)), {})
+
+
+def _contrast(order):
+    def build(quick):
+        sb = SeabedSpec(FractalSeabed(0.02, 1.5, 0.002, 0.02, (0.0, 0.04), seed=order), kind="fluid",
+                        sediment=Fluid(5000.0, 2700.0))
+        air = (Circle((0.02, 0.009), 0.004, Fluid(340.0, 1.2), name="air"),)
+        return _box(order, courant=0.99, seabed=sb, objects=air), {}
+    return build
+
+
+def _open(order, ppw, seabed, quick, corner=False, dtype="float32"):
+    """A pulse in a domain with absorbing sides (the top pressure release at a corner case)."""
+    src = Ricker(75e3)
+    h = 1500.0 / (src.max_frequency() * ppw)
+    L, D = 60 * h, 50 * h
+    sides = dict(top="pressure-release", bottom="absorbing", left="absorbing", right="absorbing")
+    pos = (0.1 * L, 0.1 * D) if corner else (0.5 * L, 0.3 * D)
+    return Scene(domain=Domain((0.0, L), (0.0, D)), water=Water(1500.0), boundary=Boundary(**sides),
+                 sources=(PointSource(pos, src, "tx"),), receivers=(Receiver((0.7 * L, 0.2 * D), "rx"),),
+                 grid=GridSpec(dx=h, order=order, courant=0.9, dtype=dtype), time=TimeSpec(1.0),
+                 output=OutputSpec("unused.h5"), seabed=seabed(L, D) if seabed else None), {}
+
+
+def _fractal_pml(kind):
+    def seabed(L, D):
+        shape = FractalSeabed(0.7 * D, 1.6, 0.08 * D, 0.5 * L, (0.0, L), seed=7)
+        if kind == "fluid":
+            return SeabedSpec(shape, kind="fluid", sediment=Fluid(1700.0, 1900.0, 0.5))
+        return SeabedSpec(shape, kind="pressure-release")
+    return lambda quick: _open(4, 12, seabed, quick)
+
+
+def _float_precision(dtype):
+    return lambda quick: (_box(4, dtype=dtype, n=(24, 20), courant=0.9, water=_random_water((24, 20), seed=3)), {})
+
+
+def _unstable(quick):
+    """Uniform c: the CFL bound is sharp there (with a random c, 1.05 x the bound of its fastest
+    node can still be stable)."""
+    return _box(4, courant=0.5), dict(courant=1.05, allow_unstable=True)
+
+
+CASES: tuple[StabilityCase, ...] = (
+    *(StabilityCase(f"courant-0.99-order-{o}", f"closed box, random c (1400–1800 m/s), courant 0.99, order {o}",
+                    _courant(o), 100_000, 10_000, True, "lower [grid] courant") for o in (2, 4, 6, 8)),
+    *(StabilityCase(f"contrast-air-rock-order-{o}",
+                    f"air pocket (340 m/s, 1.2 kg/m³) in water over a rough rock seabed (5000 m/s, 2700 kg/m³), "
+                    f"courant 0.99, order {o}", _contrast(o), 100_000, 10_000, True,
+                    "lower [grid] courant or use [grid] averaging = \"harmonic\"") for o in (4, 8)),
+    StabilityCase("ppw-4", "a Ricker pulse at 4 points per wavelength, absorbing sides, order 4",
+                  lambda quick: _open(4, 4, None, quick), 50_000, 5_000, False,
+                  "raise [grid] ppw (4 is far too coarse for accuracy, but must stay stable)"),
+    StabilityCase("pressure-release-corner", "absorbing sides meeting a pressure-release surface at a corner, "
+                  "the source next to it", lambda quick: _open(4, 10, None, quick, corner=True), 50_000, 5_000,
+                  False, "thicken the absorbing layer ([boundary.absorbing] cells)"),
+    StabilityCase("fractal-seabed-pml", "a rough pressure-release fractal seabed running into the absorbing sides",
+                  _fractal_pml("pressure-release"), 50_000, 5_000, False, "lower [grid] courant"),
+    StabilityCase("fractal-sediment-pml", "a rough lossy sediment (0.5 dB/λ) running into the absorbing sides and bottom",
+                  _fractal_pml("fluid"), 50_000, 5_000, False, "lower [grid] courant"),
+    StabilityCase("float64-1e6", "closed box, random c, float64, 10⁶ steps", _float_precision("float64"),
+                  1_000_000, 100_000, True, "use float64"),
+    StabilityCase("float32-1e6", "the same box in float32 over 10⁶ steps (round-off must not grow)",
+                  _float_precision("float32"), 1_000_000, 100_000, True, "use [grid] dtype = \"float64\""),
+    StabilityCase("unstable-courant-1.05", "courant 1.05 through the Python API with the safety check disabled: "
+                  "must be detected and stopped", _unstable, 20_000, 20_000, True,
+                  "courant must stay below 1", expect_failure=True),
+)
+
+
+def case_names() -> tuple[str, ...]:
+    return tuple(c.name for c in CASES)
+
+
+# --------------------------------------------------------------------------- running
+
+def run_case(case: StabilityCase, quick: bool = False, device: str = "cpu") -> StabilityResult:
+    """Run one case and judge it (see the module docstring)."""
+    from .simulation import Simulation
+
+    scene, kw = case.build(quick)
+    steps = case.quick_steps if quick else case.steps
+    t0 = time.perf_counter()
+    sim = Simulation(scene, device=device, check_interval=0, **kw)
+    st = sim.stepper
+    dtype = scene.grid.dtype
+    try:
+        if case.closed:
+            rng = np.random.default_rng(len(case.name))
+            p0 = rng.standard_normal(sim.tile.shape)
+            if sim.medium is not None:
+                p0 = p0 * (sim.medium.k_unrelaxed > 0)
+            sim.set_initial(p0)
+        every = max(1, steps // SAMPLES)
+        peaks, done, message = [], 0, ""
+        st.step()
+        done = 1
+        energy0 = discrete_energy(st) if case.closed and (sim.medium is None or not sim.medium.mechanisms) else None
+        # the scale a growth is measured against: the start of a closed case, the largest
+        # amplitude the sources can put in for an open one (it starts from rest)
+        start = st.max_abs() if case.closed else max(st.injected_bound, st.max_abs())
+        start = start or 1.0
+        while done < steps and not message:
+            n = min(every, steps - done)
+            while n > 0 and not message:         # checked every CHECK steps: stopped long before overflow
+                k = min(CHECK, n)
+                for _ in range(k):
+                    st.step()
+                done, n = done + k, n - k
+                m = st.max_abs()
+                if not math.isfinite(m) or m > BLOW_UP * start:
+                    how = "not finite" if not math.isfinite(m) else f"{m / start:.3g} x its start"
+                    message = f"blew up at step {done}: max |p| = {m:.3g} ({how})"
+            if not message:
+                peaks.append(m)
+        drift = None
+        if energy0 is not None and not message:
+            drift = abs(discrete_energy(st) / energy0 - 1)
+    finally:
+        sim.close()
+    peaks = np.array(peaks, dtype=float)
+    q = max(1, len(peaks) // 4)
+    finite = np.isfinite(peaks).all() and len(peaks) > 0
+    ratio = float(peaks[-q:].max() / peaks[:q].max()) if finite and peaks[:q].max() > 0 else math.inf
+    half = peaks[len(peaks) // 2:]
+    growth = math.inf
+    if finite and len(half) >= 2 and np.all(half > 0):
+        growth = float(np.polyfit(np.arange(len(half)) * every, np.log(half), 1)[0])
+    elif finite and len(half) >= 2:
+        growth = 0.0
+    problems = []
+    if message:
+        problems.append(message)
+    else:
+        span = len(half) * every
+        if growth * span > math.log(2):
+            problems.append(f"max |p| grows by e^{growth * span:.2f} over the last {span} steps")
+        if case.closed and ratio > 2:
+            problems.append(f"max |p| at the end is {ratio:.3g} x its early value")
+        if not case.closed and ratio > 1:
+            problems.append(f"the field does not decay (end / early max |p| = {ratio:.3g})")
+        bound = 1e-8 if dtype == "float64" else 1e-3
+        if drift is not None and drift > bound:
+            problems.append(f"the discrete energy drifts by {drift:.2e} (bound {bound:g} for {dtype})")
+    failed = bool(problems)
+    if case.expect_failure:
+        verdict = "fail (expected)" if failed else "pass (unexpected)"
+    else:
+        verdict = "fail" if failed else "pass"
+    text = "; ".join(problems) if problems else "bounded"
+    if failed and not case.expect_failure:
+        text += f": {case.advice}"
+    if not failed and case.expect_failure:
+        text = f"an unstable configuration was not detected: {case.advice}"
+    return StabilityResult(case=case.name, steps=steps, steps_done=done, growth_per_step=growth, energy_drift=drift,
+                           peak_ratio=ratio, verdict=verdict, message=text, seconds=time.perf_counter() - t0)
+
+
+def run_suite(quick: bool = False, names=None, device: str = "cpu", progress=None) -> tuple[StabilityResult, ...]:
+    """Run the cases (all, or those named) and return their results in order."""
+    cases = CASES if not names else tuple(c for c in CASES if c.name in set(names))
+    out = []
+    for k, case in enumerate(cases):
+        res = run_case(case, quick=quick, device=device)
+        log.info("stability %s: %s (%s) in %.1f s", case.name, res.verdict, res.message, res.seconds)
+        if progress:
+            progress(k + 1, len(cases), res)
+        out.append(res)
+    return tuple(out)
+
+
+def format_table(results) -> str:
+    """The results as a markdown table."""
+    rows = ["| case | steps | growth per step | energy drift | end / early max|p| | verdict | note |",
+            "|---|---|---|---|---|---|---|"]
+    for r in results:
+        drift = "–" if r.energy_drift is None else f"{r.energy_drift:.1e}"
+        growth = "–" if not math.isfinite(r.growth_per_step) else f"{r.growth_per_step:+.1e}"
+        ratio = "–" if not math.isfinite(r.peak_ratio) else f"{r.peak_ratio:.3g}"
+        rows.append(f"| {r.case} | {r.steps_done} of {r.steps} | {growth} | {drift} | {ratio} | {r.verdict} | {r.message} |")
+    return "\n".join(rows)
+
+
+def result_dict(r: StabilityResult) -> dict:
+    return dataclasses.asdict(r)
