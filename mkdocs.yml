@@ -25,6 +25,7 @@ nav:
   - Scene format: scene.md
   - Output format: output.md
   - Command line: cli.md
+  - Sidescan: sidescan.md
   - Signal processing: processing.md
   - Python API: api.md
   - Exact solutions: exact.md

@@ -1,4 +1,4 @@
-"""The command line: ``warpsonar run | plan | info | plot``.
+"""The command line: ``warpsonar run | plan | info | plot | sidescan``.
 
 Exit codes: 0 success, 1 a run that failed (blew up), 2 bad input, 130 interrupted.
 Results go to stdout; logs, warnings and the progress bar go to stderr.
@@ -20,6 +20,24 @@ EPILOG_RUN = """examples:
   warpsonar run                         # the built-in reference scene -> reference.h5
   warpsonar run scene.toml -o out.h5 --device cuda:0
   warpsonar run scene.toml --quick      # half resolution, a fast check
+"""
+
+
+EPILOG_SIDESCAN = """examples:
+  warpsonar sidescan seabed.toml --lines 64 --line-spacing 0.01 -o sidescan.h5 --png sidescan.png
+  warpsonar sidescan seabed.toml --lines 8 --object-lines cylinder=0.02:0.05 --scheduler serial -o s.h5
+  warpsonar sidescan seabed.toml --lines 256 --scheduler tcp://head:8786 -o big.h5   # an existing cluster
+  (interrupted? run the same command again: the finished lines are not run again)
+"""
+
+EPILOG_PLOT = """what is drawn (--kind auto): a sidescan file -> its waterfall; a run file -> snapshots (if
+any), every trace with its envelope, and a beam pattern in dB (receivers on an arc around the
+source) or a beamformed image (receivers in a straight, equally spaced line).
+
+examples:
+  warpsonar plot reference.h5 -o reference.png
+  warpsonar plot array.h5 --kind image
+  warpsonar plot sidescan.h5
 """
 
 
@@ -55,13 +73,42 @@ def _parser() -> argparse.ArgumentParser:
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     i.add_argument("file")
 
-    pl = sub.add_parser("plot", help="plot traces, envelopes and snapshots of an output file as PNG",
-                        epilog="example:\n  warpsonar plot reference.h5 -o reference.png",
+    pl = sub.add_parser("plot", help="plot an output file as PNG: snapshots, traces with envelopes, beam "
+                        "patterns, beamformed images, sidescan waterfalls", epilog=EPILOG_PLOT,
                         formatter_class=argparse.RawDescriptionHelpFormatter)
     pl.add_argument("file")
     pl.add_argument("-o", "--output", help="PNG file (default: the HDF5 name with .png)")
-    pl.add_argument("--scale", choices=("linear", "log", "equalised"), default="log",
-                    help="snapshot image scaling (default: log-normalised)")
+    pl.add_argument("--scale", choices=("linear", "log", "equalised", "log-equalised"), default="log",
+                    help="snapshot image scaling (default: log-normalised; log-equalised: log, then histogram "
+                    "equalisation)")
+    pl.add_argument("--kind", choices=("auto", "snapshots", "traces", "beam-pattern", "image", "waterfall"),
+                    default="auto", help="what to draw (default: auto, by what the file holds)")
+
+    ss = sub.add_parser("sidescan", help="run N sidescan lines (2-D slices) of a scene, in parallel, into one HDF5 "
+                        "file and a waterfall PNG", epilog=EPILOG_SIDESCAN,
+                        formatter_class=argparse.RawDescriptionHelpFormatter)
+    ss.add_argument("scene", help="scene TOML file: the across-track plane (x range, z depth)")
+    ss.add_argument("--lines", type=int, required=True, metavar="N", help="number of lines N (line k at y = k x spacing)")
+    ss.add_argument("--line-spacing", type=float, default=None, metavar="M",
+                    help="along-track spacing of the lines in m (default: 0.01)")
+    ss.add_argument("--receiver", metavar="NAME", help="receiver whose trace makes the intensity (default: the first)")
+    ss.add_argument("--object-lines", action="append", default=[], metavar="NAME=Y0:Y1",
+                    help="object NAME is only in the lines with Y0 <= y <= Y1 (m); repeatable")
+    ss.add_argument("--matched-filter", action="store_true", help="pulse-compress each trace before the envelope")
+    ss.add_argument("--tvg", type=float, metavar="N", help="time-varying gain (c t / 2 / 1 m)^N (e.g. 0.5 or 1)")
+    ss.add_argument("--fixed-seabed", action="store_true",
+                    help="the same fractal seabed in every line (default: seed + k in line k)")
+    ss.add_argument("--scheduler", metavar="ADDRESS|serial",
+                    help="a Dask scheduler address, or serial (default: a LocalCluster on this machine's cores)")
+    ss.add_argument("--workers", type=int, metavar="K",
+                    help="LocalCluster worker processes (default: the usable cores)")
+    ss.add_argument("--device", default="cpu", help="Warp device of every line: cpu (default), cuda:0, ...")
+    ss.add_argument("--threads", type=int, metavar="T", help="CPU threads per line (default: 1 on Dask workers, all when serial)")
+    ss.add_argument("--quick", action="store_true", help="every line at half the resolution (at least 6 PPW)")
+    ss.add_argument("--quiet", action="store_true", help="no progress bar, only warnings and errors")
+    ss.add_argument("--no-resume", action="store_true", help="run every line again, even those already finished")
+    ss.add_argument("-o", "--output", required=True, help="HDF5 file to write (resumed if it is there)")
+    ss.add_argument("--png", help="waterfall PNG to write (needs matplotlib)")
     return p
 
 
@@ -108,9 +155,31 @@ def _cmd_plan(args) -> int:
     return 0
 
 
+def _info_sidescan(path) -> int:
+    from .sidescan import read_sidescan
+
+    f = _read(path, read_sidescan)
+    a = f.attrs
+    done = int(f.line_complete.sum())
+    print(f"{path}: warpsonar {a.get('warpsonar_version')} sidescan ({a.get('status')}), created {a.get('created')}")
+    print(f"  lines: {done} of {f.line_complete.size} finished, y = {f.line_position[0]:.4g} .. "
+          f"{f.line_position[-1]:.4g} m (spacing {a.get('line_spacing'):.4g} m)")
+    print(f"  intensity: {f.intensity.shape[0]} x {f.intensity.shape[1]} samples (t = 0 .. "
+          f"{f.time[-1] if f.time.size else 0:.4g} s, dt = {a.get('dt'):.4g} s), receiver '{a.get('receiver')}'"
+          f"{', matched filter' if a.get('matched_filter') else ''}")
+    print(f"  device {a.get('device')}, {a.get('scheduler')}, {a.get('lines_run')} lines run and "
+          f"{a.get('lines_resumed')} resumed in {a.get('wall_seconds'):.2f} s")
+    if a.get("message"):
+        print(f"  message: {a['message']}")
+    return 0
+
+
 def _cmd_info(args) -> int:
     from .output import read_output
+    from .sidescan import is_sidescan_file
 
+    if Path(args.file).is_file() and is_sidescan_file(args.file):
+        return _info_sidescan(args.file)
     f = _read(args.file, read_output)
     a = f.attrs
     print(f"{args.file}: warpsonar {a.get('warpsonar_version')} ({a.get('status')}), created {a.get('created')}")
@@ -144,15 +213,70 @@ def _read(path, reader):
 
 def _cmd_plot(args) -> int:
     from .output import read_output
+    from .sidescan import is_sidescan_file, read_sidescan
 
     try:
-        from .plotting import plot_output
+        from .plotting import plot_output, plot_sidescan
     except ImportError:
         raise SceneError("plotting needs matplotlib: pip install 'warpsonar[plot]'") from None
-    f = _read(args.file, read_output)
     out = Path(args.output) if args.output else Path(args.file).with_suffix(".png")
-    plot_output(f, out, scale=args.scale)
+    if Path(args.file).is_file() and is_sidescan_file(args.file):
+        if args.kind not in ("auto", "waterfall"):
+            raise SceneError(f"--kind {args.kind} is not for a sidescan file, which is drawn as its waterfall "
+                             f"(--kind waterfall or auto)")
+        plot_sidescan(_read(args.file, read_sidescan), out)
+    else:
+        f = _read(args.file, read_output)
+        plot_output(f, out, scale=args.scale, kind=args.kind)
     print(out)
+    return 0
+
+
+def _object_lines(values) -> dict:
+    """``NAME=Y0:Y1`` options to {name: (y0, y1)}."""
+    out = {}
+    for v in values:
+        name, eq, rest = v.partition("=")
+        y0, colon, y1 = rest.partition(":")
+        try:
+            if not (eq and colon and name):
+                raise ValueError
+            out[name] = (float(y0), float(y1))
+        except ValueError:
+            raise SceneError(f"--object-lines '{v}' must be NAME=Y0:Y1 (the object's name and the along-track "
+                             f"extent in m, e.g. cylinder=0.02:0.05)") from None
+    return out
+
+
+def _cmd_sidescan(args) -> int:
+    from .scene import load_scene
+    from .sidescan import DEFAULT_LINE_SPACING, SidescanFailed, sidescan
+
+    for opt, value, least in (("--lines", args.lines, 1), ("--workers", args.workers, 1),
+                              ("--threads", args.threads, 1)):
+        if value is not None and value < least:
+            raise SceneError(f"{opt} {value} must be at least {least}")
+    if args.line_spacing is not None and not args.line_spacing > 0:
+        raise SceneError(f"--line-spacing {args.line_spacing:g} must be a positive distance in m")
+    scene = load_scene(args.scene)
+    try:
+        r = sidescan(scene, lines=args.lines,
+                     line_spacing=DEFAULT_LINE_SPACING if args.line_spacing is None else args.line_spacing,
+                     receiver=args.receiver, matched_filter=args.matched_filter, tvg=args.tvg,
+                     vary_seabed=not args.fixed_seabed, object_extent=_object_lines(args.object_lines),
+                     output=args.output, png=args.png, scheduler=args.scheduler, workers=args.workers,
+                     device=args.device, threads=args.threads, quick=args.quick,
+                     progress=False if args.quiet else None, resume=not args.no_resume)
+    except SidescanFailed as e:
+        print(f"warpsonar: sidescan failed: {e}; the other lines are in {e.result.path}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt as e:
+        raise KeyboardInterrupt(f"{e or 'interrupted'}; run the same command again to resume") from None
+    run, resumed = len(r.lines_run), int(r.line_complete.sum()) - len(r.lines_run)
+    print(f"{r.path}: {r.intensity.shape[0]} lines x {r.intensity.shape[1]} samples ({run} run, {resumed} resumed) "
+          f"in {r.wall_seconds:.2f} s")
+    if r.png is not None:
+        print(r.png)
     return 0
 
 
@@ -160,7 +284,8 @@ def main(argv=None) -> int:
     args = _parser().parse_args(argv)
     _setup_logging(args.verbose, getattr(args, "quiet", False))
     try:
-        return {"run": _cmd_run, "plan": _cmd_plan, "info": _cmd_info, "plot": _cmd_plot}[args.command](args)
+        return {"run": _cmd_run, "plan": _cmd_plan, "info": _cmd_info, "plot": _cmd_plot,
+                "sidescan": _cmd_sidescan}[args.command](args)
     except SceneError as e:
         print(f"warpsonar: error: {e}", file=sys.stderr)
         return 2

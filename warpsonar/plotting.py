@@ -1,7 +1,24 @@
-"""Figures of an output file (matplotlib, the ``plot`` extra): snapshots, traces and envelopes."""
+"""Figures of output files (matplotlib, the ``plot`` extra): snapshots, traces with envelopes,
+beam patterns in dB (polar), beamformed images, and the sidescan waterfall.
+
+:func:`plot_output` picks the panels by what a run file holds (``docs/cli.md``):
+
+* **snapshots** of |p| when the file has snapshots (up to three);
+* **traces** of every receiver with its Hilbert envelope (always);
+* a **beam pattern** (dB, polar) when the receivers lie on an arc around the first source
+  (at least 5, all at the same distance within 1 %, spanning at least 10°);
+* a **beamformed image** (near-field delay-and-sum, :func:`~warpsonar.processing.focus`) when
+  the receivers form a line array (at least 3, on a straight line, equally spaced within 1 %).
+
+A sidescan file (:mod:`warpsonar.sidescan`) is plotted as its waterfall
+(:func:`plot_sidescan`). Images of fields use :func:`field_image`: linear, log-normalised,
+histogram-equalised, or log-normalised and then histogram-equalised (the seed paper's
+processing, ``"log-equalised"``).
+"""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import matplotlib
@@ -10,15 +27,59 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .processing import envelope, histogram_equalise, log_normalise  # noqa: E402
+from .errors import SceneError  # noqa: E402
+from .processing import beam_pattern, envelope, focus, histogram_equalise, log_normalise, point_angles  # noqa: E402
+
+
+def _log_equalised(a, mask=None, dynamic_range_db: float = 60.0):
+    img = log_normalise(a, dynamic_range_db=dynamic_range_db)
+    out = np.zeros_like(img)
+    sel = np.ones(img.shape, dtype=bool) if mask is None else np.asarray(mask, dtype=bool)
+    sel = sel & (img > 0)                     # below the dynamic range stays black
+    if sel.any():
+        out[sel] = histogram_equalise(img[sel])
+    return out
+
 
 SCALINGS = {"linear": lambda a: np.abs(a) / max(np.abs(a).max(), 1e-300),
-            "log": log_normalise, "equalised": histogram_equalise}
+            "log": log_normalise, "equalised": histogram_equalise, "log-equalised": _log_equalised}
+#: What ``warpsonar plot --kind`` accepts: "auto" picks by the file's contents.
+PLOT_KINDS = ("auto", "snapshots", "traces", "beam-pattern", "image", "waterfall")
 
 
-def plot_snapshot(ax, field, x, z, t, scale="log", sources=None, receivers=None):
-    """|p| image in the seed paper's style: black = 0, white = the largest |p|, z down."""
-    img = SCALINGS[scale](field)
+def field_image(field, scale: str = "log-equalised", mask=None, dynamic_range_db: float = 60.0) -> np.ndarray:
+    """|field| mapped to [0, 1] for display: ``"linear"`` (|p| / max), ``"log"`` (dB re the
+    maximum, clipped at −``dynamic_range_db``), ``"equalised"`` (histogram equalisation) or
+    ``"log-equalised"`` (log, then equalised over ``mask``, e.g. the water, among the values
+    within the dynamic range; 0 outside it and below it)."""
+    if scale not in SCALINGS:
+        raise SceneError(f"scale = '{scale}' is not one of {', '.join(SCALINGS)}")
+    a = np.nan_to_num(np.abs(np.asarray(field, dtype=float)))
+    if scale == "log-equalised":
+        return _log_equalised(a, mask, dynamic_range_db)
+    if scale == "log":
+        return log_normalise(a, dynamic_range_db=dynamic_range_db)
+    return SCALINGS[scale](a)
+
+
+def water_mask(scene, x, z) -> np.ndarray | None:
+    """[len(z), len(x)]: True at the nodes in the water (above the seabed, outside every object)
+    of ``scene``; None without a scene."""
+    if scene is None:
+        return None
+    X, Z = np.meshgrid(np.asarray(x, dtype=float), np.asarray(z, dtype=float))
+    water = np.ones(X.shape, dtype=bool)
+    if scene.seabed is not None:
+        water &= Z < scene.seabed.shape.depth(np.asarray(x, dtype=float))[None, :]
+    for ob in scene.objects:
+        water &= ~ob.contains(X, Z)
+    return water
+
+
+def plot_snapshot(ax, field, x, z, t, scale="log", sources=None, receivers=None, mask=None):
+    """|p| image in the seed paper's style: black = 0, white = the largest |p|, z down
+    (``mask``: where ``"log-equalised"`` equalises, e.g. :func:`water_mask`)."""
+    img = field_image(field, scale, mask=mask)
     ax.imshow(img, cmap="gray", origin="upper", extent=(x[0], x[-1], z[-1], z[0]), vmin=0, vmax=1,
               aspect="equal", interpolation="nearest")
     if sources is not None and len(sources):
@@ -30,28 +91,249 @@ def plot_snapshot(ax, field, x, z, t, scale="log", sources=None, receivers=None)
     ax.set_ylabel("z (m)")
 
 
-def plot_traces(ax, time, traces, names):
-    """Pressure traces with their Hilbert envelopes."""
-    for tr, name in zip(traces, names):
+def plot_traces(ax, time, traces, names, max_traces: int = 12):
+    """Pressure traces (solid) with their Hilbert envelopes (dashed); at most ``max_traces``."""
+    for tr, name in list(zip(traces, names))[:max_traces]:
         line, = ax.plot(time * 1e3, tr, lw=0.8, label=name)
         ax.plot(time * 1e3, envelope(tr), lw=0.8, ls="--", color=line.get_color())
+    extra = len(names) - max_traces
+    ax.set_title("pressure (solid) and Hilbert envelope (dashed)"
+                 + (f"; {extra} more receivers not shown" if extra > 0 else ""), fontsize=9)
     ax.set_xlabel("time (ms)")
     ax.set_ylabel("pressure (Pa)")
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=7, ncol=max(1, min(4, len(names) // 4 + 1)))
     ax.grid(alpha=0.3)
 
 
-def plot_output(f, path, scale: str = "log", max_snapshots: int = 3) -> Path:
-    """Snapshots (up to ``max_snapshots``) above the receiver traces, written as a PNG."""
-    nsnap = 0 if f.snapshots is None else min(max_snapshots, f.snapshots.shape[0] - 1)
-    fig = plt.figure(figsize=(10, 3.2 + (2.6 if nsnap else 0)), constrained_layout=True)
-    gs = fig.add_gridspec(2 if nsnap else 1, max(nsnap, 1), height_ratios=[1, 1] if nsnap else [1])
+# --------------------------------------------------------------------------- receiver layouts
+
+def receiver_arc(receivers, centre, tolerance: float = 0.01, min_count: int = 5, min_span: float = 10.0):
+    """The angles (degrees) of receivers on an arc around ``centre`` (same distance within
+    ``tolerance``, at least ``min_count``, spanning ``min_span``°), or None."""
+    p = np.asarray(receivers, dtype=float).reshape(-1, 2)
+    if p.shape[0] < min_count or centre is None:
+        return None
+    r = np.hypot(p[:, 0] - centre[0], p[:, 1] - centre[1])
+    if r.min() <= 0 or (r.max() - r.min()) > tolerance * r.mean():
+        return None
+    ang = point_angles(p, centre)
+    return ang if np.ptp(ang) >= min_span else None
+
+
+def receiver_line(receivers, tolerance: float = 0.01, min_count: int = 3):
+    """The order (indices sorted along the line) of receivers forming a straight, equally
+    spaced line array (within ``tolerance`` of the spacing), or None."""
+    p = np.asarray(receivers, dtype=float).reshape(-1, 2)
+    if p.shape[0] < min_count:
+        return None
+    c = p.mean(axis=0)
+    u, s, vt = np.linalg.svd(p - c, full_matrices=False)
+    along = (p - c) @ vt[0]
+    across = (p - c) @ vt[1] if vt.shape[0] > 1 else np.zeros(len(p))
+    order = np.argsort(along)
+    d = np.diff(along[order])
+    if d.min() <= 0:
+        return None
+    spacing = d.mean()
+    if np.abs(across).max() > tolerance * spacing or np.ptp(d) > tolerance * spacing:
+        return None
+    return order
+
+
+def plot_beam_pattern(ax, angles, level_db, floor_db: float = -40.0, title: str = ""):
+    """A beam pattern in dB on a polar axis: θ from +x, positive downwards (z down, as the
+    processing convention), radius from ``floor_db`` to 0 dB."""
+    order = np.argsort(angles)
+    th, lv = np.asarray(angles)[order], np.maximum(np.asarray(level_db)[order], floor_db)
+    ax.plot(np.radians(th), lv, lw=1.2, marker=".", ms=3)
+    ax.set_theta_zero_location("E")
+    ax.set_theta_direction(-1)                 # z positive down: positive angles point down
+    lo, hi = th.min(), th.max()
+    pad = 0.05 * (hi - lo)
+    ax.set_thetamin(max(-180.0, lo - pad))
+    ax.set_thetamax(min(180.0, hi + pad))
+    ax.set_ylim(floor_db, 0.0)
+    ax.set_rlabel_position(lo)
+    ax.set_title(title or "beam pattern (dB re max; θ from +x, down positive)", fontsize=9)
+    ax.grid(alpha=0.4)
+
+
+def _scene_of(f):
+    text = f.attrs.get("scene_toml", "")
+    if not text:
+        return None
+    try:
+        from .scene import parse_scene
+
+        return parse_scene(text, name="the file's scene")
+    except Exception:                           # noqa: BLE001 - a figure should not fail on this
+        return None
+
+
+def _emission_peak(signal, dt) -> tuple[float, float]:
+    """(time of the envelope peak, length) of an injected signal, in s."""
+    env = envelope(np.asarray(signal, dtype=float))
+    if not env.max() > 0:
+        return 0.0, 0.0
+    on = np.nonzero(env > 1e-3 * env.max())[0]
+    return float(np.argmax(env) * dt), float((on[-1] - on[0] + 1) * dt)
+
+
+def beamformed_image(f, order=None, pixels: int = 160):
+    """The near-field delay-and-sum image (:func:`~warpsonar.processing.focus`) of a run file
+    whose receivers form a line array: focused on a grid over the scene's domain (``pixels``
+    along its longer side), transmitter at the first source, each trace gated to zero until
+    its direct arrival from the transmitter has passed (|r_k − r_T| / c plus the pulse's
+    length), t_emit the envelope peak of the injected signal; c the water's sound speed at
+    the array (1500 m/s when the scene cannot be read). Returns the FocusedImage."""
+    rec = np.asarray(f.receiver_positions, dtype=float)
+    order = np.arange(len(rec)) if order is None else order
+    rec, data = rec[order], np.asarray(f.receiver_pressure, dtype=float)[order]
+    dt = float(f.time[1] - f.time[0])
+    src = np.asarray(f.source_positions, dtype=float)[0]
+    sc = _scene_of(f)
+    centre = rec.mean(axis=0)
+    c = 1500.0
+    if sc is not None:
+        c = float(sc.water.sound_speed.sample(np.array([centre[0]]), np.array([centre[1]]))[0, 0])
+        (x0, x1), (z0, z1) = sc.domain.x, sc.domain.z
+    else:
+        pts = np.vstack([rec, src[None, :]])
+        span = max(np.ptp(pts[:, 0]), np.ptp(pts[:, 1]), 1e-3)
+        x0, x1 = pts[:, 0].min() - span, pts[:, 0].max() + span
+        z0, z1 = pts[:, 1].min() - span, pts[:, 1].max() + span
+    t_emit, length = _emission_peak(f.source_signal[0], dt)
+    gated = data.copy()
+    t = np.asarray(f.time)
+    for k in range(len(rec)):
+        t_direct = math.hypot(*(rec[k] - src)) / c + 2 * length
+        gated[k, t < t_direct] = 0.0
+    h = max(x1 - x0, z1 - z0) / pixels
+    xs = np.arange(x0, x1 + 0.5 * h, h)
+    zs = np.arange(z0, z1 + 0.5 * h, h)
+    return focus(gated, 1.0 / dt, rec, xs, zs, c, transmitter=src, t_emit=t_emit, t_start=float(t[0]))
+
+
+def plot_focused_image(ax, img, sources=None, receivers=None, dynamic_range_db: float = 40.0):
+    """|I| of a FocusedImage in dB re its maximum (``dynamic_range_db`` shown), z down."""
+    mag = img.magnitude
+    db = 20 * np.log10(np.maximum(mag / max(mag.max(), 1e-300), 10 ** (-dynamic_range_db / 20)))
+    im = ax.imshow(db, cmap="magma", origin="upper", vmin=-dynamic_range_db, vmax=0, aspect="equal",
+                   extent=(img.x[0], img.x[-1], img.z[-1], img.z[0]), interpolation="nearest")
+    if sources is not None and len(sources):
+        ax.plot(sources[:, 0], sources[:, 1], "c*", ms=7)
+    if receivers is not None and len(receivers):
+        ax.plot(receivers[:, 0], receivers[:, 1], "w^", ms=3)
+    px, pz = img.peak()
+    ax.set_title(f"beamformed image (delay-and-sum, dB re max); peak at x = {px:.3g} m, z = {pz:.3g} m",
+                 fontsize=9)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("z (m)")
+    plt.colorbar(im, ax=ax, shrink=0.8, label="dB")
+
+
+# --------------------------------------------------------------------------- figures
+
+def output_panels(f) -> list[str]:
+    """The panels :func:`plot_output` draws for run file ``f`` with ``kind="auto"``."""
+    panels = []
+    if f.snapshots is not None and f.snapshots.shape[0] > 1:
+        panels.append("snapshots")
+    panels.append("traces")
+    src = f.source_positions[0] if len(f.source_positions) else None
+    if receiver_arc(f.receiver_positions, src) is not None:
+        panels.append("beam-pattern")
+    elif receiver_line(f.receiver_positions) is not None and src is not None:
+        panels.append("image")
+    return panels
+
+
+def _why_not(kind: str) -> str:
+    return {"snapshots": "the file has no snapshots (set [output] snapshot_interval)",
+            "beam-pattern": "its receivers are not on an arc around the first source (at least 5 at one distance)",
+            "image": "its receivers do not form a straight, equally spaced line array of at least 3",
+            "waterfall": "it is not a sidescan file (warpsonar sidescan writes those)"}[kind]
+
+
+def plot_output(f, path, scale: str = "log", max_snapshots: int = 3, kind: str = "auto") -> Path:
+    """A PNG of run file ``f`` (an :class:`~warpsonar.output.OutputFile`): the panels of
+    :func:`output_panels` (``kind="auto"``), or the one panel ``kind`` names."""
+    if kind not in PLOT_KINDS:
+        raise SceneError(f"kind = '{kind}' is not one of {', '.join(PLOT_KINDS)}")
+    src = f.source_positions[0] if len(f.source_positions) else None
+    possible = {"traces": True,
+                "snapshots": f.snapshots is not None and f.snapshots.shape[0] > 1,
+                "beam-pattern": receiver_arc(f.receiver_positions, src, min_count=3) is not None,
+                "image": src is not None and receiver_line(f.receiver_positions) is not None,
+                "waterfall": False}
+    if kind == "auto":
+        panels = output_panels(f)
+    elif possible[kind]:
+        panels = [kind]
+    else:
+        raise SceneError(f"cannot plot '{kind}' for this file: {_why_not(kind)}")
+    nsnap = min(max_snapshots, f.snapshots.shape[0] - 1) if "snapshots" in panels else 0
+    extra = [p for p in panels if p in ("beam-pattern", "image")]
+    rows = (1 if nsnap else 0) + (1 if "traces" in panels else 0) + len(extra)
+    heights = ([2.6] if nsnap else []) + ([3.2] if "traces" in panels else []) + [4.2] * len(extra)
+    fig = plt.figure(figsize=(10, sum(heights) + 0.4), constrained_layout=True)
+    gs = fig.add_gridspec(rows, max(nsnap, 1), height_ratios=heights)
+    row = 0
     if nsnap:
         picks = np.linspace(1, f.snapshots.shape[0] - 1, nsnap).round().astype(int)
+        mask = water_mask(_scene_of(f), f.snapshot_x, f.snapshot_z) if scale == "log-equalised" else None
         for k, idx in enumerate(picks):
             plot_snapshot(fig.add_subplot(gs[0, k]), f.snapshots[idx], f.snapshot_x, f.snapshot_z,
-                          f.snapshot_time[idx], scale, f.source_positions, f.receiver_positions)
-    plot_traces(fig.add_subplot(gs[-1, :]), f.time, f.receiver_pressure, f.receiver_names)
+                          f.snapshot_time[idx], scale, f.source_positions, f.receiver_positions, mask=mask)
+        row += 1
+    if "traces" in panels:
+        plot_traces(fig.add_subplot(gs[row, :]), f.time, f.receiver_pressure, f.receiver_names)
+        row += 1
+    for p in extra:
+        if p == "beam-pattern":
+            centre = f.source_positions[0]
+            ang = point_angles(f.receiver_positions, centre)
+            pat = beam_pattern(f.receiver_pressure, 1.0 / float(f.time[1] - f.time[0]), ang)
+            r = float(np.mean(np.hypot(*(np.asarray(f.receiver_positions) - centre).T)))
+            plot_beam_pattern(fig.add_subplot(gs[row, :], projection="polar"), pat.angles, pat.level_db,
+                              title=f"beam pattern at r = {r:.3g} m from the source (pulse energy, dB re max; "
+                                    f"θ from +x, down positive)")
+        else:
+            order = receiver_line(f.receiver_positions)
+            img = beamformed_image(f, order)
+            plot_focused_image(fig.add_subplot(gs[row, :]), img, f.source_positions, f.receiver_positions)
+        row += 1
+    path = Path(path)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def plot_sidescan(sf, path, dynamic_range_db: float = 60.0) -> Path:
+    """The waterfall of a sidescan file (:func:`warpsonar.sidescan.read_sidescan`): intensity
+    against slant range c t / 2 (m, c the file's ``sound_speed``) across and line position (m)
+    up, log-normalised (``dynamic_range_db``) and then histogram-equalised over the finished
+    lines (unfinished lines stay black)."""
+    inten = np.asarray(sf.intensity, dtype=float)
+    ok = np.isfinite(inten)
+    img = field_image(np.where(ok, inten, 0.0), "log-equalised", mask=ok, dynamic_range_db=dynamic_range_db)
+    c = float(sf.attrs.get("sound_speed", 1500.0))
+    rng = c * np.asarray(sf.time) / 2
+    y = np.asarray(sf.line_position)
+    dy = y[1] - y[0] if y.size > 1 else 1.0
+    fig, ax = plt.subplots(figsize=(9, max(3.0, min(9.0, 1.5 + 0.08 * y.size))), constrained_layout=True)
+    ax.imshow(img, cmap="copper", origin="lower", aspect="auto", vmin=0, vmax=1, interpolation="nearest",
+              extent=(rng[0], rng[-1] if rng.size > 1 else 1.0, y[0] - dy / 2, y[-1] + dy / 2))
+    done = int(ok.all(axis=1).sum()) if inten.size else 0
+    a = sf.attrs
+    how = ("matched filter, " if bool(a.get("matched_filter", False)) else "") + "envelope"
+    tvg = a.get("tvg_exponent", float("nan"))
+    if isinstance(tvg, float) and math.isfinite(tvg):
+        how += f", TVG n = {tvg:g}"
+    ax.set_title(f"sidescan waterfall: {done} of {y.size} lines ({how}; log {dynamic_range_db:g} dB, then "
+                 f"histogram-equalised)", fontsize=9)
+    ax.set_xlabel(f"slant range c·t/2 (m), c = {c:g} m/s")
+    ax.set_ylabel("line position y (m)")
     path = Path(path)
     fig.savefig(path, dpi=120)
     plt.close(fig)
