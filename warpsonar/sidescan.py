@@ -219,6 +219,20 @@ def line_scenes(scene, spec: SidescanSpec, quick: bool = False) -> list:
     return out
 
 
+def _solver_digest() -> str:
+    """A digest of the solver's own source (kernels, stepper, media, loop): a line computed by
+    another revision of the numerics is never reused, even under the same version number."""
+    root = Path(__file__).resolve().parent
+    h = hashlib.sha256()
+    for path in sorted([*root.glob("kernels/*.py"), *(root / n for n in (
+            "stepper.py", "media.py", "simulation.py", "interpolation.py", "pml.py", "stencils.py", "signals.py"))]):
+        h.update(path.read_bytes())
+    return h.hexdigest()
+
+
+_SOLVER = _solver_digest()
+
+
 def _fingerprint(scene, dt: float, device: str, line: str = "") -> str:
     """A hash of everything a line's raw traces depend on (its scene, Δt, the device, the
     version) and of the line itself (its index and position)."""
@@ -226,20 +240,20 @@ def _fingerprint(scene, dt: float, device: str, line: str = "") -> str:
     with np.printoptions(threshold=sys.maxsize, floatmode="unique"):
         text = repr(sc)
     h = hashlib.sha256()
-    for part in (text, repr(float(dt)), device, __version__, line):
+    for part in (text, repr(float(dt)), device, __version__, line, _SOLVER):
         h.update(part.encode())
         h.update(b"\0")
     return h.hexdigest()
 
 
-def _time_step(scene) -> float:
+def _time_step(scene, density: bool) -> float:
     """The Δt a :class:`~warpsonar.simulation.Simulation` of ``scene`` would choose."""
     from .simulation import needs_density, time_stepping
     from .tiling import single_tile
 
     tile = single_tile(scene)
     medium = None
-    if needs_density(scene):
+    if density or needs_density(scene):
         from .media import medium_grid
 
         medium = medium_grid(scene, tile)
@@ -276,11 +290,12 @@ class LineRecord:
         return str(self.attrs.get("fingerprint", ""))
 
 
-def _run_line(scene, device: str, threads, dt: float) -> dict:
-    """Run one line (in this process or on a Dask worker); plain arrays and numbers back."""
+def _run_line(scene, device: str, threads, dt: float, density: bool = False) -> dict:
+    """Run one line (in this process or on a Dask worker); plain arrays and numbers back.
+    ``density``: the variable-density operator, as every line of a run uses it if one needs it."""
     from .simulation import Simulation
 
-    sim = Simulation(scene, device=device, threads=threads, time_step=dt)
+    sim = Simulation(scene, device=device, threads=threads, time_step=dt, variable_density=density or None)
     try:
         r = sim.run(progress=False)
     finally:
@@ -598,11 +613,15 @@ def sidescan(scene, lines: int, line_spacing: float = DEFAULT_LINE_SPACING, *, r
     from .device import resolve
 
     dev = str(resolve(device))
+    from .simulation import needs_density
+
+    # one discretisation for every line: the variable-density operator for all if one needs it
+    density = any(needs_density(sc) for sc in scenes)
     dts = {}
     for sc in scenes:
         key = _fingerprint(sc, 0.0, dev)
         if key not in dts:
-            dts[key] = _time_step(sc)
+            dts[key] = _time_step(sc, density)
     dt = min(dts.values())
     fps = [_fingerprint(sc, dt, dev, f"line {k} at y = {spec.line_position(k)!r} m") for k, sc in enumerate(scenes)]
     rx_name = spec.receiver or scenes[0].receivers[0].name
@@ -651,7 +670,7 @@ def sidescan(scene, lines: int, line_spacing: float = DEFAULT_LINE_SPACING, *, r
     try:
         if todo and scheduler == "serial":
             for k in todo:
-                raw = _run_line(scenes[k], dev, threads, dt)
+                raw = _run_line(scenes[k], dev, threads, dt, density)
                 if raw["attrs"]["status"] == "interrupted":
                     raise KeyboardInterrupt(f"interrupted during line {k}")
                 finish(k, raw)
@@ -661,7 +680,7 @@ def sidescan(scene, lines: int, line_spacing: float = DEFAULT_LINE_SPACING, *, r
             log.info("sidescan: %d lines on a %s", len(todo), pool.describe)
             try:
                 futures = {pool.client.submit(_run_line, scenes[k], dev, 1 if threads is None else threads, dt,
-                                              key=f"warpsonar-line-{k}-{fps[k][:16]}", pure=False): k
+                                              density, key=f"warpsonar-line-{k}-{fps[k][:16]}", pure=False): k
                            for k in todo}
                 for fut in pool.as_completed(list(futures)):
                     finish(futures[fut], fut.result())

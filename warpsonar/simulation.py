@@ -135,12 +135,15 @@ class Simulation:
         at its own point).
     time_step: a Δt (s) to use instead of courant × the limit (several runs compared sample by
         sample share one); refused above the stable limit unless ``allow_unstable``.
+    variable_density: True runs the variable-density operator even where the scene does not
+        need it (runs compared with each other, e.g. sidescan lines with and without an object,
+        then share one discretisation); default: as the scene needs.
     """
 
     def __init__(self, scene, device: str = "cpu", tile: Tile | None = None, threads: int | None = None,
                  check_interval: int = 25, growth_limit: float = 1e3, form: str | None = None,
                  courant: float | None = None, allow_unstable: bool = False, averaging: str | None = None,
-                 time_step: float | None = None):
+                 time_step: float | None = None, variable_density: bool | None = None):
         from . import device as _device
 
         self.scene = scene
@@ -153,7 +156,10 @@ class Simulation:
                              f"{self.tile.order} is unstable above r = c·Δt/h = {cfl_limit(self.tile.order):.4f}")
         t = self.tile
         self.medium = None
-        if needs_density(scene):
+        if variable_density is False and needs_density(scene):
+            raise SceneError("variable_density = False, but the scene needs the variable-density operator "
+                             "(a fluid or rigid seabed, objects or losses)")
+        if variable_density or needs_density(scene):
             from .media import medium_grid
 
             self.medium = medium_grid(scene, t, averaging=averaging or g.averaging)

@@ -125,7 +125,7 @@ def test_bad_names_and_lines_are_refused_before_anything_runs(tmp_path):
 def fake_line(fail=()):
     """A stand-in for one line's run: a synthetic trace per line (no simulation), "blew-up" for
     the lines whose receiver depth is in ``fail``."""
-    def run(scene, device, threads, dt):
+    def run(scene, device, threads, dt, density=False):
         n = 200
         t = np.arange(n) * dt
         z = scene.receivers[0].position[1]
