@@ -1,4 +1,4 @@
-"""The command line: ``warpsonar run | plan | info | plot | sidescan``.
+"""The command line: ``warpsonar run | plan | info | plot | sidescan | stability``.
 
 Exit codes: 0 success, 1 a run that failed (blew up), 2 bad input, 130 interrupted.
 Results go to stdout; logs, warnings and the progress bar go to stderr.
@@ -38,6 +38,14 @@ examples:
   warpsonar plot reference.h5 -o reference.png
   warpsonar plot array.h5 --kind image
   warpsonar plot sidescan.h5
+"""
+
+
+EPILOG_STABILITY = """examples:
+  warpsonar stability --quick                 # every case, 10x fewer steps (about 10 s)
+  warpsonar stability                         # the full suite (about a minute on 2 cores)
+  warpsonar stability --case float32-1e6 --json stability.json
+exit code 0 when every case behaves (the deliberately unstable one must be caught), 1 otherwise
 """
 
 
@@ -109,6 +117,14 @@ def _parser() -> argparse.ArgumentParser:
     ss.add_argument("--no-resume", action="store_true", help="run every line again, even those already finished")
     ss.add_argument("-o", "--output", required=True, help="HDF5 file to write (resumed if it is there)")
     ss.add_argument("--png", help="waterfall PNG to write (needs matplotlib)")
+
+    st = sub.add_parser("stability", help="run the suite of stiff and extreme cases long and check them for growth",
+                        epilog=EPILOG_STABILITY, formatter_class=argparse.RawDescriptionHelpFormatter)
+    st.add_argument("--quick", action="store_true", help="10x fewer steps per case")
+    st.add_argument("--case", action="append", default=[], metavar="NAME", help="run only this case (repeatable)")
+    st.add_argument("--list", action="store_true", help="list the cases and exit")
+    st.add_argument("--device", default="cpu", help="Warp device: cpu (default), cuda:0, ...")
+    st.add_argument("--json", metavar="FILE", help="also write the results as JSON")
     return p
 
 
@@ -280,12 +296,39 @@ def _cmd_sidescan(args) -> int:
     return 0
 
 
+def _cmd_stability(args) -> int:
+    import json
+
+    from .stability import CASES, format_table, result_dict, run_suite
+
+    names = {c.name for c in CASES}
+    if args.list:
+        for c in CASES:
+            print(f"{c.name}: {c.description}{' (meant to fail: checks the detector)' if c.expect_failure else ''}")
+        return 0
+    for name in args.case:
+        if name not in names:
+            raise SceneError(f"--case {name} is not a stability case: choose one of {', '.join(sorted(names))} "
+                             f"(warpsonar stability --list)")
+    progress = None
+    if sys.stderr.isatty():
+        progress = lambda k, n, r: print(f"  [{k}/{n}] {r.case}: {r.verdict} ({r.seconds:.1f} s)", file=sys.stderr)
+    results = run_suite(quick=args.quick, names=args.case or None, device=args.device, progress=progress)
+    print(format_table(results))
+    if args.json:
+        Path(args.json).write_text(json.dumps([result_dict(r) for r in results], indent=1, default=str))
+    bad = [r for r in results if not r.ok]
+    for r in bad:
+        print(f"warpsonar: case {r.case} failed: {r.message}", file=sys.stderr)
+    return 1 if bad else 0
+
+
 def main(argv=None) -> int:
     args = _parser().parse_args(argv)
     _setup_logging(args.verbose, getattr(args, "quiet", False))
     try:
         return {"run": _cmd_run, "plan": _cmd_plan, "info": _cmd_info, "plot": _cmd_plot,
-                "sidescan": _cmd_sidescan}[args.command](args)
+                "sidescan": _cmd_sidescan, "stability": _cmd_stability}[args.command](args)
     except SceneError as e:
         print(f"warpsonar: error: {e}", file=sys.stderr)
         return 2

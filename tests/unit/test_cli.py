@@ -102,3 +102,13 @@ def test_a_run_prints_nothing_but_its_result():
     assert r.returncode == 0, r.stderr
     assert r.stderr == ""
     assert len(r.stdout.splitlines()) == 1 and "Mcells/s" in r.stdout
+
+
+def test_stability_command_reports_a_table_and_catches_the_unstable_case(tmp_path):
+    r = cli("stability", "--quick", "--case", "courant-0.99-order-4", "--case", "unstable-courant-1.05",
+            "--json", str(tmp_path / "s.json"), cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert "| courant-0.99-order-4 |" in r.stdout and "fail (expected)" in r.stdout
+    assert (tmp_path / "s.json").is_file()
+    bad = cli("stability", "--case", "no-such-case", cwd=tmp_path)
+    assert bad.returncode == 2 and "is not a stability case" in bad.stderr and "Traceback" not in bad.stderr
