@@ -1,4 +1,4 @@
-"""The command line: ``warpsonar run | plan | info | plot | sidescan | stability``.
+"""The command line: ``warpsonar run | plan | info | plot | sidescan | study | stability``.
 
 Exit codes: 0 success, 1 a run that failed (blew up), 2 bad input, 130 interrupted.
 Results go to stdout; logs, warnings and the progress bar go to stderr.
@@ -40,6 +40,14 @@ examples:
   warpsonar plot sidescan.h5
 """
 
+
+EPILOG_STUDY = """examples:
+  warpsonar study scene.toml --tiles tiles/a.toml tiles/b.toml --repeat 3 -o study.h5 --png study.png
+  warpsonar study scene.toml --tiles tiles/*.toml --reference fine --csv study.csv
+  warpsonar study scene.toml                   # the scene's own [grid] as the one configuration
+prints a markdown table: cells, steps, cell updates, memory, wall seconds (median of the repeats),
+Mcells/s and the error at every receiver against the exact solution (or a fine reference run)
+"""
 
 EPILOG_STABILITY = """examples:
   warpsonar stability --quick                 # every case, 10x fewer steps (about 10 s)
@@ -117,6 +125,18 @@ def _parser() -> argparse.ArgumentParser:
     ss.add_argument("--no-resume", action="store_true", help="run every line again, even those already finished")
     ss.add_argument("-o", "--output", required=True, help="HDF5 file to write (resumed if it is there)")
     ss.add_argument("--png", help="waterfall PNG to write (needs matplotlib)")
+
+    sy = sub.add_parser("study", help="error against run time of tile layouts (or the scene's own grid)",
+                        epilog=EPILOG_STUDY, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sy.add_argument("scene", help="scene TOML file")
+    sy.add_argument("--tiles", nargs="+", default=[], metavar="LAYOUT", help="tile-layout TOML files, one configuration each")
+    sy.add_argument("--reference", choices=("exact", "fine"), default="exact",
+                    help="the exact solution where the scene has one (default), else a fine reference run")
+    sy.add_argument("--repeat", type=int, default=3, help="runs per configuration; the median time is reported")
+    sy.add_argument("--device", default="cpu", help="Warp device: cpu (default), cuda:0, ...")
+    sy.add_argument("-o", "--output", help="HDF5 file of everything (traces, references, figures)")
+    sy.add_argument("--csv", metavar="FILE", help="the table as CSV too")
+    sy.add_argument("--png", metavar="FILE", help="log-log plot of error against run time, Pareto front marked")
 
     st = sub.add_parser("stability", help="run the suite of stiff and extreme cases long and check them for growth",
                         epilog=EPILOG_STABILITY, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -296,6 +316,27 @@ def _cmd_sidescan(args) -> int:
     return 0
 
 
+def _cmd_study(args) -> int:
+    from .scene import load_scene
+    from .study import Configuration, StudyFailed, configurations_from_files, run_study
+
+    scene = load_scene(args.scene)
+    configs = configurations_from_files(args.tiles) if args.tiles else (Configuration("scene-grid"),)
+    try:
+        result = run_study(scene, configs, reference=args.reference, repeat=args.repeat, device=args.device)
+    except StudyFailed as e:
+        print(f"warpsonar: study failed: {e}", file=sys.stderr)
+        return 1
+    print(result.markdown())
+    if args.output:
+        result.write_hdf5(args.output)
+    if args.csv:
+        Path(args.csv).write_text(result.csv())
+    if args.png:
+        result.plot(args.png)
+    return 0
+
+
 def _cmd_stability(args) -> int:
     import json
 
@@ -328,7 +369,8 @@ def main(argv=None) -> int:
     _setup_logging(args.verbose, getattr(args, "quiet", False))
     try:
         return {"run": _cmd_run, "plan": _cmd_plan, "info": _cmd_info, "plot": _cmd_plot,
-                "sidescan": _cmd_sidescan, "stability": _cmd_stability}[args.command](args)
+                "sidescan": _cmd_sidescan, "study": _cmd_study,
+                "stability": _cmd_stability}[args.command](args)
     except SceneError as e:
         print(f"warpsonar: error: {e}", file=sys.stderr)
         return 2

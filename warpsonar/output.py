@@ -53,75 +53,86 @@ def _attach(ds, *scales):
         ds.dims[k].attach_scale(scale)
 
 
-def write_result(result, path, extra_attrs: dict | None = None) -> Path:
-    """Write a :class:`~warpsonar.simulation.SimulationResult` to ``path`` atomically."""
+def write_atomic(path, write) -> Path:
+    """Call ``write(h5file)`` on a temporary file beside ``path``, then rename it to ``path``:
+    a reader never sees a half-written file, and a failed write leaves nothing behind."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    s, t = result.summary, result.tile
     try:
         with h5py.File(tmp, "w") as f:
-            rec = f.create_group("receivers")
-            time = _scale(rec, "time", result.time, "s", "time")
-            nrec = result.receiver_pressure.shape[0]
-            ridx = _scale(rec, "receiver", np.arange(nrec), "1", "receiver")
-            rax = _scale(rec, "axis", np.array([0, 1]), "1", "axis")
-            rax.attrs["description"] = "0 = x (range), 1 = z (depth)"
-            p = rec.create_dataset("pressure", data=result.receiver_pressure, compression="gzip", shuffle=True)
-            p.attrs["units"] = "Pa"
-            pos = rec.create_dataset("position", data=result.receiver_positions)
-            pos.attrs["units"] = "m"
-            pos.attrs["columns"] = "x, z"
-            names = rec.create_dataset("name", data=np.array(result.receiver_names, dtype=object), dtype=STR)
-            _attach(p, ridx, time)
-            _attach(pos, ridx, rax)
-            _attach(names, ridx)
-            src = f.create_group("sources")
-            sidx = _scale(src, "source", np.arange(result.source_signal.shape[0]), "1", "source")
-            sax = _scale(src, "axis", np.array([0, 1]), "1", "axis")
-            sax.attrs["description"] = "0 = x (range), 1 = z (depth)"
-            stime = _scale(src, "time", result.time, "s", "time")
-            sig = src.create_dataset("signal", data=result.source_signal)
-            sig.attrs["units"] = "Pa m2 s-2"
-            sig.attrs["description"] = "s(t_n) in p_tt = c^2 lap p + s(t) delta(x - x_s), as injected"
-            spos = src.create_dataset("position", data=result.source_positions)
-            spos.attrs["units"] = "m"
-            spos.attrs["columns"] = "x, z"
-            snames = src.create_dataset("name", data=np.array(result.source_names, dtype=object), dtype=STR)
-            _attach(sig, sidx, stime)
-            _attach(spos, sidx, sax)
-            _attach(snames, sidx)
-            if result.snapshots is not None:
-                sn = result.snapshots
-                g = f.create_group("snapshots")
-                st = _scale(g, "time", sn.time, "s", "time")
-                sz = _scale(g, "z", sn.z, "m", "z")
-                sx = _scale(g, "x", sn.x, "m", "x")
-                sp = g.create_dataset("pressure", data=sn.pressure, compression="gzip", shuffle=True,
-                                      chunks=(1,) + sn.pressure.shape[1:])
-                sp.attrs["units"] = "Pa"
-                _attach(sp, st, sz, sx)
-            import warp
-
-            attrs = dict(dt=s.dt, steps=s.steps, steps_done=s.steps_done, cells=s.cells,
-                         cell_updates=s.cell_updates, wall_seconds=s.wall_seconds,
-                         mcells_per_second=s.mcells_per_second, status=s.status, complete=s.complete,
-                         message=s.message, dtype=s.dtype, layer_cells=np.array(s.layer_cells),
-                         layer_bytes=s.layer_bytes, order=t.order, dx=t.dx, dz=t.dz, courant=s.courant,
-                         device=s.device, threads=s.threads, warpsonar_version=__version__,
-                         warp_version=warp.config.version, machine=f"{platform.node()} {platform.machine()} "
-                         f"{platform.processor() or ''}".strip(),
-                         created=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
-                         scene_toml=result.scene_text)
-            attrs.update(result.extra_attrs)
-            attrs.update(extra_attrs or {})
-            for k, v in attrs.items():
-                f.attrs[k] = v
+            write(f)
         os.replace(tmp, path)
     finally:
         if tmp.exists():
             tmp.unlink()
     return path
+
+
+def write_result(result, path, extra_attrs: dict | None = None) -> Path:
+    """Write a :class:`~warpsonar.simulation.SimulationResult` to ``path`` atomically."""
+    path = Path(path)
+    s, t = result.summary, result.tile
+
+    def write(f):
+        rec = f.create_group("receivers")
+        time = _scale(rec, "time", result.time, "s", "time")
+        nrec = result.receiver_pressure.shape[0]
+        ridx = _scale(rec, "receiver", np.arange(nrec), "1", "receiver")
+        rax = _scale(rec, "axis", np.array([0, 1]), "1", "axis")
+        rax.attrs["description"] = "0 = x (range), 1 = z (depth)"
+        p = rec.create_dataset("pressure", data=result.receiver_pressure, compression="gzip", shuffle=True)
+        p.attrs["units"] = "Pa"
+        pos = rec.create_dataset("position", data=result.receiver_positions)
+        pos.attrs["units"] = "m"
+        pos.attrs["columns"] = "x, z"
+        names = rec.create_dataset("name", data=np.array(result.receiver_names, dtype=object), dtype=STR)
+        _attach(p, ridx, time)
+        _attach(pos, ridx, rax)
+        _attach(names, ridx)
+        src = f.create_group("sources")
+        sidx = _scale(src, "source", np.arange(result.source_signal.shape[0]), "1", "source")
+        sax = _scale(src, "axis", np.array([0, 1]), "1", "axis")
+        sax.attrs["description"] = "0 = x (range), 1 = z (depth)"
+        stime = _scale(src, "time", result.time, "s", "time")
+        sig = src.create_dataset("signal", data=result.source_signal)
+        sig.attrs["units"] = "Pa m2 s-2"
+        sig.attrs["description"] = "s(t_n) in p_tt = c^2 lap p + s(t) delta(x - x_s), as injected"
+        spos = src.create_dataset("position", data=result.source_positions)
+        spos.attrs["units"] = "m"
+        spos.attrs["columns"] = "x, z"
+        snames = src.create_dataset("name", data=np.array(result.source_names, dtype=object), dtype=STR)
+        _attach(sig, sidx, stime)
+        _attach(spos, sidx, sax)
+        _attach(snames, sidx)
+        if result.snapshots is not None:
+            sn = result.snapshots
+            g = f.create_group("snapshots")
+            st = _scale(g, "time", sn.time, "s", "time")
+            sz = _scale(g, "z", sn.z, "m", "z")
+            sx = _scale(g, "x", sn.x, "m", "x")
+            sp = g.create_dataset("pressure", data=sn.pressure, compression="gzip", shuffle=True,
+                                  chunks=(1,) + sn.pressure.shape[1:])
+            sp.attrs["units"] = "Pa"
+            _attach(sp, st, sz, sx)
+        import warp
+
+        attrs = dict(dt=s.dt, steps=s.steps, steps_done=s.steps_done, cells=s.cells,
+                     cell_updates=s.cell_updates, wall_seconds=s.wall_seconds,
+                     mcells_per_second=s.mcells_per_second, status=s.status, complete=s.complete,
+                     message=s.message, dtype=s.dtype, layer_cells=np.array(s.layer_cells),
+                     layer_bytes=s.layer_bytes, order=t.order, dx=t.dx, dz=t.dz, courant=s.courant,
+                     device=s.device, threads=s.threads, warpsonar_version=__version__,
+                     warp_version=warp.config.version, machine=f"{platform.node()} {platform.machine()} "
+                     f"{platform.processor() or ''}".strip(),
+                     created=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+                     scene_toml=result.scene_text)
+        attrs.update(result.extra_attrs)
+        attrs.update(extra_attrs or {})
+        for k, v in attrs.items():
+            f.attrs[k] = v
+
+    return write_atomic(path, write)
 
 
 @dataclass(frozen=True)

@@ -363,17 +363,10 @@ def _read_line_group(g, k: int) -> LineRecord:
 
 
 def _atomic(path: Path, write) -> Path:
-    """Call ``write(h5file)`` on a temporary file beside ``path``, then rename it to ``path``."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    try:
-        with h5py.File(tmp, "w") as f:
-            write(f)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
-    return path
+    """Call ``write(h5file)`` on a temporary file beside ``path``, then rename it (output.py)."""
+    from .output import write_atomic
+
+    return write_atomic(path, write)
 
 
 def _parts_dir(output: Path) -> Path:
