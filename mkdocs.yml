@@ -35,4 +35,6 @@ nav:
       - Sonar array: examples/sonar_array.md
       - Sound channel: examples/sound_channel.md
       - Fractal seabed: examples/fractal_seabed.md
+      - Sidescan image: examples/sidescan_image.md
+      - Beamformed image: examples/beamformed_image.md
   - Benchmarks: benchmarks.md
