@@ -20,6 +20,7 @@ EPILOG_RUN = """examples:
   warpsonar run                         # the built-in reference scene -> reference.h5
   warpsonar run scene.toml -o out.h5 --device cuda:0
   warpsonar run scene.toml --quick      # half resolution, a fast check
+  warpsonar run scene.toml --tiles tiles/reference_seabed.toml   # on tiles (docs/tiles.md)
 """
 
 
@@ -76,6 +77,8 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--quick", action="store_true", help="half the resolution (at least 6 PPW): a fast check")
     r.add_argument("--quiet", action="store_true", help="no progress bar, only warnings and errors")
     r.add_argument("--threads", type=int, help="CPU threads for the update (default: all cores)")
+    r.add_argument("--tiles", metavar="LAYOUT", help="run on a tile layout (a tiles/*.toml file, or 'auto': a "
+                   "coarse water column over a fine band at the seabed)")
 
     pn = sub.add_parser("plan", help="what a run will cost, before anything is allocated",
                         epilog="examples:\n  warpsonar plan scene.toml\n  warpsonar plan scene.toml --no-calibrate",
@@ -166,10 +169,15 @@ def _cmd_run(args) -> int:
     scene = load_scene(args.scene) if args.scene else builtin_scene("reference")
     if args.threads is not None and args.threads < 1:
         raise SceneError(f"--threads {args.threads} must be at least 1")
+    layout = None
+    if args.tiles:
+        from .layout import load_layout
+
+        layout = "auto" if args.tiles == "auto" else load_layout(args.tiles)
     progress = False if args.quiet else None
     try:
         result = run_scene(scene, output=args.output, device=args.device, progress=progress,
-                           quick=args.quick, threads=args.threads)
+                           quick=args.quick, threads=args.threads, layout=layout)
     except RunFailed as e:
         print(f"warpsonar: run failed: {e}; what was computed is in {e.path}", file=sys.stderr)
         return 1

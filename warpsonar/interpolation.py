@@ -23,7 +23,9 @@ POINTS_PER_AXIS = {"bilinear": 2, "cubic": 4, "quintic": 6}
 
 #: mirror sign of each boundary kind (the ghost-node rule of kernels/boundary.py); an absorbing
 #: side ends, behind its layer, with p = 0 (an odd mirror)
-MIRROR_SIGN = {"pressure-release": -1.0, "rigid": 1.0, "absorbing": -1.0}
+#: σ of the p ghosts' mirror per side kind; "interface": a side whose ghosts belong to a
+#: neighbour tile (left untouched by the mirror fill).
+MIRROR_SIGN = {"pressure-release": -1.0, "rigid": 1.0, "absorbing": -1.0, "interface": 0.0}
 
 
 def held_at_zero(kind: str) -> bool:

@@ -51,7 +51,7 @@ def quick_scene(scene):
 
 
 def run_scene(scene, output=None, device: str = "cpu", progress: bool | None = None,
-              quick: bool = False, threads: int | None = None, callback=None,
+              quick: bool = False, threads: int | None = None, callback=None, layout=None,
               **simulation_options) -> SimulationResult:
     """Simulate ``scene`` and write its HDF5 file (``output`` or the scene's ``[output] file``).
 
@@ -59,18 +59,34 @@ def run_scene(scene, output=None, device: str = "cpu", progress: bool | None = N
     and then raises :class:`RunFailed`; Ctrl-C writes it and re-raises ``KeyboardInterrupt``.
     ``output=False`` skips the file. ``callback`` goes to :meth:`Simulation.run`; other
     keywords (``courant``, ``allow_unstable``, ``check_interval``, ...) to :class:`Simulation`.
+    ``layout``: a :class:`~warpsonar.layout.TileLayout` (or ``"auto"``) to run on tiles
+    (:class:`~warpsonar.tiled.TiledSimulation`); its text goes into the file's attributes.
     """
     if quick:
         scene = quick_scene(scene)
-    sim = Simulation(scene, device=device, threads=threads, **simulation_options)
-    try:
-        result = sim.run(progress=progress, callback=callback)
-    finally:
-        sim.close()
+    extra = {"quick": bool(quick)}
+    if layout is not None:
+        from .layout import auto_layout
+        from .tiled import TiledSimulation
+
+        if isinstance(layout, str) and layout == "auto":
+            layout = auto_layout(scene)
+        sim = TiledSimulation(scene, layout, device=device, **simulation_options)
+        extra.update(tile_layout=layout.text, tiles=len(sim.tiles))
+        try:
+            result = sim.run(progress=progress)
+        finally:
+            sim.close()
+    else:
+        sim = Simulation(scene, device=device, threads=threads, **simulation_options)
+        try:
+            result = sim.run(progress=progress, callback=callback)
+        finally:
+            sim.close()
     path = None
     if output is not False:
         path = Path(output if output is not None else scene.output.file)
-        write_result(result, path, extra_attrs={"quick": bool(quick)})
+        write_result(result, path, extra_attrs=extra)
         log.info("wrote %s (%s)", path, result.summary.status)
     if result.summary.status == "interrupted":
         raise KeyboardInterrupt(result.summary.message)

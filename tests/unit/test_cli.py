@@ -112,3 +112,20 @@ def test_stability_command_reports_a_table_and_catches_the_unstable_case(tmp_pat
     assert (tmp_path / "s.json").is_file()
     bad = cli("stability", "--case", "no-such-case", cwd=tmp_path)
     assert bad.returncode == 2 and "is not a stability case" in bad.stderr and "Traceback" not in bad.stderr
+
+
+def test_run_on_tiles(tmp_path):
+    scene = scene_text(x=(0.0, 0.048), z=(0.0, 0.096), top="pressure-release", bottom="absorbing",
+                       left="absorbing", right="absorbing", sources=[(0.024, 0.02, TONE)],
+                       receivers=[(0.03, 0.03), (0.02, 0.08)], grid="dx = 1e-3", duration=3e-5)
+    (tmp_path / "s.toml").write_text(scene)
+    (tmp_path / "t.toml").write_text("[[tile]]\nx = [0.0, 0.048]\nz = [0.0, 0.06]\ndx = 3e-3\norder = 4\n"
+                                     "[[tile]]\nx = [0.0, 0.048]\nz = [0.06, 0.096]\ndx = 1e-3\norder = 4\n")
+    r = cli("run", "s.toml", "--tiles", "t.toml", "-o", "t.h5", "--quiet", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    with h5py.File(tmp_path / "t.h5") as f:
+        assert f.attrs["tiles"] == 2 and "[[tile]]" in f.attrs["tile_layout"]
+        assert np.abs(f["receivers/pressure"][...]).max() > 0
+    (tmp_path / "rigid.toml").write_text(scene.replace('left = "absorbing"', 'left = "rigid"'))
+    bad = cli("run", "rigid.toml", "--tiles", "t.toml", "-o", "x.h5", cwd=tmp_path)
+    assert bad.returncode == 2 and "rigid left or right side" in bad.stderr and "Traceback" not in bad.stderr

@@ -1,0 +1,577 @@
+"""The interface between tiles: an energy-conserving, high-order coupling of a coarse and a fine
+tile across a straight edge (designed and measured in ``benchmarks/interface_prototype.py``,
+whose docstring has the derivation; docs/tiles.md the summary).
+
+All tiles together are one system W ü = −A u for the unknowns u. The stiffness is a weighted
+sum of squared face differences over every tile's faces, a(u) = Σ_t Σ_f w_f (D⁺_f ũ_t)², where
+ũ_t is tile t's extended array: its own nodes plus, for the finer tile of an edge, a *band*
+of rows reaching into the coarser one, whose values are interpolated from the coarse tile's
+rows and the fine edge row (a degree-5 Lagrange in the normal direction, 6-point Lagrange
+along the edge). A = Σ Gᵀ diag(w) G is symmetric positive semi-definite for any interpolation
+and any w ≥ 0, so the leapfrog conserves E = ½‖Δu‖²_W/Δt² + ½ u^{n+1}ᵀ A uⁿ exactly. Across
+the edge the coarse and fine face sets are *blended* over ``nb`` coarse cells (a C∞ ramp), and
+the blend weights are then corrected by a bounded least-squares solve so that the discrete
+conservation Σ_f w_f ∂D⁺_f/∂u_i = 0 holds exactly near the edge; the node weights W and the
+tangential row thicknesses τ follow from the first moments (a linear flux gives the exact
+force). Measured: reflection −60 to −72 dB at 15 PPW for normal and 30° incidence (coarse
+order 4, fine order 2 or 4, ratio 3), fourth-order convergence in 1-D.
+
+On the grid everything but two gathers is static data folded into the tiles' own arrays:
+B ← B·(θ or τ) on the faces, Kt ← Δt² K / W on the unknowns, Kt = 1 on the band (so the
+update leaves the band's divergence there) and 0 on a coarse edge row that is not an unknown.
+Per step: fill the band from the neighbour (kernels/halo.py), the tiles' flux and update
+passes as always, then scatter the band's divergences back through the transpose of the
+interpolation, scaled by the mass ratio (h/H)².
+
+Geometry today: tiles stacked in z, each spanning the whole width, coupled across horizontal
+edges (the seed paper's scene class: a coarse water column over a fine seabed band); vertical
+edges, T-junctions and corners are refused with a sentence (the design for an L-corner is in
+the prototype, with a residual conservation defect at the corner).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import numpy as np
+import scipy.optimize as so
+import scipy.sparse as sp
+
+from .stencils import staggered_coefficients
+
+
+def _beta(order):
+    return staggered_coefficients(order)
+
+
+def lagrange(x0, pts):
+    """Lagrange weights at x0 for the points pts."""
+    pts = np.asarray(pts, float)
+    w = np.ones(len(pts))
+    for k in range(len(pts)):
+        for j in range(len(pts)):
+            if j != k:
+                w[k] *= (x0 - pts[j]) / (pts[k] - pts[j])
+    return w
+
+
+def lattice_stencil(x, q, top=None):
+    """The q + 1 integer points of a degree-q Lagrange stencil around x (centred; shifted so that
+    all are <= top when top is given)."""
+    m = int(np.floor(x + 1e-12))
+    pts = list(range(m - (q - 1) // 2, m - (q - 1) // 2 + q + 1))
+    if top is not None:
+        while pts[-1] > top:
+            pts = [p - 1 for p in pts]
+    return pts
+
+
+def smooth_step(s):
+    """C∞ step from 0 (s <= 0) to 1 (s >= 1)."""
+    s = np.clip(np.asarray(s, float), 0.0, 1.0)
+    f = lambda x: np.where(x > 0, np.exp(-1.0 / np.maximum(x, 1e-300)), 0.0)
+    return f(s) / (f(s) + f(1 - s))
+
+
+def bounded_minnorm(G, b, lo, hi, lam=1e-3):
+    """x with G x = b (to round-off where feasible), lo <= x <= hi, small ||x||."""
+    n = G.shape[1]
+    x = np.zeros(n)
+    for _ in range(8):
+        A = np.vstack([G, lam * np.eye(n)]); rhs = np.concatenate([b, np.zeros(n)])
+        x = so.lsq_linear(A, rhs, bounds=(lo, hi), method='bvls', tol=1e-14).x
+        for _ in range(20):                       # polish on the variables not at a bound
+            act = (x <= lo + 1e-13) | (x >= hi - 1e-13)
+            res = b - G @ x
+            if np.abs(res).max() < 1e-15:
+                return x
+            d, *_ = np.linalg.lstsq(G[:, ~act], res, rcond=None)
+            xn = x.copy(); xn[~act] += d
+            if np.all(xn >= lo - 1e-15) and np.all(xn <= hi + 1e-15):
+                x = np.clip(xn, lo, hi)
+                if np.abs(b - G @ x).max() < 1e-14:
+                    return x
+            else:
+                dd = xn - x
+                with np.errstate(divide='ignore', invalid='ignore'):
+                    tl = np.where(dd < 0, (lo - x) / dd, np.inf)
+                    th = np.where(dd > 0, (hi - x) / dd, np.inf)
+                t = min(1.0, np.nanmin(np.concatenate([tl, th])))
+                x = np.clip(x + t * dd, lo, hi)
+        lam *= 0.1
+    return x
+
+
+# ====================================================================== 1-D normal design
+
+@dataclass
+class NormalClosure:
+    """Tables of one edge's 1-D closure, lengths in units of the coarse spacing H = 1.
+
+    thC[l]  : coarse normal face at distance (l + ½)H from the edge, weight / H (1 beyond).
+    thF[k]  : band face at distance (k + ½)h into the coarse tile, weight / h (0 beyond).
+    band[b-1]: band row z = −b h: list of (lattice row J >= 0, ν); J = 0 is the fine edge row.
+    WC[J-1], tauC[J-1]: node weight and tangential thickness of coarse row J, / H (1 beyond).
+    WF[j], tauF[j]: of fine row j (edge row j = 0), / h (1 beyond).  tauB[b-1]: band row, / h.
+    """
+    r: int
+    Oc: int
+    Of: int
+    nb: int
+    q: int
+    n0: int
+    thC: np.ndarray
+    thF: np.ndarray
+    band: list
+    WC: np.ndarray
+    WF: np.ndarray
+    tauC: np.ndarray
+    tauB: np.ndarray
+    tauF: np.ndarray
+    mu_max: float = 0.0
+    info: dict = field(default_factory=dict)
+
+
+class Line:
+    """The 1-D coupled problem used for the design: coarse nodes z = −J H (J = 1..Nc), fine
+    z = j h (j = 0..Nf), p = 0 walls at z = −(Nc+1)H and (Nf+1)h, fine band z = −b h."""
+
+    def __init__(self, r, Oc, Of, nb, q, n0=None, Nc=None, Nf=None, H=1.0):
+        s = self
+        s.r, s.Oc, s.Of, s.nb, s.q = r, Oc, Of, nb, q
+        s.MC, s.MF = Oc // 2, Of // 2
+        s.n0 = n0 = s.MC if n0 is None else n0
+        s.H = H; h = H / r; s.h = h
+        s.nbf = nbf = r * (n0 + nb) + s.MF + 1
+        Nc = Nc or (n0 + nb + q + 2 * s.MC + 12)
+        Nf = Nf or r * (n0 + nb + q + 12) + 2 * s.MF
+        s.Nc, s.Nf = Nc, Nf
+        s.nu = Nc + Nf + 1
+        s.zu = np.concatenate([-H * np.arange(1, Nc + 1), h * np.arange(Nf + 1)])
+        s.cid = cid = lambda J: J - 1
+        s.fid = fid = lambda j: Nc + j
+
+        def lat(J):
+            if J == 0:
+                return {fid(0): 1.0}
+            if J <= Nc:
+                return {cid(J): 1.0}
+            if J == Nc + 1:
+                return {}
+            return {k: -v for k, v in lat(2 * (Nc + 1) - J).items()}
+        s.lat = lat
+        s.band_rows = {}
+        for b in range(1, nbf + s.MF + 1):
+            x = b / r
+            pts = [-p for p in lattice_stencil(-x, q, top=0)]
+            w = lagrange(-x, [-p for p in pts])
+            s.band_rows[b] = list(zip(pts, w))
+
+        def fine_ext(j):
+            if 0 <= j <= Nf:
+                return {fid(j): 1.0}
+            if j == Nf + 1:
+                return {}
+            if j > Nf + 1:
+                return {k: -v for k, v in fine_ext(2 * (Nf + 1) - j).items()}
+            out = {}
+            for J, w in s.band_rows[-j]:
+                for k, v in lat(J).items():
+                    out[k] = out.get(k, 0.0) + w * v
+            return out
+
+        bc, bf = _beta(Oc), _beta(Of)
+        rows, cols, vals = [], [], []
+        s.zfC = -H * (np.arange(Nc + 1) + 0.5)
+        for l in range(Nc + 1):
+            for m, bm in enumerate(bc, 1):
+                for J, sg in ((l + m, -1.0), (l - m + 1, 1.0)):
+                    for k, v in ({} if J < 0 else lat(J)).items():
+                        rows.append(l); cols.append(k); vals.append(sg * bm / H * v)
+        s.GC = sp.csr_matrix((vals, (rows, cols)), shape=(Nc + 1, s.nu))
+        kmin = -nbf + s.MF - 1
+        s.kF = np.arange(kmin, Nf + 1)
+        s.zfF = h * (s.kF + 0.5)
+        rows, cols, vals = [], [], []
+        rb, cb, vb = [], [], []
+        for e, kf in enumerate(s.kF):
+            for m, bm in enumerate(bf, 1):
+                for j, sg in ((kf + m, 1.0), (kf - m + 1, -1.0)):
+                    for k, v in fine_ext(j).items():
+                        rows.append(e); cols.append(k); vals.append(sg * bm / h * v)
+                    if j < 0:
+                        rb.append(e); cb.append(-j - 1); vb.append(sg * bm / h)
+        s.GF = sp.csr_matrix((vals, (rows, cols)), shape=(len(s.kF), s.nu))
+        s.DB = sp.csr_matrix((vb, (rb, cb)), shape=(len(s.kF), nbf + s.MF))
+        s.zb = -h * np.arange(1, nbf + s.MF + 1)
+        s.thC0 = smooth_step((-s.zfC / H - n0) / nb)
+        s.thF0 = np.where(s.zfF > 0, 1.0, 1.0 - smooth_step((-s.zfF / H - n0) / nb))
+        s.wC = H * s.thC0.copy(); s.wF = h * s.thF0.copy()
+        s.wC[s.zfC < -H * (Nc + 1)] = 0.0
+        s.wF[s.zfF > h * (Nf + 1)] = 0.0
+        s.mu_max = np.nan; s.dth = 0.0
+
+    def moment(self, k):
+        out = np.zeros(self.nu)
+        for G, w, zf in ((self.GC, self.wC, self.zfC), (self.GF, self.wF, self.zfF)):
+            Gc = G.tocoo()
+            out += np.bincount(Gc.col, Gc.data * w[Gc.row] * (zf[Gc.row] - self.zu[Gc.col]) ** k,
+                               minlength=self.nu)
+        return out
+
+    def window(self):
+        s = self
+        return np.abs(s.zu) < s.H * (s.n0 + s.nb + s.q + 2 * max(s.MC, s.MF) + 4)
+
+    def conserve(self):
+        """Smallest bounded change of the blend weights that makes μ = Gᵀw = 0 near the edge."""
+        s = self
+        near = s.window()
+        mu = s.moment(0)
+        widen = s.MC + 1 if s.r == 1 else 1
+        lo_d, hi_d = s.n0, s.n0 + s.nb + widen
+        dC = -s.zfC / s.H; dF = -s.zfF / s.H
+        fC = np.where((dC > lo_d) & (dC < hi_d))[0]
+        fF = np.where((dF > lo_d) & (dF < hi_d) & (s.zfF < 0))[0]
+        G = np.hstack([s.GC.T.tocsr()[near][:, fC].toarray() * s.H,
+                       s.GF.T.tocsr()[near][:, fF].toarray() * s.h])
+        th = np.concatenate([s.thC0[fC], s.thF0[fF]])
+        x = bounded_minnorm(G, -mu[near], -th, 1.25 - th)
+        s.wC[fC] += s.H * x[:len(fC)]; s.wF[fF] += s.h * x[len(fC):]
+        s.mu_max = np.abs(s.moment(0)[near]).max()
+        s.dth = np.abs(x).max()
+
+    def taus(self):
+        s = self
+        DB = s.DB.tocoo()
+        tauB = np.bincount(DB.col, -DB.data * s.wF[DB.row] * (s.zfF[DB.row] - s.zb[DB.col]),
+                           minlength=s.DB.shape[1])
+        W = -s.moment(1)
+        tau = W.copy()
+        for b, row in s.band_rows.items():
+            if b - 1 < len(tauB):
+                for J, w in row:
+                    for k, v in s.lat(J).items():
+                        tau[k] -= w * v * tauB[b - 1]
+        return tauB, tau
+
+    def matrices(self):
+        s = self
+        A = (s.GC.T @ sp.diags(s.wC) @ s.GC + s.GF.T @ sp.diags(s.wF) @ s.GF).tocsr()
+        return A, -s.moment(1)
+
+
+@lru_cache(maxsize=None)
+def closure(r, Oc, Of, nb=4, q=5):
+    """The tables of one edge (cached per process)."""
+    L = Line(r, Oc, Of, nb, q)
+    L.conserve()
+    A, W = L.matrices()
+    H, h, Nc = L.H, L.h, L.Nc
+    nC = int(np.ceil(L.n0 + nb + 2))
+    thC = L.wC[:nC] / H
+    thF = np.array([L.wF[np.where(L.kF == k)[0][0]] / h for k in range(-1, L.kF[0] - 1, -1)])
+    tauB, tau = L.taus()
+    near = np.where(L.window())[0]
+    pos = {k: i for i, k in enumerate(near)}
+    Pm = np.zeros((len(near), len(tauB)))
+    for b, row in L.band_rows.items():
+        if b - 1 < len(tauB):
+            for J, w in row:
+                for k, v in L.lat(J).items():
+                    if k in pos:
+                        Pm[pos[k], b - 1] += w * v
+    t0 = np.concatenate([tau[near], tauB])
+    if t0.min() < 0:                              # all thicknesses >= 0, identity kept exact
+        d = bounded_minnorm(np.hstack([np.eye(len(near)), Pm]), np.zeros(len(near)), -t0,
+                            np.full(len(t0), 10.0))
+        t1 = t0 + d
+        tau = tau.copy(); tau[near] = t1[:len(near)]; tauB = t1[len(near):]
+    nFj = L.nbf + 2 * L.MF + 4
+    WC = W[[L.cid(J) for J in range(1, Nc + 1)]][:nC + L.q + 2] / H
+    WF = W[[L.fid(j) for j in range(nFj)]] / h
+    tauC = tau[[L.cid(J) for J in range(1, Nc + 1)]][:nC + L.q + 2] / H
+    tauF = tau[[L.fid(j) for j in range(nFj)]] / h
+    band = [L.band_rows[b] for b in range(1, L.nbf + L.MF + 1)]
+    return NormalClosure(r, Oc, Of, nb, q, L.n0, thC, thF, band, WC, WF, tauC, tauB / h, tauF,
+                         L.mu_max, info=dict(dth=L.dth))
+
+
+
+
+# --------------------------------------------------------------------------- stacks of tiles
+
+@dataclass(frozen=True)
+class Edge:
+    """A horizontal edge between tiles ``upper`` and ``lower`` (indices in the stack)."""
+
+    upper: int
+    lower: int
+    coarse: int
+    fine: int
+    ratio: int
+    closure: NormalClosure = field(repr=False)
+
+
+@dataclass
+class TileFactors:
+    """Per row of a (band-extended) tile: the weight factor of the z-face below the row
+    (row j → face j + ½), of the row's x-faces, the node weight, and the row's role."""
+
+    z_face: np.ndarray            # [nz1 − 1]
+    x_face: np.ndarray            # [nz1]
+    node: np.ndarray              # [nz1]; 0 where the row holds no unknowns
+    band: np.ndarray              # [nz1] bool: rows interpolated from a coarser neighbour
+    dead: np.ndarray              # [nz1] bool: a coarse edge row (not an unknown, never read)
+
+
+@dataclass
+class Gather:
+    """One sparse map in compressed rows: targets (row, col) of ``target`` tile, entries
+    (row, col, weight) in ``source`` tile; indices in the padded arrays."""
+
+    target: int
+    source: int
+    rows: np.ndarray
+    cols: np.ndarray
+    ptr: np.ndarray
+    src_rows: np.ndarray
+    src_cols: np.ndarray
+    weights: np.ndarray
+
+
+@dataclass
+class StackCoupling:
+    """Everything a run of a stack needs: the extended tiles, their factors, the fills (band ←
+    neighbours) and the scatters (unknowns ← band divergences, weights without Kt)."""
+
+    tiles: tuple
+    edges: tuple[Edge, ...]
+    factors: tuple[TileFactors, ...]
+    fills: list[Gather]
+    scatters: list[Gather]
+    own_rows: tuple[slice, ...]   # the rows each tile owns (band and dead rows excluded)
+
+
+def is_stack(tiles) -> bool:
+    """Whether every tile spans the same x-range (a vertical stack of full-width tiles)."""
+    x0 = {round(t.x[0], 12) for t in tiles}
+    x1 = {round(t.x[1], 12) for t in tiles}
+    return len(x0) == 1 and len(x1) == 1
+
+
+def _csr(target, source, entries) -> Gather:
+    """``entries``: {(row, col): {(src_row, src_col): weight}} → a Gather."""
+    keys = sorted(entries)
+    rows, cols, ptr, sr, sc, w = [], [], [0], [], [], []
+    for key in keys:
+        rows.append(key[0])
+        cols.append(key[1])
+        for (a, b), v in sorted(entries[key].items()):
+            if v != 0.0:
+                sr.append(a)
+                sc.append(b)
+                w.append(v)
+        ptr.append(len(w))
+    i32 = lambda a: np.asarray(a, dtype=np.int32)
+    return Gather(target, source, i32(rows), i32(cols), i32(ptr), i32(sr), i32(sc), np.asarray(w, dtype=float))
+
+
+def stack_coupling(tiles, side_kinds, nb: int = 4, q: int = 5, qt: int = 5,
+                   top_bottom=("pressure-release", "pressure-release")) -> StackCoupling:
+    """Couple a stack of full-width tiles (ordered by z). ``side_kinds`` = (left, right) and
+    ``top_bottom`` the kinds of the scene's sides ("pressure-release", "absorbing"; the
+    outer edge of an absorbing layer is p = 0): the interpolation mirrors at them as the p
+    ghosts do, and nodes held at p = 0 never enter a map."""
+    if any(k == "rigid" for k in side_kinds):
+        raise ValueError("a rigid left or right side with several tiles is not supported: the interface's "
+                         "interpolation and its transpose need p = 0 there; make it \"absorbing\" or "
+                         "\"pressure-release\"")
+    from .interpolation import MIRROR_SIGN
+    from .tiling import Tile
+
+    tiles = sorted(tiles, key=lambda t: t.z[0])
+    if not is_stack(tiles):
+        raise ValueError("not a stack of full-width tiles")
+    edges = []
+    for k in range(len(tiles) - 1):
+        a, b = tiles[k], tiles[k + 1]
+        ha, hb = a.dx, b.dx
+        if ha >= hb * (1 - 1e-9):
+            r = int(round(ha / hb))
+            coarse, fine = k, k + 1
+            if r == 1 and a.order > b.order:
+                coarse, fine = k, k + 1
+            elif r == 1:
+                coarse, fine = k + 1, k
+        else:
+            r = int(round(hb / ha))
+            coarse, fine = k + 1, k
+        nc = closure(r, tiles[coarse].order, tiles[fine].order, nb, q)
+        edges.append(Edge(k, k + 1, coarse, fine, r, nc))
+    # each tile must hold its edges' tables (and its stencil's reach) before any other side
+    for e in edges:
+        nc = e.closure
+        for k, tabs in ((e.coarse, (nc.thC, nc.WC, nc.tauC)), (e.fine, (nc.WF, nc.tauF))):
+            t = tiles[k]
+            reach = max(int(np.nonzero(np.abs(np.asarray(a) - 1) > 1e-12)[0].max()) + 1
+                        if np.any(np.abs(np.asarray(a) - 1) > 1e-12) else 0 for a in tabs)
+            need = reach + t.halo + 1
+            if t.nz < need:
+                raise ValueError(f"tile '{t.name}' is {t.nz} cells thick: its edge with tile "
+                                 f"'{tiles[e.fine if k == e.coarse else e.coarse].name}' needs at least {need} of "
+                                 f"its cells ({need * t.dz:.4g} m) so that the interface's blend ends inside it")
+    # extend every fine tile by its bands
+    ext_top = [0] * len(tiles)
+    ext_bot = [0] * len(tiles)
+    for e in edges:
+        n = len(e.closure.band)
+        if e.fine == e.lower:
+            ext_top[e.lower] = n
+        else:
+            ext_bot[e.upper] = n
+    new = []
+    for t, et, eb in zip(tiles, ext_top, ext_bot):
+        new.append(Tile(x=t.x, z=(t.z[0] - et * t.dz, t.z[1] + eb * t.dz), nx=t.nx, nz=t.nz + et + eb,
+                        order=t.order, name=t.name, pml=t.pml))
+    factors = []
+    for k, t in enumerate(new):
+        nz1 = t.nz + 1
+        fz, tx, wn = np.ones(nz1 - 1), np.ones(nz1), np.ones(nz1)
+        band = np.zeros(nz1, dtype=bool)
+        dead = np.zeros(nz1, dtype=bool)
+        tab = lambda a, i, beyond: a[i] if 0 <= i < len(a) else beyond
+        for e in edges:
+            if k not in (e.upper, e.lower):
+                continue
+            nc = e.closure
+            top_edge = (k == e.lower)          # the edge is this tile's top side
+            edge_row = ext_top[k] if top_edge else nz1 - 1 - ext_bot[k]
+            for j in range(nz1):
+                d = (j - edge_row) if top_edge else (edge_row - j)     # rows from the edge, >0 inside
+                if k == e.fine:
+                    if d < 0:
+                        band[j] = True
+                        wn[j] = 0.0
+                        tx[j] *= tab(nc.tauB, -d - 1, 0.0)
+                    else:
+                        tx[j] *= tab(nc.tauF, d, 1.0)
+                        wn[j] *= tab(nc.WF, d, 1.0)
+                else:
+                    if d <= 0:
+                        tx[j] = 0.0
+                        wn[j] = 0.0
+                        dead[j] = True
+                    else:
+                        tx[j] *= tab(nc.tauC, d - 1, 1.0)
+                        wn[j] *= tab(nc.WC, d - 1, 1.0)
+            for j in range(nz1 - 1):           # face j + ½ between rows j and j + 1
+                df = (j + 0.5 - edge_row) if top_edge else (edge_row - j - 0.5)
+                if k == e.fine:
+                    if df < 0:
+                        fz[j] *= tab(nc.thF, int(round(-df - 0.5)), 0.0)
+                else:
+                    fz[j] *= tab(nc.thC, int(round(df - 0.5)), 1.0) if df > 0 else 0.0
+        factors.append(TileFactors(z_face=fz, x_face=tx, node=wn, band=band, dead=dead))
+    # fills and scatters
+    left, right = (MIRROR_SIGN[s] for s in side_kinds)
+    top_sign, bottom_sign = (MIRROR_SIGN[s] for s in top_bottom)
+    fills, scatters = [], []
+    for e in edges:
+        f, c = new[e.fine], new[e.coarse]
+        nc, r = e.closure, e.ratio
+        Mf, Mc = f.halo, c.halo
+        top_edge = (e.fine == e.lower)
+        ef = ext_top[e.fine] if top_edge else f.nz - ext_bot[e.fine]           # fine edge row
+        ec = c.nz - ext_bot[e.coarse] if top_edge else ext_top[e.coarse]        # coarse edge row (J = 0)
+        nxc = c.nx
+
+        # the coarse tile's far side: the scene's top or bottom (its mirror), or another edge
+        far_sign = (top_sign if e.coarse == 0 else 0.0) if top_edge else \
+            (bottom_sign if e.coarse == len(new) - 1 else 0.0)
+
+        def coarse_row(jr):
+            """Coarse row jr (unpadded) mirrored into the tile at its far side: (row, sign)."""
+            if 0 <= jr <= c.nz:
+                return jr, 1.0
+            if (jr == 0 or jr == c.nz) and far_sign < 0:
+                return jr, 0.0                                   # a p = 0 side's own row
+            if far_sign == 0.0:
+                raise ValueError(f"tile '{c.name}' is too thin for the interface of tile '{f.name}': the band's "
+                                 f"interpolation reaches {abs(jr - ec)} of its rows")
+            return (-jr, far_sign) if jr < 0 else (2 * c.nz - jr, far_sign)
+
+        def coarse_col(I):
+            """Coarse column I mirrored into [0, nx_c]: (column, sign)."""
+            if I < 0:
+                return -I, left
+            if I > nxc:
+                return 2 * nxc - I, right
+            return I, 1.0
+
+        cache = {}
+
+        def held(col, n):
+            """A column on a p = 0 side (its value is 0: it never enters a map)."""
+            return (col == 0 and left < 0) or (col == n and right < 0)
+
+        def lattice(J, i):
+            """Lattice row J at fine column i: {('c'|'f', row, col): weight} (unpadded)."""
+            if (J, i) in cache:
+                return cache[(J, i)]
+            if J == 0:
+                out = {} if held(i, f.nx) else {("f", ef, i): 1.0}
+            else:
+                jr, sr = coarse_row(ec + (-J if top_edge else J))
+                if r == 1:
+                    I, s = coarse_col(i)
+                    out = {} if held(I, nxc) or sr == 0.0 else {("c", jr, I): s * sr}
+                else:
+                    x = i / r
+                    pts = lattice_stencil(x, qt)
+                    out = {}
+                    for p, wp in zip(pts, lagrange(x, pts)):
+                        I, s = coarse_col(p)
+                        if abs(wp) > 1e-15 and not held(I, nxc) and sr != 0.0:
+                            key = ("c", jr, I)
+                            out[key] = out.get(key, 0.0) + wp * s * sr
+            cache[(J, i)] = out
+            return out
+
+        fill_c, fill_f = {}, {}
+        scat_c, scat_f = {}, {}
+        mass = (f.dx / c.dx) ** 2
+        for b, row in enumerate(nc.band, 1):
+            jb = ef - b if top_edge else ef + b
+            for i in range(0, f.nx + 1):
+                tgt = (jb + Mf, i + Mf)
+                fill_c.setdefault(tgt, {})             # every band node is written (0 on p = 0 sides)
+                for J, wJ in row:
+                    if abs(wJ) <= 1e-15:
+                        continue
+                    for (tile, jr, ic), v in lattice(J, i).items():
+                        w = wJ * v
+                        if tile == "c":
+                            src = (jr + Mc, ic + Mc)
+                            fill_c.setdefault(tgt, {})[src] = fill_c.get(tgt, {}).get(src, 0.0) + w
+                            scat_c.setdefault(src, {})[tgt] = scat_c.get(src, {}).get(tgt, 0.0) + w * mass
+                        else:
+                            src = (jr + Mf, ic + Mf)
+                            fill_f.setdefault(tgt, {})[src] = fill_f.get(tgt, {}).get(src, 0.0) + w
+                            scat_f.setdefault(src, {})[tgt] = scat_f.get(src, {}).get(tgt, 0.0) + w
+        # the fill writes every band node once: coarse part, then the fine edge row's part added
+        for tgt in fill_f:
+            fill_c.setdefault(tgt, {})
+        fills.append(_csr(e.fine, e.coarse, fill_c))
+        fills.append(_csr(e.fine, e.fine, fill_f))
+        scatters.append(_csr(e.coarse, e.fine, scat_c))
+        scatters.append(_csr(e.fine, e.fine, scat_f))
+    own = []
+    for k, t in enumerate(new):
+        fa = factors[k]
+        keep = ~(fa.band | fa.dead)
+        idx = np.nonzero(keep)[0]
+        own.append(slice(int(idx[0]), int(idx[-1]) + 1))
+    return StackCoupling(tiles=tuple(new), edges=tuple(edges), factors=tuple(factors), fills=fills,
+                         scatters=scatters, own_rows=tuple(own))

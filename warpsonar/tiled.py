@@ -1,0 +1,339 @@
+"""Scenes on several tiles: one global Δt, the tiles' own steps, the interface between them.
+
+A :class:`TiledSimulation` runs a scene on a tile layout (``tiles/*.toml``, docs/tiles.md).
+A layout of one tile is exactly a :class:`~warpsonar.simulation.Simulation` of that tile
+(bit-identical). Several tiles form a stack of full-width tiles coupled across their
+horizontal edges by the energy-conserving interface of :mod:`warpsonar.interface`; every tile
+of a stack uses the variable-density (flux) operator, the coupling's weights folded into its
+face and node coefficients. One step, for both parities prepared once and, with one worker,
+captured as a single graph of every launch of every tile (no per-tile Python work per step):
+
+    1. fill the fine tiles' bands from their coarse neighbours (kernels/halo.py)
+    2. each tile's own step: receivers, ghost nodes, fluxes, update, absorbing strips, sources
+    3. scatter the bands' divergences back to the unknowns they were interpolated from
+
+The time step is ``courant`` × the smallest of the tiles' own limits (their weighted
+operators' bounds, media.py) × :data:`COUPLING_MARGIN`.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from dataclasses import dataclass
+from types import SimpleNamespace
+
+import numpy as np
+import warp as wp
+
+from .errors import SceneError
+from .interpolation import point_stencil
+from .progress import ProgressBar
+from .simulation import RunSummary, SimulationResult
+from .stepper import SourceOperator, TileStepper
+
+log = logging.getLogger("warpsonar")
+
+#: The coupled operator's largest eigenvalue exceeds the tiles' own bounds a little near an
+#: edge (the scattered terms); Δt is taken this much below them.
+COUPLING_MARGIN = 0.9
+
+
+@dataclass(frozen=True)
+class TiledResult(SimulationResult):
+    """A :class:`SimulationResult` of several tiles (``tile`` is the first; ``tiles`` all)."""
+
+    tiles: tuple = ()
+
+
+class TiledSimulation:
+    """A scene on a tile layout (a :class:`~warpsonar.layout.TileLayout` or resolved tiles)."""
+
+    def __init__(self, scene, layout, device: str = "cpu", form: str | None = None, courant: float | None = None,
+                 check_interval: int = 25, growth_limit: float = 1e3, allow_unstable: bool = False,
+                 time_step: float | None = None):
+        from . import device as _device
+        from .layout import TileLayout, resolve_layout
+
+        self.scene = scene
+        tiles = tuple(resolve_layout(layout, scene)) if isinstance(layout, TileLayout) else tuple(layout)
+        self.device = _device.resolve(device)
+        self.check_interval, self.growth_limit = check_interval, growth_limit
+        self._single = None
+        if len(tiles) == 1:                    # one tile: the core solver itself
+            from .simulation import Simulation
+
+            self._single = Simulation(scene, device=device, tile=tiles[0], form=form, courant=courant,
+                                      check_interval=check_interval, growth_limit=growth_limit,
+                                      allow_unstable=allow_unstable, time_step=time_step)
+            self.tiles, self.dt, self.steps = tiles, self._single.dt, self._single.steps
+            return
+        self._build(tiles, form, courant, allow_unstable, time_step)
+
+    # ------------------------------------------------------------------ set-up
+    def _build(self, tiles, form, courant, allow_unstable, time_step):
+        from .interface import is_stack, stack_coupling
+        from .media import MediumGrid, medium_grid
+        from .pml import layer_profile
+
+        sc, b = self.scene, self.scene.boundary
+        if not is_stack(tiles):
+            raise SceneError("this tile layout has a vertical edge, a T-junction or a corner between tiles: "
+                             "today tiles couple across horizontal edges only (a stack of tiles that each "
+                             "span the whole width, e.g. a water column over a seabed band)")
+        try:
+            cp = stack_coupling(tiles, (b.left, b.right), top_bottom=(b.top, b.bottom))
+        except ValueError as exc:
+            raise SceneError(str(exc)) from None
+        self.coupling = cp
+        self.tiles = cp.tiles
+        g = sc.grid
+        self.courant = g.courant if courant is None else float(courant)
+        if not 0 < self.courant < (math.inf if allow_unstable else 1):
+            raise SceneError(f"courant = {self.courant} must be in (0, 1)")
+        n = len(self.tiles)
+        media, limits = [], []
+        for k, (t, fa) in enumerate(zip(self.tiles, cp.factors)):
+            m = medium_grid(sc, t, averaging=g.averaging)
+            live = fa.node > 0
+            K = np.where(live[:, None], m.k_unrelaxed / np.where(live, fa.node, 1.0)[:, None], 0.0)
+            w = None if m.weights is None else np.where(live[None, :, None],
+                                                       m.weights / np.where(live, fa.node, 1.0)[None, :, None], 0.0)
+            m = MediumGrid(k_unrelaxed=K, bx=m.bx * fa.x_face[:, None], bz=m.bz * fa.z_face[:, None], weights=w,
+                           taus=m.taus, averaging=m.averaging, x_reach=m.x_reach, z_reach=m.z_reach)
+            media.append(m)
+            limits.append(m.max_time_step(t.order, t.spacing))
+        self.dt = self.courant * COUPLING_MARGIN * min(limits)
+        if time_step is not None:
+            if not 0 < time_step <= self.dt / self.courant * (1 + 1e-12) and not allow_unstable:
+                raise SceneError(f"time_step = {time_step:.6g} s must be positive and at most the stable limit "
+                                 f"{self.dt / self.courant:.6g} s of this layout")
+            self.dt = float(time_step)
+        self.steps = max(1, math.ceil(sc.time.duration / self.dt * (1 - 1e-12)))
+        self.n_samples = self.steps + 1
+        self.times = self.dt * np.arange(self.n_samples)
+        self.c_max = float(sc.max_sound_speed())
+        self.source_signal = np.array([s.signal(self.times) for s in sc.sources]).reshape(len(sc.sources), -1)
+        kind = g.interpolation
+        sides = []
+        for k in range(n):
+            sides.append(SimpleNamespace(top=b.top if k == 0 else "interface",
+                                         bottom=b.bottom if k == n - 1 else "interface", left=b.left, right=b.right))
+        self._sides = sides
+        src = [[] for _ in range(n)]
+        rec = [[] for _ in range(n)]
+        self._src_owner, self._rec_owner = [], []
+        for kind_list, items, owners in ((src, sc.sources, self._src_owner), (rec, sc.receivers, self._rec_owner)):
+            for i, item in enumerate(items):
+                k, st = self._place(item.position, kind, f"'{item.name}'")
+                kind_list[k].append((i, st))
+                owners.append(k)
+        spec = b.absorbing
+        f_alpha = spec.alpha_frequency if spec.alpha_frequency is not None else 0.5 * sc.max_frequency()
+        self.steppers = []
+        for k, (t, m) in enumerate(zip(self.tiles, media)):
+            layers, faces = {}, {}
+            for side, cells in zip(("top", "bottom", "left", "right"), t.pml):
+                if cells:
+                    h = t.dz if side in ("top", "bottom") else t.dx
+                    args = (cells, h, self.dt, self.c_max, spec.reflection, spec.kappa_max, spec.power,
+                            2 * math.pi * f_alpha)
+                    out = 1 if side in ("bottom", "right") else -1
+                    layers[side] = layer_profile(*args, outward=out)
+                    faces[side] = layer_profile(*args, outward=out, at="faces")
+            srcs = tuple(st for _, st in src[k])
+            sig = self.source_signal[[i for i, _ in src[k]]] if srcs else None
+            stp = TileStepper(t, sides[k], None, self.dt, self.n_samples,
+                              SourceOperator(srcs, sig) if srcs else None, tuple(st for _, st in rec[k]),
+                              dtype=g.dtype, device=self.device, threads=1, form=form, layers=layers, medium=m,
+                              face_layers=faces)
+            fa = self.coupling.factors[k]
+            kt = stp.kt.numpy()
+            kt[fa.band, :] = 1.0                 # the update leaves the band's divergence there
+            stp.kt.assign(kt)
+            self.steppers.append(stp)
+        self._src_index = [[i for i, _ in s] for s in src]
+        self._rec_index = [[i for i, _ in r] for r in rec]
+        self._prepare()
+        log.info("tiled simulation: %d tiles (%s), %d edges, dt = %.4g s, %d steps", n,
+                 ", ".join(f"{t.name} {t.nx + 1}x{t.nz + 1} h={t.dx:.3g} o{t.order}" for t in self.tiles),
+                 len(cp.edges), self.dt, self.steps)
+
+    def _place(self, position, kind, what):
+        """The tile that owns a point and its stencil there (within the tile's own rows)."""
+        x, z = position
+        cands = []
+        for k, (t, own) in enumerate(zip(self.tiles, self.coupling.own_rows)):
+            z0, z1 = t.z[0] + own.start * t.dz, t.z[0] + (own.stop - 1) * t.dz
+            if t.x[0] <= x <= t.x[1] and z0 - 1e-12 <= z <= z1 + 1e-12:
+                cands.append(k)
+        cands.sort(key=lambda k: self.tiles[k].dx)              # the finest first
+        for interp in (kind, "bilinear"):
+            for k in cands:
+                own = self.coupling.own_rows[k]
+                st = point_stencil(self.tiles[k], self._sides[k], x, z, interp, what)
+                if st.rows.min() >= own.start and st.rows.max() < own.stop:
+                    return k, st
+        raise SceneError(f"{what} at ({x:g}, {z:g}) m lies in no tile's own nodes")
+
+    def _prepare(self):
+        from .kernels.halo import halo_kernels
+
+        dev = self.device
+        hk = halo_kernels(self.scene.grid.dtype)
+        cpu = self.steppers[0].form != "cell"
+        for kern in (hk.fill, hk.scatter, hk.fill_rows, hk.scatter_rows):
+            kern.module.load(dev, 1 if dev.is_cpu else 256)
+        npt = np.float32 if self.scene.grid.dtype == "float32" else np.float64
+        ia = lambda a: wp.array(np.ascontiguousarray(a, dtype=np.int32), dtype=int, device=dev)
+        fa = lambda a: wp.array(np.ascontiguousarray(a).astype(npt), device=dev)
+        self._maps = []
+        fills, scatters = [[], []], [[], []]
+        for kind, gathers, out in (("fill", self.coupling.fills, fills), ("scatter", self.coupling.scatters, scatters)):
+            seen = set()
+            for gth in gathers:
+                if len(gth.rows) == 0:
+                    continue
+                weights = gth.weights
+                if kind == "scatter":             # × Kt of the target: its update's own factor
+                    kt = self.steppers[gth.target].kt.numpy()
+                    M = self.tiles[gth.target].halo
+                    weights = np.repeat(kt[gth.rows - M, gth.cols - M], np.diff(gth.ptr)) * weights
+                arrs = [ia(gth.rows), ia(gth.cols), ia(gth.ptr), ia(gth.src_rows), ia(gth.src_cols), fa(weights)]
+                self._maps.append(arrs)
+                add = int(kind == "fill" and gth.target in seen)
+                seen.add(gth.target)
+                for par in (0, 1):
+                    t_st, s_st = self.steppers[gth.target], self.steppers[gth.source]
+                    cur_t = t_st.p if par == 0 else t_st.q
+                    prev_t = t_st.q if par == 0 else t_st.p
+                    cur_s = s_st.p if par == 0 else s_st.q
+                    prev_s = s_st.q if par == 0 else s_st.p
+                    nt = len(gth.rows)
+                    if kind == "fill":
+                        kern, inputs = (hk.fill_rows, [cur_t, prev_t, *arrs, cur_s, add, nt]) if cpu else \
+                            (hk.fill, [cur_t, prev_t, *arrs, cur_s, add])
+                    else:
+                        kern, inputs = (hk.scatter_rows, [prev_t, *arrs, prev_s, nt]) if cpu else \
+                            (hk.scatter, [prev_t, *arrs, prev_s])
+                    out[par].append(wp.launch(kern, dim=1 if cpu else nt, inputs=inputs, device=dev, record_cmd=True))
+        self._fills, self._scatters = fills, scatters
+        self.parity = 0
+        self._graphs = None
+        try:
+            graphs = []
+            for par in (0, 1):
+                wp.capture_begin(device=dev)
+                try:
+                    for launch in self._sequence(par):
+                        launch.launch()
+                finally:
+                    graphs.append(wp.capture_end(device=dev))
+            self._graphs = graphs
+        except Exception as exc:            # pragma: no cover - depends on the Warp build
+            log.debug("graph capture unavailable (%s)", exc)
+
+    def _sequence(self, par):
+        seq = list(self._fills[par])
+        for st in self.steppers:
+            seq += st._sequence(par)
+        return seq + list(self._scatters[par])
+
+    # ------------------------------------------------------------------ stepping
+    def step(self):
+        if self._single is not None:
+            return self._single.stepper.step()
+        par = self.parity
+        if self._graphs is not None:
+            wp.capture_launch(self._graphs[par])
+        else:
+            for launch in self._sequence(par):
+                launch.launch()
+        for st in self.steppers:
+            st.parity = 1 - par
+        self.parity = 1 - par
+
+    def max_abs(self) -> float:
+        """max |p| over every tile's own nodes (the bands hold divergences, not pressure)."""
+        out = 0.0
+        for st, own in zip(self.steppers, self.coupling.own_rows):
+            p = st.pressure()[own]
+            m = float(np.max(np.abs(p)))
+            if not math.isfinite(m):
+                return float("nan")
+            out = max(out, m)
+        return out
+
+    def pressures(self) -> list[np.ndarray]:
+        """pⁿ on each tile's own rows (band and edge rows cropped)."""
+        return [st.pressure()[own] for st, own in zip(self.steppers, self.coupling.own_rows)]
+
+    def device_bytes(self) -> int:
+        if self._single is not None:
+            return self._single.stepper.device_bytes()
+        return sum(st.device_bytes() for st in self.steppers) + sum(a.capacity for m in self._maps for a in m)
+
+    @property
+    def cells(self) -> int:
+        return sum(t.cells for t in self.tiles)
+
+    def run(self, progress: bool | None = None) -> SimulationResult:
+        """Run to the end (or a blow-up, or Ctrl-C) and return the receivers' traces."""
+        if self._single is not None:
+            return self._single.run(progress=progress)
+        sc = self.scene
+        bar = ProgressBar(self.steps, self.cells, enabled=progress)
+        scale = max(st.injected_bound for st in self.steppers) or 1.0
+        status, message, n = "complete", "", 0
+        t0 = time.perf_counter()
+        try:
+            while n < self.steps:
+                self.step()
+                n += 1
+                if self.check_interval and (n % self.check_interval == 0 or n == self.steps):
+                    v = self.max_abs()
+                    if not math.isfinite(v) or v > self.growth_limit * scale:
+                        status = "blew-up"
+                        message = (f"the field blew up at step {n} (t = {n * self.dt:.4g} s): max |p| = {v:.3g}; "
+                                   f"lower grid.courant (now {self.courant:g})")
+                        log.error(message)
+                        break
+                bar.update(n)
+            if status == "complete":
+                for st in self.steppers:
+                    st.sample_final()
+        except KeyboardInterrupt:
+            status, message = "interrupted", f"interrupted by the user at step {n} of {self.steps}"
+        wall = time.perf_counter() - t0
+        bar.close(n)
+        samples = n + 1 if status == "complete" else n
+        traces = np.zeros((len(sc.receivers), samples))
+        for k, st in enumerate(self.steppers):
+            rec = st.receiver_record(samples)
+            for j, i in enumerate(self._rec_index[k]):
+                traces[i] = rec[j]
+        cells = self.cells
+        summary = RunSummary(cells=cells, steps=self.steps, steps_done=n, dt=self.dt, courant=self.courant,
+                             cell_updates=cells * n, wall_seconds=wall,
+                             mcells_per_second=cells * n / wall / 1e6 if wall > 0 else 0.0, threads=1,
+                             device=str(self.device), dtype=sc.grid.dtype,
+                             layer_cells=tuple(self.tiles[0].pml), layer_bytes=sum(st.pml_bytes for st in self.steppers),
+                             status=status, message=message)
+        return TiledResult(time=self.times[:samples].copy(), receiver_pressure=traces,
+                           receiver_positions=np.array([r.position for r in sc.receivers], dtype=float).reshape(-1, 2),
+                           receiver_names=tuple(r.name for r in sc.receivers),
+                           source_signal=self.source_signal[:, :samples].copy(),
+                           source_positions=np.array([s.position for s in sc.sources], dtype=float).reshape(-1, 2),
+                           source_names=tuple(s.name for s in sc.sources), snapshots=None, summary=summary,
+                           tile=self.tiles[0], scene_text=getattr(sc, "text", ""), tiles=self.tiles)
+
+    def close(self):
+        if self._single is not None:
+            self._single.close()
+            return
+        for st in self.steppers:
+            st.close()
+
+
+__all__ = ["TiledSimulation", "TiledResult", "COUPLING_MARGIN"]
