@@ -125,3 +125,21 @@ def check_string(value: Any, key: str, choices: tuple[str, ...] | None = None) -
 def set_field(obj: Any, name: str, value: Any) -> None:
     """Set a field of a frozen dataclass during its own validation."""
     object.__setattr__(obj, name, value)
+
+
+def read_text_file(path, what: str) -> str:
+    """The UTF-8 text of ``path``; a missing, unreadable or non-UTF-8 file is a SceneError
+    naming it as ``what`` (e.g. "scene file", "tile layout file")."""
+    import pathlib
+
+    path = pathlib.Path(path)
+    if not path.exists():
+        raise SceneError(f"{what} '{path}' does not exist")
+    if not path.is_file():
+        raise SceneError(f"{what} '{path}' is not a file")
+    try:
+        return path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise SceneError(f"{what} '{path}' is not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+    except OSError as exc:
+        raise SceneError(f"{what} '{path}' could not be read ({exc.strerror})") from None

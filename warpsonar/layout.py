@@ -782,18 +782,10 @@ def parse_layout(text: str, name: str = "tile layout") -> TileLayout:
 
 def load_layout(path: str | pathlib.Path) -> TileLayout:
     """Read and parse a tile-layout file (``tiles/NAME.toml``)."""
+    from .checks import read_text_file
+
     path = pathlib.Path(path)
-    if not path.exists():
-        raise SceneError(f"tile layout file '{path}' does not exist")
-    if not path.is_file():
-        raise SceneError(f"tile layout file '{path}' is not a file")
-    try:
-        text = path.read_text(encoding="utf-8")
-    except UnicodeDecodeError as exc:
-        raise SceneError(f"tile layout file '{path}' is not UTF-8 text ({exc.reason} at byte "
-                         f"{exc.start})") from None
-    except OSError as exc:
-        raise SceneError(f"tile layout file '{path}' could not be read ({exc.strerror})") from None
+    text = read_text_file(path, "tile layout file")
     layout = parse_layout(text, name=f"tile layout file '{path}'")
     return dataclasses.replace(layout, source=str(path))
 

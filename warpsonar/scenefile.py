@@ -392,16 +392,8 @@ def _check_unique(built: dict[str, list], single: str, array: str) -> None:
 
 def load_scene(path: str | pathlib.Path) -> Scene:
     """Read and parse a scene file; relative file names inside it refer to its folder."""
+    from .checks import read_text_file
+
     path = pathlib.Path(path)
-    if not path.exists():
-        raise SceneError(f"scene file '{path}' does not exist")
-    if not path.is_file():
-        raise SceneError(f"scene file '{path}' is not a file")
-    try:
-        text = path.read_text(encoding="utf-8")
-    except UnicodeDecodeError as exc:
-        raise SceneError(f"scene file '{path}' is not UTF-8 text ({exc.reason} at byte "
-                         f"{exc.start})") from None
-    except OSError as exc:
-        raise SceneError(f"scene file '{path}' could not be read ({exc.strerror})") from None
+    text = read_text_file(path, "scene file")
     return parse_scene(text, base_dir=path.parent, name=f"scene file '{path}'")

@@ -411,14 +411,8 @@ class TileStepper:
                     self._mask.append(rec(kcell, (nz1 - row0, nx1), args_m))
                 else:
                     self._mask.append(rec(krows, 1, args_m))
-            if self._src_rows is not None:
-                self._inject.append(rec(pk["inject_sources"], self._src_rows.shape[0],
-                                        [self._src_rows, self._src_cols, self._src_w, self._src_id,
-                                         self._signal, self.clock, prev]))
-        self._advance = rec(pk["advance_clock"], 1, [self.clock])
-        self._pool = _RowPool(per_worker)
-        self.threads_used = nthreads
-        self._graphs = self._capture() if nthreads == 1 else None
+            self._record_inject(rec, prev)
+        self._finish_prepare(rec, per_worker)
 
     def _prepare_density(self):
         """The launches of a variable-density step: phase 1 fluxes, strip faces, ghost faces;
@@ -485,14 +479,23 @@ class TileStepper:
                                                                     nz1, nx1, 0]))
                 wall_f, wall_n = self._wall_launches(rec, cur, prev, r0, r1)
                 per_worker[w][parity] = [flux + faces + wall_f + ghosts, upd + nodes + wall_n]
-            if self._src_rows is not None:
-                self._inject.append(rec(pk["inject_sources"], self._src_rows.shape[0],
-                                        [self._src_rows, self._src_cols, self._src_w, self._src_id,
-                                         self._signal, self.clock, prev]))
-        self._advance = rec(pk["advance_clock"], 1, [self.clock])
+            self._record_inject(rec, prev)
+        self._finish_prepare(rec, per_worker)
+
+    def _record_inject(self, rec, prev):
+        """The source injection into ``prev`` (pⁿ⁺¹ after the update) of one parity."""
+        pk = self._pk
+        if self._src_rows is not None:
+            self._inject.append(rec(pk["inject_sources"], self._src_rows.shape[0],
+                                    [self._src_rows, self._src_cols, self._src_w, self._src_id,
+                                     self._signal, self.clock, prev]))
+
+    def _finish_prepare(self, rec, per_worker):
+        """The clock, the pool of row workers and (one worker) the captured graphs."""
+        self._advance = rec(self._pk["advance_clock"], 1, [self.clock])
         self._pool = _RowPool(per_worker)
-        self.threads_used = nthreads
-        self._graphs = self._capture() if nthreads == 1 else None
+        self.threads_used = len(per_worker)
+        self._graphs = self._capture() if self.threads_used == 1 else None
 
     def _sequence(self, par: int) -> list:
         """Every launch of one step of parity ``par``, in order."""
