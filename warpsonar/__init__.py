@@ -19,6 +19,10 @@ def __getattr__(name):
         "builtin_scene": ("runner", "builtin_scene"), "RunFailed": ("runner", "RunFailed"),
         "read_output": ("output", "read_output"), "write_result": ("output", "write_result"),
         "single_tile": ("tiling", "single_tile"), "Tile": ("tiling", "Tile"),
+        "load_layout": ("layout", "load_layout"), "parse_layout": ("layout", "parse_layout"),
+        "auto_layout": ("layout", "auto_layout"), "TiledSimulation": ("tiled", "TiledSimulation"),
+        "run_study": ("study", "run_study"), "run_suite": ("stability", "run_suite"),
+        "sidescan": ("sidescan", "sidescan"), "ping_scenes": ("pings", "ping_scenes"),
     }
     if name in lazy:
         import importlib
@@ -29,4 +33,6 @@ def __getattr__(name):
 
 
 __all__ = ["SceneError", "load_scene", "parse_scene", "Scene", "Simulation", "SimulationResult",
-           "run_scene", "builtin_scene", "RunFailed", "read_output", "write_result", "single_tile", "Tile"]
+           "run_scene", "builtin_scene", "RunFailed", "read_output", "write_result", "single_tile", "Tile",
+           "load_layout", "parse_layout", "auto_layout", "TiledSimulation", "run_study", "run_suite", "sidescan",
+           "ping_scenes"]
