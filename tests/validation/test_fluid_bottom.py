@@ -136,3 +136,25 @@ def test_point_source_over_a_fluid_bottom_matches_wavenumber_integration():
         exact = fluid_bottom_2d(s, sim.dt, x - xs, zs, z, depth, C1, R1, C2, R2, threshold=1e-6)
         err = np.abs(res.receiver(name) - exact).max() / np.abs(exact).max()
         assert err <= 0.03, name
+
+
+def test_a_layer_of_the_half_space_material_changes_nothing():
+    """Layered sediments go through the same averaging: a layer of the half-space's own sand is
+    no interface (the traces agree to round-off), a layer of softer mud is a second echo."""
+    import dataclasses
+
+    from warpsonar.scene import SedimentLayer
+
+    base = column(0.25 + 0.3 * C1 / (PULSE.max_frequency() * 15), 15)
+    same = dataclasses.replace(base, seabed=dataclasses.replace(base.seabed, layers=(SedimentLayer(0.031, SAND),)))
+    mud = dataclasses.replace(base, seabed=dataclasses.replace(base.seabed,
+                                                                layers=(SedimentLayer(0.031, Fluid(1550.0, 1500.0)),)))
+    out, dt = [], None
+    for sc in (base, same, mud):
+        sim = Simulation(sc, time_step=dt)
+        dt = sim.dt
+        out.append(sim.run(progress=False).receiver("rx"))
+        sim.close()
+    peak = np.abs(out[0]).max()
+    assert np.abs(out[1] - out[0]).max() <= 1e-12 * peak
+    assert np.abs(out[2] - out[0]).max() >= 0.05 * peak
