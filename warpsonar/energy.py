@@ -120,3 +120,39 @@ def discrete_energy(stepper) -> float:
 def side_signs(boundary) -> tuple[float, float, float, float]:
     """σ of each side (top, bottom, left, right): −1 pressure release, +1 rigid."""
     return tuple(MIRROR_SIGN[getattr(boundary, k)] for k in ("top", "bottom", "left", "right"))
+
+
+def tiled_energy(ts) -> float:
+    """E^{n+½} of a :class:`~warpsonar.tiled.TiledSimulation` of several closed, lossless
+    tiles: Σ_tiles h² [Σ_unknowns (Δp)²/Kt + Σ_faces B (G ũⁿ⁺¹)(G ũⁿ)], the bands recomputed
+    from the unknowns through the interface's fill maps (interface.py), Kt and B carrying the
+    interface's node and face weights."""
+    cp = ts.coupling
+    fields = []
+    for st in ts.steppers:
+        if st.strips:
+            raise ValueError("the discrete energy is conserved only on closed tiles: this layout has absorbing layers")
+        M = st.tile.halo
+        lv = [np.zeros(st.tile.padded_shape), np.zeros(st.tile.padded_shape)]
+        lv[0][M:-M, M:-M], lv[1][M:-M, M:-M] = st.pressure_previous(), st.pressure()
+        fields.append(lv)
+    for lev in (0, 1):
+        done = set()
+        for g in cp.fills:
+            src = fields[g.source][lev]
+            cs = np.concatenate([[0.0], np.cumsum(g.weights * src[g.src_rows, g.src_cols])])
+            vals = cs[g.ptr[1:]] - cs[g.ptr[:-1]]
+            tgt = fields[g.target][lev]
+            tgt[g.rows, g.cols] = (tgt[g.rows, g.cols] if g.target in done else 0.0) + vals
+            done.add(g.target)
+    e = 0.0
+    for k, (st, fa) in enumerate(zip(ts.steppers, cp.factors)):
+        t, M = st.tile, st.tile.halo
+        a, b = fields[k][0][M:-M, M:-M], fields[k][1][M:-M, M:-M]
+        kt = st.kt.numpy()
+        kin = np.sum(((b - a) ** 2 / np.where(kt > 0, kt, 1.0))[fa.node > 0])
+        signs = [s if s != 0 else 1.0 for s in st._sign_list]      # interface sides: never read (θ = 0)
+        ga, gb = staggered_gradient(a, t.order, signs), staggered_gradient(b, t.order, signs)
+        pot = np.sum(st.medium.bx / t.dx ** 2 * ga[0] * gb[0]) + np.sum(st.medium.bz / t.dz ** 2 * ga[1] * gb[1])
+        e += t.dx * t.dz * (kin + pot)
+    return 0.5 * e

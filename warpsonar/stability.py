@@ -44,7 +44,8 @@ CHECK = 25             # steps between blow-up checks
 
 @dataclass(frozen=True)
 class StabilityCase:
-    """One case: ``build(quick)`` returns (scene, Simulation keyword arguments)."""
+    """One case: ``build(quick)`` returns (scene, Simulation keyword arguments) or, for a case
+    on tiles, (scene, keyword arguments, tile layout)."""
 
     name: str
     description: str
@@ -136,6 +137,30 @@ def _float_precision(dtype):
     return lambda quick: (_box(4, dtype=dtype, n=(24, 20), courant=0.9, water=_random_water((24, 20), seed=3)), {})
 
 
+def _stack(hc, oc, r, of, zi, D, L=0.048, sides="pressure-release", fine_seabed=False, open_=False):
+    """A coarse tile over a fine one (ratio r) in a box, as (scene, kw, layout)."""
+    from .layout import parse_layout
+
+    lay = parse_layout(f"[[tile]]\nname = 'coarse'\nx = [0.0, {L!r}]\nz = [0.0, {zi!r}]\ndx = {hc!r}\norder = {oc}\n"
+                       f"[[tile]]\nname = 'fine'\nx = [0.0, {L!r}]\nz = [{zi!r}, {D!r}]\ndx = {hc / r!r}\n"
+                       f"order = {of}\n")
+    if open_:
+        src = PointSource((0.3 * L, 0.5 * zi), Ricker(75e3), "tx")
+        bnd = Boundary(top="pressure-release", bottom="absorbing", left="absorbing", right="absorbing")
+    else:
+        src = PointSource((0.3 * L, 0.2 * zi), Ricker(10e3, amplitude=0.0), "silent")
+        bnd = Boundary(top="pressure-release", bottom="pressure-release", left=sides, right=sides)
+    seabed = None
+    if fine_seabed:
+        seabed = SeabedSpec(FractalSeabed(zi + 0.5 * (D - zi), 1.6, 0.1 * (D - zi), 0.5 * L, (0.0, L), seed=4),
+                            kind="fluid", sediment=Fluid(1700.0, 1900.0, 0.5))
+    scene = Scene(domain=Domain((0.0, L), (0.0, D)), water=Water(1500.0), boundary=bnd, sources=(src,),
+                  receivers=(Receiver((0.7 * L, 0.5 * zi), "rx"),),
+                  grid=GridSpec(dx=hc / r, order=of, courant=0.9, dtype="float64" if not open_ else "float32"),
+                  time=TimeSpec(1.0), output=OutputSpec("unused.h5"), seabed=seabed)
+    return scene, {}, lay
+
+
 def _unstable(quick):
     """Uniform c: the CFL bound is sharp there (with a random c, 1.05 x the bound of its fastest
     node can still be stable)."""
@@ -163,6 +188,19 @@ CASES: tuple[StabilityCase, ...] = (
                   1_000_000, 100_000, True, "use float64"),
     StabilityCase("float32-1e6", "the same box in float32 over 10⁶ steps (round-off must not grow)",
                   _float_precision("float32"), 1_000_000, 100_000, True, "use [grid] dtype = \"float64\""),
+    StabilityCase("tiles-ratio-8", "a coarse order-4 tile over a fine order-4 tile 8 times finer, closed, random data",
+                  lambda quick: _stack(8e-3, 4, 8, 4, 0.096, 0.112), 50_000, 5_000, True,
+                  "use a smaller refinement ratio (2 to 4) between neighbouring tiles"),
+    StabilityCase("tiles-thin-band", "a fine band as thin as the coarse halo it holds (12 mm: order 8 at 3 mm over order 2 at 1 mm)",
+                  lambda quick: _stack(3e-3, 8, 3, 2, 0.06, 0.072), 50_000, 5_000, True,
+                  "make the thin tile thicker"),
+    StabilityCase("tiles-absorbing-across-interface", "absorbing sides and bottom crossing a 1:3 interface, "
+                  "meeting the pressure-release surface at the corners, a pulse",
+                  lambda quick: _stack(3e-3, 4, 3, 4, 0.054, 0.075, open_=True), 50_000, 5_000, False,
+                  "thicken the absorbing layer ([boundary.absorbing] cells)"),
+    StabilityCase("tiles-fractal-sediment-pml", "a rough lossy sediment in the fine tile running into the absorbing "
+                  "sides and bottom", lambda quick: _stack(3e-3, 4, 3, 4, 0.054, 0.084, fine_seabed=True, open_=True),
+                  50_000, 5_000, False, "lower [grid] courant"),
     StabilityCase("unstable-courant-1.05", "courant 1.05 through the Python API with the safety check disabled: "
                   "must be detected and stopped", _unstable, 20_000, 20_000, True,
                   "courant must stay below 1", expect_failure=True),
@@ -179,15 +217,35 @@ def run_case(case: StabilityCase, quick: bool = False, device: str = "cpu") -> S
     """Run one case and judge it (see the module docstring)."""
     from .simulation import Simulation
 
-    scene, kw = case.build(quick)
+    built = case.build(quick)
+    scene, kw = built[0], built[1]
+    layout = built[2] if len(built) > 2 else None
     steps = case.quick_steps if quick else case.steps
     t0 = time.perf_counter()
-    sim = Simulation(scene, device=device, check_interval=0, **kw)
-    st = sim.stepper
+    if layout is not None:
+        from .energy import tiled_energy
+        from .tiled import TiledSimulation
+
+        sim = TiledSimulation(scene, layout, device=device, check_interval=0, **kw)
+        st = sim                                      # steps and max |p| over every tile
+        energy = lambda: tiled_energy(sim)
+        injected = max(s_.injected_bound for s_ in sim.steppers)
+        lossless = True
+    else:
+        sim = Simulation(scene, device=device, check_interval=0, **kw)
+        st = sim.stepper
+        energy = lambda: discrete_energy(st)
+        injected = st.injected_bound
+        lossless = sim.medium is None or not sim.medium.mechanisms
     dtype = scene.grid.dtype
     try:
-        if case.closed:
-            rng = np.random.default_rng(len(case.name))
+        rng = np.random.default_rng(len(case.name))
+        if case.closed and layout is not None:
+            for s_, fa in zip(sim.steppers, sim.coupling.factors):
+                p0 = rng.standard_normal(s_.tile.shape) * (fa.node > 0)[:, None]
+                p0[0] = p0[-1] = p0[:, 0] = p0[:, -1] = 0.0
+                s_.set_fields(p0, p0)
+        elif case.closed:
             p0 = rng.standard_normal(sim.tile.shape)
             if sim.medium is not None:
                 p0 = p0 * (sim.medium.k_unrelaxed > 0)
@@ -196,10 +254,10 @@ def run_case(case: StabilityCase, quick: bool = False, device: str = "cpu") -> S
         peaks, done, message = [], 0, ""
         st.step()
         done = 1
-        energy0 = discrete_energy(st) if case.closed and (sim.medium is None or not sim.medium.mechanisms) else None
+        energy0 = energy() if case.closed and lossless else None
         # the scale a growth is measured against: the start of a closed case, the largest
         # amplitude the sources can put in for an open one (it starts from rest)
-        start = st.max_abs() if case.closed else max(st.injected_bound, st.max_abs())
+        start = st.max_abs() if case.closed else max(injected, st.max_abs())
         start = start or 1.0
         while done < steps and not message:
             n = min(every, steps - done)
@@ -216,7 +274,7 @@ def run_case(case: StabilityCase, quick: bool = False, device: str = "cpu") -> S
                 peaks.append(m)
         drift = None
         if energy0 is not None and not message:
-            drift = abs(discrete_energy(st) / energy0 - 1)
+            drift = abs(energy() / energy0 - 1)
     finally:
         sim.close()
     peaks = np.array(peaks, dtype=float)

@@ -5,7 +5,7 @@ burst crosses a 1:3 interface with a small reflection and the fine run's transmi
 import numpy as np
 import pytest
 
-from warpsonar.energy import staggered_gradient
+from warpsonar.energy import tiled_energy
 from warpsonar.layout import parse_layout
 from warpsonar.scene import (Boundary, Domain, GridSpec, OutputSpec, PointSource, Receiver, Scene, TimeSpec,
                              Water)
@@ -26,38 +26,6 @@ def box(L=0.048, D=0.096, sides="pressure-release", dx=1e-3, order=4, duration=1
 def stack(hc, oc, r, of, zi=0.06, L=0.048, D=0.096):
     return parse_layout(f"[[tile]]\nname = 'coarse'\nx = [0.0, {L}]\nz = [0.0, {zi}]\ndx = {hc!r}\norder = {oc}\n"
                         f"[[tile]]\nname = 'fine'\nx = [0.0, {L}]\nz = [{zi}, {D}]\ndx = {hc / r!r}\norder = {of}\n")
-
-
-def coupled_energy(ts) -> float:
-    """Σ_tiles h² [Σ_unknowns (Δp)²/Kt + Σ_faces B (G ũⁿ⁺¹)(G ũⁿ)], the bands recomputed from the
-    unknowns through the fill maps (interface.py)."""
-    cp = ts.coupling
-    fields = []
-    for st in ts.steppers:
-        M = st.tile.halo
-        lv = [np.zeros(st.tile.padded_shape), np.zeros(st.tile.padded_shape)]
-        lv[0][M:-M, M:-M], lv[1][M:-M, M:-M] = st.pressure_previous(), st.pressure()
-        fields.append(lv)
-    for lev in (0, 1):
-        done = set()
-        for g in cp.fills:
-            src = fields[g.source][lev]
-            cs = np.concatenate([[0.0], np.cumsum(g.weights * src[g.src_rows, g.src_cols])])
-            vals = cs[g.ptr[1:]] - cs[g.ptr[:-1]]
-            tgt = fields[g.target][lev]
-            tgt[g.rows, g.cols] = (tgt[g.rows, g.cols] if g.target in done else 0.0) + vals
-            done.add(g.target)
-    e = 0.0
-    for k, (st, fa) in enumerate(zip(ts.steppers, cp.factors)):
-        t, M = st.tile, st.tile.halo
-        a, b = fields[k][0][M:-M, M:-M], fields[k][1][M:-M, M:-M]
-        kt = st.kt.numpy()
-        kin = np.sum(((b - a) ** 2 / np.where(kt > 0, kt, 1.0))[fa.node > 0])
-        signs = [s if s != 0 else 1.0 for s in st._sign_list]
-        ga, gb = staggered_gradient(a, t.order, signs), staggered_gradient(b, t.order, signs)
-        pot = np.sum(st.medium.bx / t.dx ** 2 * ga[0] * gb[0]) + np.sum(st.medium.bz / t.dz ** 2 * ga[1] * gb[1])
-        e += t.dx * t.dz * (kin + pot)
-    return 0.5 * e
 
 
 def test_a_single_tile_layout_is_the_core_solver():
@@ -83,10 +51,10 @@ def test_coupled_energy_is_conserved(hc, oc, r, of):
         p0[0] = p0[-1] = 0.0
         st.set_fields(p0, p0)
     ts.step()
-    e0 = coupled_energy(ts)
+    e0 = tiled_energy(ts)
     for _ in range(2000):
         ts.step()
-    assert e0 > 0 and abs(coupled_energy(ts) / e0 - 1) <= 1e-10
+    assert e0 > 0 and abs(tiled_energy(ts) / e0 - 1) <= 1e-10
     ts.close()
 
 
@@ -105,13 +73,13 @@ def test_three_tiles_ratios_2_and_4_mixed_orders_100k_steps():
         p0[0] = p0[-1] = 0.0
         st.set_fields(p0, p0)
     ts.step()
-    e0 = coupled_energy(ts)
+    e0 = tiled_energy(ts)
     peaks = []
     for _ in range(100):
         for _ in range(1000):
             ts.step()
         peaks.append(ts.max_abs())
-    assert abs(coupled_energy(ts) / e0 - 1) <= 1e-10
+    assert abs(tiled_energy(ts) / e0 - 1) <= 1e-10
     slope = np.polyfit(np.arange(100), np.log(peaks), 1)[0]
     assert slope <= 1e-3 and max(peaks[-10:]) <= 2 * max(peaks[:10])
     ts.close()
