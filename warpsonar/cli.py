@@ -86,6 +86,7 @@ def _parser() -> argparse.ArgumentParser:
     pn.add_argument("scene", nargs="?", help="scene TOML file (default: the built-in reference scene)")
     pn.add_argument("--device", default="cpu", help="Warp device to calibrate the run-time estimate on")
     pn.add_argument("--no-calibrate", action="store_true", help="no calibration run, no time estimate")
+    pn.add_argument("--tiles", metavar="LAYOUT", help="plan the run on a tile layout (a tiles/*.toml file, or 'auto')")
 
     i = sub.add_parser("info", help="summarise an output file",
                        epilog="example:\n  warpsonar info reference.h5",
@@ -195,6 +196,13 @@ def _cmd_plan(args) -> int:
     from .scene import load_scene
 
     scene = load_scene(args.scene) if args.scene else builtin_scene("reference")
+    if args.tiles:
+        from .layout import load_layout
+        from .plan import plan_layout
+
+        layout = "auto" if args.tiles == "auto" else load_layout(args.tiles)
+        print(plan_layout(scene, layout, device=args.device, calibrate=not args.no_calibrate).format())
+        return 0
     print(plan_scene(scene, device=args.device, calibrate=not args.no_calibrate).format())
     return 0
 

@@ -12,6 +12,7 @@ import dataclasses
 import logging
 import time
 from dataclasses import dataclass, field
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -68,7 +69,8 @@ class Plan:
                        f"on the device ({tp.layer_bytes / 2**20:.2f} MiB of absorbing layers)")
             if any(t.pml):
                 out.append(f"  absorbing layers outside the domain (cells top, bottom, left, right): {t.pml}")
-        out.append("interfaces: none (one tile)")
+        if len(self.tiles) == 1:
+            out.append("interfaces: none (one tile)")
         out.append(f"time: dt = {self.dt:.4g} s, {self.steps} steps, {self.dtype}")
         out.append("kernels compiled: " + ", ".join(self.kernels))
         for item in self.left_out:
@@ -243,3 +245,99 @@ def _calibrate(scene, tile: Tile, dt: float, device: str, nodes: int = 384, step
     finally:
         sim.close()
     return cells * steps / sec / 1e6, f"calibrated on {device} with {steps} steps of a {shape}-node tile"
+
+
+def plan_layout(scene, layout, device: str = "cpu", calibrate: bool = True) -> Plan:
+    """The :class:`Plan` of a scene on a tile layout (``warpsonar plan --tiles``): every tile
+    (band rows included), every interface, Δt and steps as the run will take them, the device
+    bytes of every tile and of the interface maps (as :meth:`TiledSimulation.device_bytes`),
+    the kernels and what was left out. The host builds the tiles' materials and the interface's
+    maps (the time step depends on them); nothing is allocated on the device. A layout of one
+    tile is :func:`plan_scene` of that tile."""
+    from .interface import is_stack, stack_coupling
+    from .layout import TileLayout, auto_layout, resolve_layout
+    from .media import MediumGrid, medium_grid
+    from .tiled import COUPLING_MARGIN
+
+    if isinstance(layout, str) and layout == "auto":
+        layout = auto_layout(scene)
+    tiles = tuple(resolve_layout(layout, scene)) if isinstance(layout, TileLayout) else tuple(layout)
+    g = scene.grid
+    if len(tiles) == 1:
+        sc = scene.with_grid(dx=tiles[0].dx, order=tiles[0].order)
+        return plan_scene(sc, device=device, calibrate=calibrate)
+    from .errors import SceneError
+
+    b = scene.boundary
+    if not is_stack(tiles):
+        raise SceneError("this tile layout has a vertical edge, a T-junction or a corner between tiles: today tiles "
+                         "couple across horizontal edges only")
+    try:
+        cp = stack_coupling(tiles, (b.left, b.right), top_bottom=(b.top, b.bottom))
+    except ValueError as exc:
+        raise SceneError(str(exc)) from None
+    it = 4 if g.dtype == "float32" else 8
+    media, limits = [], []
+    for t, fa in zip(cp.tiles, cp.factors):
+        m = medium_grid(scene, t, averaging=g.averaging)
+        live = fa.node > 0
+        K = np.where(live[:, None], m.k_unrelaxed / np.where(live, fa.node, 1.0)[:, None], 0.0)
+        m = MediumGrid(k_unrelaxed=K, bx=m.bx * fa.x_face[:, None], bz=m.bz * fa.z_face[:, None], weights=m.weights,
+                       taus=m.taus, averaging=m.averaging, x_reach=m.x_reach, z_reach=m.z_reach)
+        media.append(m)
+        limits.append(m.max_time_step(t.order, t.spacing))
+    dt = g.courant * COUPLING_MARGIN * min(limits)
+    steps = max(1, int(np.ceil(scene.time.duration / dt * (1 - 1e-12))))
+    # sources and receivers go to the tile that owns them (as TiledSimulation._place)
+    from .tiled import TiledSimulation
+
+    placer = TiledSimulation.__new__(TiledSimulation)
+    placer.tiles, placer.coupling = cp.tiles, cp
+    n = len(cp.tiles)
+    placer._sides = [SimpleNamespace(top=b.top if k == 0 else "interface", bottom=b.bottom if k == n - 1 else "interface",
+                                     left=b.left, right=b.right) for k in range(n)]
+    owners_s = [placer._place(s.position, g.interpolation, s.name) for s in scene.sources]
+    owners_r = [placer._place(r.position, g.interpolation, r.name) for r in scene.receivers]
+    tplans, total = [], 0
+    f_max = scene.max_frequency()
+    for k, (t, m) in enumerate(zip(cp.tiles, media)):
+        nz1, nx1 = t.shape
+        hm = t.halo
+        layer = 0
+        for side, cells in zip(("top", "bottom", "left", "right"), t.pml):
+            if cells:
+                along = nz1 if side in ("left", "right") else nx1
+                layer += it * (2 * along * cells + 6 * cells)
+        src = [st for kk, st in owners_s if kk == k]
+        rec = [st for kk, st in owners_r if kk == k]
+        nbytes = _stepper_bytes(dict(tile=t, itemsize=it, n_samples=steps + 1, n_sources=len(src),
+                                     n_receivers=len(rec), field=False,
+                                     source_entries=sum(len(s.rows) for s in src),
+                                     receiver_points=max((len(s.rows) for s in rec), default=1),
+                                     layer_bytes=layer, seabed=False, density=True))
+        nbytes += _density_bytes(t, it, m)
+        total += nbytes
+        ppw = scene.min_sound_speed() / (f_max * max(t.dx, t.dz))
+        tplans.append(TilePlan(tile=t, ppw=ppw, courant=dt / limits[k], device_bytes=nbytes, layer_bytes=layer,
+                               sound_speed_array=True))
+    maps = 0
+    for gth in list(cp.fills) + list(cp.scatters):
+        if len(gth.rows):
+            maps += 4 * (len(gth.rows) * 2 + len(gth.ptr) + 2 * len(gth.src_rows)) + it * len(gth.weights)
+    total += maps
+    cells = sum(t.cells for t in cp.tiles)
+    edges = tuple(f"{cp.tiles[e.coarse].name} (h = {cp.tiles[e.coarse].dx:.4g} m, order {cp.tiles[e.coarse].order}) over "
+                  f"{cp.tiles[e.fine].name} (ratio {e.ratio}, order {cp.tiles[e.fine].order}): a band of "
+                  f"{len(e.closure.band)} fine rows" for e in cp.edges)
+    kernels = tuple(f"variable-density update o{o} {g.dtype} (cell and row forms)" for o in sorted({t.order for t in cp.tiles}))
+    kernels += ("interface: band fill and scatter (sparse gathers)",)
+    left_out = ("the constant-density update: every tile of a stack uses the flux form",)
+    # a single-tile calibration would leave out the interface's gathers, which dominate small
+    # tiled runs on the CPU today (docs/tiles.md): no estimate rather than a wrong one
+    notes = (f"interface maps: {maps / 2 ** 20:.2f} MiB",) + tuple(f"interface: {e}" for e in edges)
+    if calibrate:
+        notes += ("no run-time estimate for a tiled run: a one-tile calibration leaves out the interface's "
+                  "gathers (run a few steps with warpsonar run --tiles instead)",)
+    return Plan(tiles=tuple(tplans), dt=dt, steps=steps, dtype=g.dtype, kernels=kernels, left_out=left_out,
+                device_bytes=total, cell_updates=cells * steps, cell_updates_per_simulated_second=cells / dt,
+                notes=notes)

@@ -61,3 +61,26 @@ def test_plan_calibrates_an_estimate_and_formats():
     for needle in ("nodes", "points per wavelength", "courant", "MiB", "kernels compiled", "left out",
                    "estimated run time"):
         assert needle in text
+
+
+def test_plan_of_a_tile_layout_counts_what_the_tiled_run_allocates():
+    from warpsonar.layout import parse_layout
+    from warpsonar.plan import plan_layout
+    from warpsonar.tiled import TiledSimulation
+
+    text = scene_text(x=(0.0, 0.048), z=(0.0, 0.096), top="pressure-release", bottom="absorbing", left="absorbing",
+                      right="absorbing", sources=[(0.024, 0.02, TONE)], receivers=[(0.03, 0.03), (0.02, 0.08)],
+                      grid="dx = 1e-3", duration=2e-5)
+    scene = parse_scene(text + "\n[seabed]\ndepth = 0.085\nsound_speed = 1700.0\ndensity = 1900.0\nattenuation = 0.5\n")
+    layout = parse_layout("[[tile]]\nx = [0.0, 0.048]\nz = [0.0, 0.06]\ndx = 3e-3\norder = 8\n"
+                          "[[tile]]\nx = [0.0, 0.048]\nz = [0.06, 0.096]\ndx = 1e-3\norder = 4\n")
+    plan = plan_layout(scene, layout, calibrate=False)
+    ts = TiledSimulation(scene, layout)
+    try:
+        assert plan.device_bytes == ts.device_bytes()
+        assert plan.dt == ts.dt and plan.steps == ts.steps
+        assert [t.tile for t in plan.tiles] == list(ts.tiles)
+    finally:
+        ts.close()
+    text = plan.format()
+    assert "interface:" in text and "band of" in text and "tile 1" in text
