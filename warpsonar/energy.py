@@ -136,15 +136,14 @@ def tiled_energy(ts) -> float:
         lv = [np.zeros(st.tile.padded_shape), np.zeros(st.tile.padded_shape)]
         lv[0][M:-M, M:-M], lv[1][M:-M, M:-M] = st.pressure_previous(), st.pressure()
         fields.append(lv)
+    n = len(ts.steppers)
     for lev in (0, 1):
-        done = set()
-        for g in cp.fills:
-            src = fields[g.source][lev]
+        bufs = [np.zeros(shape) for shape in cp.buffers]
+        arr = lambda k: fields[k][lev] if k < n else bufs[k - n]
+        for g in cp.fills:                           # in order: buffers first, then the bands
+            src = arr(g.source)
             cs = np.concatenate([[0.0], np.cumsum(g.weights * src[g.src_rows, g.src_cols])])
-            vals = cs[g.ptr[1:]] - cs[g.ptr[:-1]]
-            tgt = fields[g.target][lev]
-            tgt[g.rows, g.cols] = (tgt[g.rows, g.cols] if g.target in done else 0.0) + vals
-            done.add(g.target)
+            arr(g.target)[g.rows, g.cols] = cs[g.ptr[1:]] - cs[g.ptr[:-1]]
     e = 0.0
     for k, (st, fa) in enumerate(zip(ts.steppers, cp.factors)):
         t, M = st.tile, st.tile.halo

@@ -328,8 +328,10 @@ class TileFactors:
 
 @dataclass
 class Gather:
-    """One sparse map in compressed rows: targets (row, col) of ``target`` tile, entries
-    (row, col, weight) in ``source`` tile; indices in the padded arrays."""
+    """One sparse map in compressed rows: targets (row, col) of array ``target``, entries
+    (row, col, weight) in array ``source`` — a tile (index < number of tiles: its padded arrays,
+    the current or previous level as ``level`` says) or an intermediate buffer (unpadded).
+    ``mode``: "set" (target = Σ), "set2" (target = Σ and its other level = 2Σ), "add"."""
 
     target: int
     source: int
@@ -339,6 +341,8 @@ class Gather:
     src_rows: np.ndarray
     src_cols: np.ndarray
     weights: np.ndarray
+    mode: str = "set"
+    level: str = "cur"
 
 
 @dataclass
@@ -352,6 +356,7 @@ class StackCoupling:
     fills: list[Gather]
     scatters: list[Gather]
     own_rows: tuple[slice, ...]   # the rows each tile owns (band and dead rows excluded)
+    buffers: tuple = ()           # shapes of the intermediate arrays; index len(tiles) + k
 
 
 def is_stack(tiles) -> bool:
@@ -361,7 +366,7 @@ def is_stack(tiles) -> bool:
     return len(x0) == 1 and len(x1) == 1
 
 
-def _csr(target, source, entries) -> Gather:
+def _csr(target, source, entries, mode="set", level="cur") -> Gather:
     """``entries``: {(row, col): {(src_row, src_col): weight}} → a Gather."""
     keys = sorted(entries)
     rows, cols, ptr, sr, sc, w = [], [], [0], [], [], []
@@ -375,7 +380,8 @@ def _csr(target, source, entries) -> Gather:
                 w.append(v)
         ptr.append(len(w))
     i32 = lambda a: np.asarray(a, dtype=np.int32)
-    return Gather(target, source, i32(rows), i32(cols), i32(ptr), i32(sr), i32(sc), np.asarray(w, dtype=float))
+    return Gather(target, source, i32(rows), i32(cols), i32(ptr), i32(sr), i32(sc), np.asarray(w, dtype=float),
+                  mode=mode, level=level)
 
 
 def stack_coupling(tiles, side_kinds, nb: int = 4, q: int = 5, qt: int = 5,
@@ -477,7 +483,8 @@ def stack_coupling(tiles, side_kinds, nb: int = 4, q: int = 5, qt: int = 5,
     # fills and scatters
     left, right = (MIRROR_SIGN[s] for s in side_kinds)
     top_sign, bottom_sign = (MIRROR_SIGN[s] for s in top_bottom)
-    fills, scatters = [], []
+    fills, scatters, buffers = [], [], []
+    n_tiles = len(new)
     for e in edges:
         f, c = new[e.fine], new[e.coarse]
         nc, r = e.closure, e.ratio
@@ -539,34 +546,43 @@ def stack_coupling(tiles, side_kinds, nb: int = 4, q: int = 5, qt: int = 5,
             cache[(J, i)] = out
             return out
 
-        fill_c, fill_f = {}, {}
-        scat_c, scat_f = {}, {}
+        # separable maps through two buffers per edge (the fill: R[J, i] = Σ_I P C[J, I] along the
+        # edge and R[0, i] = the fine edge row, then band[b, i] = Σ_J ν_bJ R[J, i]; the scatter:
+        # the transposes in reverse order): 6 + 6 taps per band node instead of 36
+        jmax = max(J for row in nc.band for J, w in row if abs(w) > 1e-15)
+        rbuf, sbuf = n_tiles + 2 * len(buffers), n_tiles + 2 * len(buffers) + 1
+        buffers.append((jmax + 1, f.nx + 1))
+        buffers.append((jmax + 1, f.nx + 1))
+        a_c, a_f, bmap, bt, at_c, at_f = {}, {}, {}, {}, {}, {}
         mass = (f.dx / c.dx) ** 2
+        for J in range(0, jmax + 1):
+            for i in range(0, f.nx + 1):
+                tgt = (J, i)
+                (a_f if J == 0 else a_c).setdefault(tgt, {})
+                for (tile, jr, ic), v in lattice(J, i).items():
+                    if tile == "c":
+                        src = (jr + Mc, ic + Mc)
+                        a_c[tgt][src] = a_c[tgt].get(src, 0.0) + v
+                        at_c.setdefault(src, {})[tgt] = at_c.get(src, {}).get(tgt, 0.0) + v * mass
+                    else:
+                        src = (jr + Mf, ic + Mf)
+                        a_f[tgt][src] = a_f[tgt].get(src, 0.0) + v
+                        at_f.setdefault(src, {})[tgt] = at_f.get(src, {}).get(tgt, 0.0) + v
         for b, row in enumerate(nc.band, 1):
             jb = ef - b if top_edge else ef + b
             for i in range(0, f.nx + 1):
                 tgt = (jb + Mf, i + Mf)
-                fill_c.setdefault(tgt, {})             # every band node is written (0 on p = 0 sides)
+                bmap.setdefault(tgt, {})            # every band node is written (0 on p = 0 sides)
                 for J, wJ in row:
-                    if abs(wJ) <= 1e-15:
-                        continue
-                    for (tile, jr, ic), v in lattice(J, i).items():
-                        w = wJ * v
-                        if tile == "c":
-                            src = (jr + Mc, ic + Mc)
-                            fill_c.setdefault(tgt, {})[src] = fill_c.get(tgt, {}).get(src, 0.0) + w
-                            scat_c.setdefault(src, {})[tgt] = scat_c.get(src, {}).get(tgt, 0.0) + w * mass
-                        else:
-                            src = (jr + Mf, ic + Mf)
-                            fill_f.setdefault(tgt, {})[src] = fill_f.get(tgt, {}).get(src, 0.0) + w
-                            scat_f.setdefault(src, {})[tgt] = scat_f.get(src, {}).get(tgt, 0.0) + w
-        # the fill writes every band node once: coarse part, then the fine edge row's part added
-        for tgt in fill_f:
-            fill_c.setdefault(tgt, {})
-        fills.append(_csr(e.fine, e.coarse, fill_c))
-        fills.append(_csr(e.fine, e.fine, fill_f))
-        scatters.append(_csr(e.coarse, e.fine, scat_c))
-        scatters.append(_csr(e.fine, e.fine, scat_f))
+                    if abs(wJ) > 1e-15:
+                        bmap[tgt][(J, i)] = bmap[tgt].get((J, i), 0.0) + wJ
+                        bt.setdefault((J, i), {})[tgt] = bt.get((J, i), {}).get(tgt, 0.0) + wJ
+        fills.append(_csr(rbuf, e.coarse, a_c, mode="set", level="cur"))
+        fills.append(_csr(rbuf, e.fine, a_f, mode="set", level="cur"))
+        fills.append(_csr(e.fine, rbuf, bmap, mode="set2", level="cur"))
+        scatters.append(_csr(sbuf, e.fine, bt, mode="set", level="prev"))
+        scatters.append(_csr(e.coarse, sbuf, at_c, mode="add", level="prev"))
+        scatters.append(_csr(e.fine, sbuf, at_f, mode="add", level="prev"))
     own = []
     for k, t in enumerate(new):
         fa = factors[k]
@@ -574,4 +590,4 @@ def stack_coupling(tiles, side_kinds, nb: int = 4, q: int = 5, qt: int = 5,
         idx = np.nonzero(keep)[0]
         own.append(slice(int(idx[0]), int(idx[-1]) + 1))
     return StackCoupling(tiles=tuple(new), edges=tuple(edges), factors=tuple(factors), fills=fills,
-                         scatters=scatters, own_rows=tuple(own))
+                         scatters=scatters, own_rows=tuple(own), buffers=tuple(buffers))

@@ -324,6 +324,7 @@ def plan_layout(scene, layout, device: str = "cpu", calibrate: bool = True) -> P
     for gth in list(cp.fills) + list(cp.scatters):
         if len(gth.rows):
             maps += 4 * (len(gth.rows) * 2 + len(gth.ptr) + 2 * len(gth.src_rows)) + it * len(gth.weights)
+    maps += it * sum(int(np.prod(shape)) for shape in cp.buffers)
     total += maps
     cells = sum(t.cells for t in cp.tiles)
     edges = tuple(f"{cp.tiles[e.coarse].name} (h = {cp.tiles[e.coarse].dx:.4g} m, order {cp.tiles[e.coarse].order}) over "

@@ -186,37 +186,44 @@ class TiledSimulation:
         for kern in (hk.fill, hk.scatter, hk.fill_rows, hk.scatter_rows):
             kern.module.load(dev, 1 if dev.is_cpu else 256)
         npt = np.float32 if self.scene.grid.dtype == "float32" else np.float64
+        T = self.steppers[0].p.dtype
         ia = lambda a: wp.array(np.ascontiguousarray(a, dtype=np.int32), dtype=int, device=dev)
         fa = lambda a: wp.array(np.ascontiguousarray(a).astype(npt), device=dev)
+        n = len(self.steppers)
+        self._buffers = [wp.zeros(shape, dtype=T, device=dev) for shape in self.coupling.buffers]
         self._maps = []
+
+        def arrays(k, level, par):
+            """(the level an index means, the other level) of a tile, or a buffer twice."""
+            if k >= n:
+                return self._buffers[k - n], self._buffers[k - n]
+            st = self.steppers[k]
+            cur, prev = (st.p, st.q) if par == 0 else (st.q, st.p)
+            return (cur, prev) if level == "cur" else (prev, cur)
+
         fills, scatters = [[], []], [[], []]
-        for kind, gathers, out in (("fill", self.coupling.fills, fills), ("scatter", self.coupling.scatters, scatters)):
-            seen = set()
+        for gathers, out in ((self.coupling.fills, fills), (self.coupling.scatters, scatters)):
             for gth in gathers:
                 if len(gth.rows) == 0:
                     continue
                 weights = gth.weights
-                if kind == "scatter":             # × Kt of the target: its update's own factor
+                if gth.mode == "add" and gth.target < n:      # × Kt of the target: its update's own factor
                     kt = self.steppers[gth.target].kt.numpy()
                     M = self.tiles[gth.target].halo
                     weights = np.repeat(kt[gth.rows - M, gth.cols - M], np.diff(gth.ptr)) * weights
-                arrs = [ia(gth.rows), ia(gth.cols), ia(gth.ptr), ia(gth.src_rows), ia(gth.src_cols), fa(weights)]
-                self._maps.append(arrs)
-                add = int(kind == "fill" and gth.target in seen)
-                seen.add(gth.target)
+                maps = [ia(gth.rows), ia(gth.cols), ia(gth.ptr), ia(gth.src_rows), ia(gth.src_cols), fa(weights)]
+                self._maps.append(maps)
+                nt = len(gth.rows)
                 for par in (0, 1):
-                    t_st, s_st = self.steppers[gth.target], self.steppers[gth.source]
-                    cur_t = t_st.p if par == 0 else t_st.q
-                    prev_t = t_st.q if par == 0 else t_st.p
-                    cur_s = s_st.p if par == 0 else s_st.q
-                    prev_s = s_st.q if par == 0 else s_st.p
-                    nt = len(gth.rows)
-                    if kind == "fill":
-                        kern, inputs = (hk.fill_rows, [cur_t, prev_t, *arrs, cur_s, add, nt]) if cpu else \
-                            (hk.fill, [cur_t, prev_t, *arrs, cur_s, add])
+                    tgt, other = arrays(gth.target, gth.level, par)
+                    src, _ = arrays(gth.source, gth.level, par)
+                    if gth.mode == "add":
+                        kern, inputs = ((hk.scatter_rows, [tgt, *maps, src, nt]) if cpu else
+                                        (hk.scatter, [tgt, *maps, src]))
                     else:
-                        kern, inputs = (hk.scatter_rows, [prev_t, *arrs, prev_s, nt]) if cpu else \
-                            (hk.scatter, [prev_t, *arrs, prev_s])
+                        twice = int(gth.mode == "set2")
+                        kern, inputs = ((hk.fill_rows, [tgt, other, *maps, src, 0, twice, nt]) if cpu else
+                                        (hk.fill, [tgt, other, *maps, src, 0, twice]))
                     out[par].append(wp.launch(kern, dim=1 if cpu else nt, inputs=inputs, device=dev, record_cmd=True))
         self._fills, self._scatters = fills, scatters
         self.parity = 0
@@ -272,7 +279,8 @@ class TiledSimulation:
     def device_bytes(self) -> int:
         if self._single is not None:
             return self._single.stepper.device_bytes()
-        return sum(st.device_bytes() for st in self.steppers) + sum(a.capacity for m in self._maps for a in m)
+        return (sum(st.device_bytes() for st in self.steppers) + sum(a.capacity for m in self._maps for a in m)
+                + sum(b.capacity for b in self._buffers))
 
     @property
     def cells(self) -> int:

@@ -5,7 +5,7 @@ node, in the arrays' padded index space), so each thread writes one node and rea
 no atomics, the same result on every device, and every launch can be recorded and captured:
 
     fill:    p_t[r, c] ← a·p_t[r, c] + Σ_k w_k · p_s[r_k, c_k];   q_t[r, c] ← 2 p_t[r, c]
-             (a = 0, or 1 to add a second source's part)                         (``fill``)
+             (a = 0 or 1; the second write only with ``twice``)                  (``fill``)
     scatter: q_t[r, c] += Σ_k w_k · q_s[r_k, c_k]                               (``scatter``)
 
 ``fill`` sets a node that is not an unknown (a fine tile's band over its coarse neighbour) to
@@ -41,7 +41,8 @@ def _loop_snippet(ctype: str, fill: bool) -> str:
     src = "p_s" if fill else "q_s"
     tgt = "p_t" if fill else "q_t"
     body = ("acc = add ? tr[c] : (T)0;" if fill else "acc = (T)0;").replace("(T)", f"({T})")
-    store = (f"tr[c] = acc; (({T}*)q_t.data)[(long)r * sq + c] = ({T})2 * acc;" if fill else "tr[c] += acc;")
+    store = (f"tr[c] = acc; if (twice) (({T}*)q_t.data)[(long)r * sq + c] = ({T})2 * acc;" if fill
+             else "tr[c] += acc;")
     return f"""
     const long st = {tgt}.shape[1], ss = {src}.shape[1];
     const long sq = {"q_t.shape[1]" if fill else "0"};
@@ -69,7 +70,8 @@ def halo_kernels(dtype: str = "float32") -> HaloKernels:
 
     def fill(p_t: wp.array2d(dtype=T), q_t: wp.array2d(dtype=T), rows: wp.array(dtype=int),
              cols: wp.array(dtype=int), ptr: wp.array(dtype=int), src_rows: wp.array(dtype=int),
-             src_cols: wp.array(dtype=int), weights: wp.array(dtype=T), p_s: wp.array2d(dtype=T), add: int):
+             src_cols: wp.array(dtype=int), weights: wp.array(dtype=T), p_s: wp.array2d(dtype=T), add: int,
+             twice: int):
         k = wp.tid()
         acc = T(0.0)
         if add != 0:
@@ -77,7 +79,8 @@ def halo_kernels(dtype: str = "float32") -> HaloKernels:
         for e in range(ptr[k], ptr[k + 1]):
             acc += weights[e] * p_s[src_rows[e], src_cols[e]]
         p_t[rows[k], cols[k]] = acc
-        q_t[rows[k], cols[k]] = T(2.0) * acc
+        if twice != 0:
+            q_t[rows[k], cols[k]] = T(2.0) * acc
 
     def scatter(q_t: wp.array2d(dtype=T), rows: wp.array(dtype=int), cols: wp.array(dtype=int),
                 ptr: wp.array(dtype=int), src_rows: wp.array(dtype=int), src_cols: wp.array(dtype=int),
@@ -91,7 +94,7 @@ def halo_kernels(dtype: str = "float32") -> HaloKernels:
     def fill_native(p_t: wp.array2d(dtype=T), q_t: wp.array2d(dtype=T), rows: wp.array(dtype=int),
                     cols: wp.array(dtype=int), ptr: wp.array(dtype=int), src_rows: wp.array(dtype=int),
                     src_cols: wp.array(dtype=int), weights: wp.array(dtype=T), p_s: wp.array2d(dtype=T), add: int,
-                    n: int):
+                    twice: int, n: int):
         ...
 
     def scatter_native(q_t: wp.array2d(dtype=T), rows: wp.array(dtype=int), cols: wp.array(dtype=int),
@@ -107,8 +110,8 @@ def halo_kernels(dtype: str = "float32") -> HaloKernels:
     def fill_rows(p_t: wp.array2d(dtype=T), q_t: wp.array2d(dtype=T), rows: wp.array(dtype=int),
                   cols: wp.array(dtype=int), ptr: wp.array(dtype=int), src_rows: wp.array(dtype=int),
                   src_cols: wp.array(dtype=int), weights: wp.array(dtype=T), p_s: wp.array2d(dtype=T), add: int,
-                  n: int):
-        fn(p_t, q_t, rows, cols, ptr, src_rows, src_cols, weights, p_s, add, n)
+                  twice: int, n: int):
+        fn(p_t, q_t, rows, cols, ptr, src_rows, src_cols, weights, p_s, add, twice, n)
 
     def scatter_rows(q_t: wp.array2d(dtype=T), rows: wp.array(dtype=int), cols: wp.array(dtype=int),
                      ptr: wp.array(dtype=int), src_rows: wp.array(dtype=int), src_cols: wp.array(dtype=int),
