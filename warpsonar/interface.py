@@ -550,7 +550,7 @@ def stack_coupling(tiles, side_kinds, nb: int = 4, q: int = 5, qt: int = 5,
         # edge and R[0, i] = the fine edge row, then band[b, i] = Σ_J ν_bJ R[J, i]; the scatter:
         # the transposes in reverse order): 6 + 6 taps per band node instead of 36
         jmax = max(J for row in nc.band for J, w in row if abs(w) > 1e-15)
-        rbuf, sbuf = n_tiles + 2 * len(buffers), n_tiles + 2 * len(buffers) + 1
+        rbuf, sbuf = n_tiles + len(buffers), n_tiles + len(buffers) + 1
         buffers.append((jmax + 1, f.nx + 1))
         buffers.append((jmax + 1, f.nx + 1))
         a_c, a_f, bmap, bt, at_c, at_f = {}, {}, {}, {}, {}, {}
