@@ -1,153 +1,199 @@
 """Energy-conserving, high-order refinement interface between tiles: a numpy prototype.
 
-Run ``python benchmarks/interface_prototype.py --quick`` (about a minute) or without ``--quick``
-for the full table (tens of minutes on two cores; ``--jobs 2``). numpy and scipy only.
+``python benchmarks/interface_prototype.py --quick`` runs a subset in about two minutes; without
+``--quick`` it prints every table quoted here (about 90 minutes on this 2-core VM with
+``--jobs 2``). numpy and scipy only; nothing in ``warpsonar`` is imported or changed.
 
 SETTING
 =======
-Pressure form of the acoustic wave equation, ``p_tt = c² ∇²p`` (c = 1, ρ = 1 in the prototype;
-a per-node K = ρc² and per-face b = 1/ρ enter exactly as in ``warpsonar/kernels/density.py``),
-leapfrog in time with one global Δt. Each tile is a square-cell grid of spacing h and order
-2M ∈ {2, 4, 6, 8} in the flux form ``p_tt = K D⁻(B D⁺ p)`` with the staggered coefficients β_m
-(``warpsonar.stencils.staggered_coefficients``): ``D⁺u(x_f) = Σ_m β_m (u(x_f+(m-½)h) −
-u(x_f−(m-½)h))/h``. Nodes lie on tile edges (``x_i = x0 + i h``), so on an edge shared by a
-coarse tile (H, order Oc = 2M_C) and a fine tile (h = H/r, r = 1..4, order Of = 2M_F) every fine
-node is on the edge line and every r-th of them is a coarse node.
+Pressure form ``p_tt = c² ∇²p`` (c = 1, ρ = 1 here; a per-node K = ρc² and per-face b = 1/ρ enter
+exactly as in ``warpsonar/kernels/density.py``), leapfrog with one global Δt. Each tile is a grid
+of square cells of spacing h and order 2M ∈ {2, 4, 6, 8} in the flux form ``p_tt = K D⁻(B D⁺ p)``
+with the staggered coefficients β_m (``warpsonar.stencils.staggered_coefficients``):
+``D⁺u(z_f) = Σ_m β_m (u(z_f + (m−½)h) − u(z_f − (m−½)h)) / h``. Nodes lie on tile edges, so on an
+edge between a coarse tile (H, order Oc = 2M_C) and a fine tile (h = H/r, r = 1..4, order
+Of = 2M_F) every fine node is on the edge line and every r-th one is a coarse node.
 
-THE DISCRETE ENERGY (what makes it stable)
-==========================================
-All tiles together are one semi-discrete system ``W ü = −A u`` for the vector u of *unknowns*
-(tile nodes that a tile owns; see below). The stiffness is a weighted sum of squared face
-differences,
+WHY IT IS STABLE
+================
+All tiles together form one system ``W ü = −A u`` for the vector u of unknowns (the nodes each
+tile owns, below). The stiffness is a weighted sum of squares of face differences,
 
-    a(u) = uᵀA u = Σ_tiles Σ_faces w_f (D⁺_f ũ_t)²,       ũ_t = E_t u,   w_f ≥ 0,
+    uᵀA u = Σ_tiles Σ_faces w_f (D⁺_f ũ_t)²,    ũ_t = E_t u,    w_f ≥ 0,
 
-where ũ_t is tile t's *extended array* (its own nodes plus a band of nodes outside it) and E_t
-is a fixed sparse linear map (identity on own nodes, odd mirror beyond p = 0 walls, and the
-interpolation below on the band). W is diagonal and positive. Hence A = Σ Gᵀ diag(w) G with
-G = D⁺E is symmetric positive semi-definite whatever E and the w ≥ 0 are; L = −W⁻¹A is
-self-adjoint and ≤ 0 in the W inner product; and leapfrog, u^{n+1} = 2uⁿ − u^{n−1} + Δt² L uⁿ,
-conserves exactly (an algebraic identity, up to round-off)
+where ũ_t is tile t's extended array (own nodes, odd-mirror ghosts at p = 0 walls, and the band
+defined below) and E_t a fixed sparse linear map. So A = Σ Gᵀ diag(w) G (G = D⁺E) is symmetric
+positive semi-definite for any E and any w ≥ 0, W is diagonal and positive, L = −W⁻¹A is
+self-adjoint and ≤ 0 in the W inner product, and leapfrog u^{n+1} = 2uⁿ − u^{n−1} + Δt² L uⁿ
+conserves exactly (an algebraic identity)
 
     E^{n+½} = ½ ‖u^{n+1} − uⁿ‖²_W / Δt² + ½ (u^{n+1})ᵀ A uⁿ,
 
-which is a norm (so no solution can grow) when Δt² λ_max(W⁻¹A) < 4. The force on a node is
-−W⁻¹∂a/∂u: besides its own tile's flux divergence it receives Gᵀ of every face that reads it
-through E — the *transpose scatter* of band residuals. Stability is therefore free; everything
-below is about accuracy and costs nothing in stability.
+a norm of the solution whenever Δt² λ_max(W⁻¹A) < 4: nothing can grow. The force on a node is
+−W⁻¹ ∂(½uᵀAu)/∂u: its own tile's flux divergence plus Gᵀ of every face that reads it through E
+(the transpose scatter of the band residuals). Stability costs nothing and does not depend on
+the tables below; they only decide accuracy. The coupled CFL limit was never below the finest
+tile's own (ratio 1.001 to 1.006 for straight edges, r = 2..4, orders 2..8).
 
-WHAT FAILED FIRST (measured, ``--study1d``)
-===========================================
-The construction suggested in the brief — sharp partition of faces at the edge (coarse faces on
-the coarse side, fine faces on the fine side), each tile's stencil reading halo values from
-linear interpolation of the neighbour (injection for the coarse halo, 5-point Lagrange for the
-fine halo), the transpose scatter and natural weights W — is stable, but its node residual for a
-*constant* flux is not zero near the edge (the discrete divergence of a constant face field does
-not vanish: μ = Gᵀw ≠ 0). That is an O(1/h) force error on a few nodes; in 1-D (coarse order 4,
-fine order 4, r = 3) it reflects −35.8 / −40.6 / −44.8 dB at 10 / 15 / 20 PPW: 9 dB from 10 to
-20 PPW, i.e. first order, missing the "≥ 12 dB" target. Making μ = 0 exactly with a
-correction of one halo value (a "conservative halo") gives −35.8 / −44.1 / −49.4 dB (13.6 dB,
-second order) — it then sits at the impedance mismatch of a sharp switch between an H-scale and
-an h-scale staggered face set: the midpoint-rule end error leaves an integrated flux mismatch
-≈ (H² − h²) u''/24 at any sharp partition, whatever the stencil order, a reflection ∝ (kH)².
-End-corrected (Gregory) face weights at the sharp partition made it worse (−42 dB at 15 PPW but
-−29 dB at 10 PPW; with 4 corrections W turns negative). What fixed it is to blend instead of
-switch, and to make the conservation exact by solving for the blend weights (below): 1-D
-−39.6 / −62.6 / −73.9 dB (34 dB from 10 to 20 PPW, fourth order).
+WHAT FAILED FIRST, AND WHAT FIXED IT (``--skip`` everything but ``study1d``)
+==========================================================================
+1-D, coarse order 4, r = 3, reflection at 10 / 15 / 20 PPW (gated vs a uniform fine line):
+* the brief's construction — faces split sharply at the edge (coarse faces on the coarse side,
+  fine faces on the fine side), each stencil reading halo values interpolated from the
+  neighbour (coarse halo = injection of fine nodes, fine halo = 5-point Lagrange on −2H, −H, 0,
+  h, 2h), transpose scatter, natural weights W (H, h, (H+h)/2 on the edge): −37.5 / −44.9 /
+  −49.9 dB, 12.4 dB from 10 to 20 PPW. It meets the 1-D version of the target only just, with
+  second-order convergence. Its node residual for a constant flux is not zero (μ = Gᵀw ≠ 0 on
+  the nodes near the edge: an O(1/h) force error whose moments happen to cancel with the
+  natural W; with W = −m₁ instead it is first order: −35.8 / −40.6 / −44.8 dB, 9.0 dB). In
+  2-D a sharp split has a second defect, by analysis (not built): the coarse normal faces read
+  the edge row only at coarse nodes, so μ oscillates along the edge with period H.
+* making μ = 0 exactly by correcting one halo value ("conservative halo"): −35.8 / −44.1 /
+  −49.4 dB (W = −m₁), 13.6 dB — second order and no better than the brief's: any sharp switch
+  between an H-spaced and an h-spaced face set leaves, by the midpoint rule's end error, an
+  integrated flux mismatch (H² − h²)u''/24 whatever the stencil order, a reflection ∝ (kH)².
+* end-corrected (Gregory) face weights at the sharp split: −28.9 / −42.2 / −51.9 dB (3
+  corrections); with 4 corrections W turns negative.
+* this method — blend instead of switch, make μ = 0 exact by solving for the blend weights:
+  −39.6 / −62.6 / −73.9 dB, 34.4 dB from 10 to 20 PPW (fine order 2: −38.5 / −57.9 / −68.0).
 
-THE METHOD (one straight edge; tables computed once per (r, Oc, Of))
-====================================================================
-Notation: the edge is the line z = 0, coarse tile above (z < 0), fine tile below; J = 1, 2, ...
-coarse rows at z = −JH; j = 0, 1, ... fine rows at z = jh; b = 1, 2, ... fine *band* rows at
-z = −bh (inside the coarse tile). Defaults: nb = 4 (blend width, coarse cells), q = 5 (normal
-interpolation degree), q_t = 5 (tangential interpolation degree), n0 = M_C.
+THE METHOD (one straight edge; 1-D tables computed once per (r, Oc, Of) by ``closure``)
+=====================================================================================
+Coordinates: edge at z = 0, coarse tile above (z < 0), fine tile below. Coarse rows J = 1, 2, …
+at z = −JH; fine rows j = 0, 1, … at z = jh; band rows b = 1, 2, … at z = −bh (inside the coarse
+tile). Parameters: blend width nb = 4 coarse cells (``--nb``), gap n0 = M_C, normal
+interpolation degree q = 5, tangential degree q_t = 5.
+1. Ownership. The edge row belongs to the finer tile: all its fine nodes are unknowns. The
+   coarse tile's unknowns are rows J ≥ 1; its row J = 0 is never read with a non-zero weight.
+   (r = 1, different orders: the lower-order tile plays "fine".)
+2. The band — the only halo, coarse → fine. The fine tile's extended array continues
+   n_band = r(n0 + nb) + 2M_F + 1 rows into the coarse tile (23 rows for r = 3, Oc = Of = 4),
+   filled by interpolation:
+       ũ(x_i, −bh) = Σ_J ν_{b,J} R_J(x_i),   R_0 = p_fine(x_i, 0) (the fine edge row itself),
+       R_J(x_i) = Σ_{k=−2..3} P_k(x_i) p_coarse(X_{I(i)+k}, −JH)  for J ≥ 1,
+   P = 6-point Lagrange along the edge centred on the coarse cell of x_i (translation invariant:
+   row sums 1, column sums r, zero first moments), ν_{b,·} = 6-point Lagrange across the edge on
+   the lattice rows J = 0..J_max nearest to z = −bh among those ≤ 0 (one-sided: never reads the
+   fine side except its edge row); J_max ≤ n0 + nb + q (10 for Oc = 4). r = 1: the band is a
+   copy of the neighbour's nodes. p = 0 walls: P reads odd-mirrored coarse columns.
+   The coarse tile needs no halo from the fine tile at all.
+3. Faces and weights (every weight is (tangential spacing) × (a 1-D normal factor)):
+   * coarse normal faces at distance (l + ½)H: H·θᶜ_l H with θᶜ_l = 0 for l < n0 = M_C (no
+     coarse stencil reaches the edge row), a C∞ ramp to 1 over nb cells, corrected (step 4);
+   * fine normal faces: own faces h², band faces at distance (k + ½)h above the edge h·θᶠ_k h,
+     θᶠ ≈ 1 − θᶜ (1 near the edge, 0 at the band's far end), corrected;
+   * tangential faces (along the edge) on a row: (tangential spacing) × (row thickness τ):
+     coarse rows H·τᶜ_J H, band rows h·τᴮ_b h, fine rows h·τᶠ_j h;
+   * node weights: coarse H·Wᶜ_J H, fine h·Wᶠ_j h (1 far from the edge; Wᶜ between 0.68 and
+     1.35, Wᶠ_0 = 1.52 for r = 3).
+4. The 1-D design (``Line`` and ``closure``): (a) ramp weights; (b) the smallest change of the
+   blend weights (coarse and band faces, kept in [0, 1.25]) that makes the discrete
+   conservation exact, μ_i = Σ_f w_f ∂D⁺_f/∂u_i = 0 for every unknown near the edge (bounded
+   least squares; |μ| ≤ 5e-16 for r ≥ 2; r = 1 with different orders keeps |μ| ≤ 6e-9); (c)
+   W_i := −Σ_f w_f (∂D⁺_f/∂u_i)(z_f − z_i), so that a linear flux gives exactly the right force;
+   (d) band thickness τᴮ_b := −Σ_f w_f (∂D⁺_f/∂ũ_b)(z_f − z_b) and row thickness
+   τ_n := W_n − Σ_b ν_{b,n} τᴮ_b, then adjusted by a bounded least squares so all are ≥ 0 with
+   the identity kept exact — this makes the tangential and the normal mass equal (2-D:
+   m₁ˣ = m₁ᶻ = −W). With the translation-invariant P the 2-D operator is then exactly
+   conservative and mass-consistent along a straight edge (measured max |μ| 7e-16,
+   max |m₁ + W|/W 5e-15). The band's fine operator acting on interpolated values is a Galerkin
+   projection of the fine operator (consistent to O(H^{q+1}) thanks to P's vanishing moments),
+   blended smoothly into the coarse one: no sharp switch, hence no (kH)² mismatch term.
+5. Tiles with two edges (coarse for one, fine for the other) multiply the factors; each must be
+   thick enough that the two edges' tables do not overlap. An L-corner of a coarse tile
+   (``Corner2D``): band values are the Boolean sum (Coons patch) of the two edges'
+   interpolations,
+       ũ = Σ_IΣ_J ν_I(d_x)ν_J(d_z) L_IJ + ν_0(d_x)[p(x_c, z) − Σ_J ν_J(d_z) L_0J]
+                                     + ν_0(d_z)[p(x, z_c) − Σ_I ν_I(d_x) L_I0]
+   (L = coarse lattice values, fine edge nodes on the edge lines; it reduces to the
+   straight-edge formula away from the corner); coarse weights = product of the two edges'
+   coarse factors, band weights = union a + b − ab of their fine factors, W = −m₁ᶻ, except one
+   or two nodes next to the corner point with −m₁ < 0.6 (own spacing)² (down to 0.32 h²), which
+   get W = (own spacing)² (otherwise the CFL limit drops 22 % for coarse 2 / fine 6, r = 4, and
+   13 % for coarse 4 / fine 2, r = 2; with it ≥ 0.96 of the finest tile's limit). The energy is
+   exact; μ is not zero at the corner (|μ| / (W/h) ≈ 4e-3 on a few nodes, and m₁ˣ ≠ m₁ᶻ there):
+   a local defect that a 2-D local solve for the corner weights would remove (not done). T-
+   junctions of tiles with equal spacing and order are trivial (copy); with different fine
+   orders under one coarse tile the two closures differ and the same kind of local solve would
+   be needed (not built).
 
-1. Ownership. The edge row z = 0 belongs to the finer tile: all its fine nodes are unknowns
-   (for r = 1 the tile of lower order is the "fine" one). The coarse tile has unknowns on rows
-   J ≥ 1 only; its row J = 0 is never read with a non-zero weight.
-2. The band (the only halo, coarse → fine). The fine tile's extended array continues
-   n_band = r(n0 + nb) + 2M_F + 1 rows into the coarse tile. Band values are interpolated:
-
-       ũ(x_i, −bh) = Σ_{J=0..5} ν_{b,J} R_J(x_i),    R_0(x_i) = p_fine(x_i, 0)  (the edge row itself),
-       R_J(x_i) = Σ_{I} P(x_i; I) p_coarse(X_I, −JH)   (J ≥ 1; 6-point centred Lagrange along the edge),
-
-   ν_{b,·} = degree-5 Lagrange weights in z on the coarse lattice rows J = 0..5 (one-sided: the
-   stencil is the 6 lattice rows nearest to z = −bh that are ≤ 0, i.e. it never reads the fine
-   side). For r = 1 the band is a copy of the neighbour's nodes. Walls: P reads odd-mirrored
-   coarse columns (p = 0); periodic edges wrap.
-3. Faces and weights. Coarse normal faces at distance (l + ½)H from the edge: weight
-   H²·θᶜ_l, θᶜ_l = 0 for l < n0 = M_C (so no coarse stencil ever reaches the edge row or the fine
-   tile: the coarse tile needs no halo from the fine one), a C∞ ramp to 1 over nb cells, 1 beyond.
-   Fine normal faces: own faces h²; band faces at distance (k + ½)h above the edge h²·θᶠ_k with
-   θᶠ ≈ 1 − θᶜ (1 next to the edge, 0 at the band's far end). Tangential faces (along the edge)
-   on a row: weight (tangential spacing) × (row thickness τ): coarse rows H·τᶜ_J H, band rows
-   h·τᴮ_b h, fine rows h·τᶠ_j h. Node weights: coarse H·Wᶜ_J H, fine h·Wᶠ_j h (1 far from the
-   edge). Everything is a product of a 1-D normal table and the tangential spacing.
-4. The 1-D design (``design_normal``), solved once per (r, Oc, Of) in numpy:
-   (a) start from the ramp θᶜ, θᶠ = 1 − ramp;
-   (b) find the smallest change of the ramp weights (coarse faces and band faces in the blend,
-       kept in [0, 1.25]) that makes the discrete conservation exact, μ_i = Σ_f w_f ∂D⁺_f/∂u_i = 0
-       for every unknown near the edge (a bounded least-squares, residual ~1e-16; only r = 1 with
-       different orders keeps a residual, ≤ 6e-7);
-   (c) W_i := −Σ_f w_f (∂D⁺_f/∂u_i)(z_f − z_i) (so a linear flux gives exactly the right force),
-       positive in every table computed (min 0.69 H² on the coarse row J = 2 for r = 3);
-   (d) band-row thicknesses τᴮ_b := −Σ_f w_f (∂D⁺_f/∂ũ_b)(z_f − z_b) and unknown-row thicknesses
-       τ_n := W_n − Σ_b ν_{b,n} τᴮ_b, adjusted (bounded least squares) so that all are ≥ 0 while
-       the identity stays exact — this is what makes the tangential and normal masses the same
-       (m₁ˣ = m₁ᶻ = −W in 2-D).
-   With the tangential Lagrange map P (translation-invariant: row sums 1, column sums r, zero
-   first moments) the 2-D weights are exactly conservative and mass-consistent along a straight
-   edge; measured in 2-D: max |μ| 7e-16, max |m₁ + W|/W 5e-15.
-5. Other geometry. Tiles that are coarse for one edge and fine for another multiply the
-   factors (they must be thick enough that the two edges' tables do not overlap). L-corner of a
-   coarse tile (two edges meeting, ``Corner2D``): band values are the Boolean sum (Coons
-   patch) of the two edge interpolations,
-       ũ = Σ_IΣ_J ν_I(d_x) ν_J(d_z) L_IJ + ν_0(d_x)[p(x_c, z) − Σ_J ν_J(d_z) L_0J]
-                                       + ν_0(d_z)[p(x, z_c) − Σ_I ν_I(d_x) L_I0],
-   which reduces to the straight-edge formula away from the corner; coarse weights are the
-   product of the two edges' coarse factors, band weights the union a + b − ab of the two
-   edges' fine factors, W = −m₁ᶻ, except on the one or two nodes next to the corner point where
-   −m₁ < 0.6 (own spacing)² (down to 0.32 h²), which get W = (own spacing)²: without that the
-   CFL limit drops by 22 % (coarse order 2 / fine order 6, r = 4) or 13 % (coarse 4 / fine 2,
-   r = 2); with it the coupled limit is ≥ 0.96 of the finest tile's own in every case tried. This keeps the energy exact but leaves |μ| ≈ 2e-2 on a few coarse nodes at the corner
-   and an x/z mass mismatch there (a local defect: a 2-D local solve for the corner weights
-   would remove it; not done).
-
-WHAT EACH TILE EXCHANGES PER STEP (for the kernels)
-===================================================
-State: every tile holds p = pⁿ, q = pⁿ⁻¹ on its own nodes. Per step, in this order:
-  1. gather (coarse → fine, a kernel per edge): for each fine tile with a coarser neighbour,
-     fill its band rows b = 1..n_band from the coarse tile's rows J = 1..J_max (J_max ≤
-     n0 + nb + q + 1, 10 rows for Oc = 4) and its own edge row: first R_J = P·p_coarse(row J)
-     (6 taps per fine node per coarse row), then ũ_b = Σ_J ν_{b,J} R_J (6 taps). Same-spacing
-     neighbours (r = 1): copy. Walls: mirror as today.
-  2. flux pass (every tile, own faces and band faces): F = B D⁺ũ with the per-face coefficient
-     B = b × (weight factor θ or τ) — the existing Bx, Bz arrays of the density kernel, with the
-     factors folded in near edges; faces with zero weight are skipped (coarse faces within M_C
+WHAT EACH TILE EXCHANGES PER STEP (the kernel form; ``kernel_apply`` reproduces A u this way
+from the tables alone, to 5e-16)
+=============================================================================================
+State: each tile holds p = pⁿ, q = pⁿ⁻¹ on its own nodes. Per step, in this order:
+  1. gather, coarse → fine (one kernel per edge, after the previous update): for each fine tile
+     with a coarser neighbour, R_J = P · p_coarse(row J) for J = 1..J_max (6 taps per fine
+     column), R_0 = its own edge row, then band row b = Σ_J ν_{b,J} R_J (≤ 6 taps). Same-spacing
+     neighbours: copy. Walls: mirror ghosts as today.
+  2. flux pass (every tile, over its own faces and its band faces): F = B D⁺ũ with the per-face
+     coefficient B = b × (θ or τ factor): the density kernel's Bx, Bz arrays with the factors
+     folded in near edges; faces with zero weight are skipped (coarse normal faces within M_C
      cells of a finer edge, band faces beyond the blend).
-  3. divergence pass: δ = D⁻F on own nodes *and on band nodes* (the band residual ρ_b).
-  4. scatter (fine → coarse, the transpose of step 1, after all divergence passes, before any
-     update): ρ_b → Σ_b ν_{b,J} ρ_b per coarse row J (and J = 0: into the fine tile's own edge
-     row), then Pᵀ along the edge into the coarse tile's δ. Atomic adds or a second gather-style
-     kernel over coarse nodes (the taps are the same table read backwards).
-  5. update (every tile): q ← 2p − q + Δt² K δ / w_n with the node-weight factor w_n (Wᶜ, Wᶠ)
-     folded into Kt near edges. Then swap p, q.
-Arrays crossing an edge per step: coarse p rows (J_max × nx_c values) in, band residuals
-(n_band × nx_f values, or their fold into J_max coarse rows) out. The coarse tile never reads
-fine values except through the scatter; the fine tile reads coarse values only in step 1.
+  3. divergence pass: δ = D⁻F on own nodes and on band nodes (the band residual ρ).
+  4. scatter, fine → coarse (after every divergence pass, before any update): ρ_J = Σ_b ν_{b,J} ρ_b;
+     J = 0 is added to the fine tile's own edge row, J ≥ 1 to the coarse tile's δ on row J via
+     Pᵀ (the same taps read backwards: atomic adds, or a gather over coarse nodes). Mirror
+     ghosts fold back as today.
+  5. update (every tile): q ← 2p − q + Δt² K δ / w_n, the node-weight factor w_n (Wᶜ, Wᶠ) folded
+     into Kt near edges; swap.
+Across an edge per step: J_max coarse rows in (10 × nx_coarse values for Oc = 4), the folded
+band residual out (J_max + 1 rows). The coarse tile reads fine values only through step 4, the
+fine tile coarse values only in step 1.
 
-COST (per unit length of edge)
-==============================
-The band makes the fine tile n_band rows taller inside the coarse tile: n_band = r(M_C + nb) +
-2M_F + 1 fine rows, of which about r(M_C + nb) carry non-zero faces (r = 3, Oc = Of = 4: 18 rows,
-14 active); the coarse tile does its normal work (its faces within M_C cells of the edge are
-skipped). Gather: 6 taps × (rows used) per fine node of the band row set, about 12 multiply-adds per
-band node; scatter the same. Relative to a fine band of thickness D fine rows the extra cell
-updates are ≈ 14/D (a 50-row seabed band: +28 %); the coarse tile is unchanged.
+COST (per edge)
+===============
+Extra fine-grid work: the n_band band rows (r = 3, Oc = Of = 4: 23 rows with nb = 4, 17 with
+nb = 2), each a normal fine-tile row for the flux and divergence passes, plus gather and scatter
+at about 6 (J_max + n_band) multiply-adds per fine column each (≈ 200 for r = 3, Oc = 4). For a
+fine seabed band of D rows that is +n_band/D cell updates in the fine tile (+46 % for D = 50 at
+nb = 4, +34 % at nb = 2); the coarse tile does its usual work. nb = 2 costs a few dB (2-D, 15
+PPW, Of = 4, c→f: 0° −62.4 dB instead of −65.7, 30° −65.1 instead of −72.0; 10 / 20 PPW at 0°:
+−44.9 / −70.3; Of = 2: −61.9; 60° f→c −77.6; corner −53.8 to −56.6) and stays 20 dB inside
+the target; coarse order 8 needs nb ≥ 3 for exact conservation (nb = 2 leaves |μ| ≈ 4e-6).
 
-MEASURED (``--quick`` reproduces the first lines; the full table is printed by the default run)
-============================================================================================
-See the report printed by ``main``; the numbers quoted in the docs came from this script.
+MEASURED (this script, float64, c dt = 0.5 h_fine in the wave tests)
+====================================================================
+Energy, closed p = 0 boxes, random initial data, 1e5 steps at 0.9 of the coupled CFL limit:
+| layout                                                      | unknowns | max abs(E/E0 − 1) | log max abs(p) slope per 1e5 steps |
+| stack h = 1, 1/2, 1/6, 1/24, 1/24, orders 8, 4, 2, 6, 4      | 10853    | 3.6e-15 | −0.011 ± 0.012 |
+|   (ratios 2, 3, 4 and a same-spacing order change 6 → 4)    |          |         |                |
+| L-corner, coarse order 4 / fine order 2, r = 2               | 1113     | 4.2e-15 | −0.005 ± 0.010 |
+| L-corner, coarse order 8 / fine order 4, r = 3               | 2377     | 1.6e-15 | +0.008 ± 0.009 |
+| L-corner, coarse order 2 / fine order 6, r = 4               | 4153     | 3.1e-15 | +0.002 ± 0.009 |
+
+2-D plane waves (tone burst, 8 cycles, logistic envelope, row source with tangential
+wavenumber 2π sin α, periodic in x), coarse order 4, r = 3, nb = 4; reflection gated against the
+uniform fine run, dB (in brackets where different: gated against a uniform run on the source
+side's grid, which removes the incident's own coarse/fine dispersion difference):
+| PPW | Of | 0° c→f | 0° f→c | 30° c→f | 30° f→c | 60° c→f        | 60° f→c |
+| 10  | 4  | −42.5  | −42.7  | −44.6   | −45.6   | −40.6 (−63.7)  | −64.1   |
+| 15  | 4  | −65.7  | −65.5  | −72.0   | −70.5   | −56.9 (−80.0)  | −80.5   |
+| 20  | 4  | −74.5  | −74.5  | −79.0   | −77.8   | −70.0 (−93.2)  | −93.6   |
+| 15  | 2  | −59.9  | −60.4  | −60.6   | −60.7   | −38.7 (−73.4)  | −74.0   |
+Gain from 10 to 20 PPW (Of = 4): 32.0 / 31.8 / 34.4 / 32.2 / 29.4 / 29.5 dB (about fourth
+order). Other ratios (15 PPW, 0°, c→f, Of = 4): r = 2 −69.2, r = 4 −64.6; coarse order 8:
+−62.0 (0°), −63.6 (30°).
+At 60° coarse → fine the "vs uniform fine" number is not the interface: the row source also
+excites frequencies just above the cutoff c k_x (f0 sin 60° = 0.87 f0, inside an 8-cycle
+burst's main lobe) whose group velocity along z is near zero; they ring at the receiver long
+after the burst, and the coarse and fine grids propagate them differently, so the gate sees the
+incident's own grid difference (uniform coarse against uniform fine, no interface at all, gives
+the same level: −38.8 dB for Of = 2, −57.1 dB for Of = 4). Against the source-side grid the
+60° reflection is −73 to −80 dB at 15 PPW.
+Fine → coarse has the fine grid on the source side, so both measures coincide.
+Transmitted wave 20 wavelengths on (along the ray), max error / peak against the uniform fine
+run, 15 PPW: c→f Of = 4: 0.67 % (0°), 0.50 % (30°), 0.88 % (60°); f→c Of = 4: 1.42 % (0°),
+0.81 % (30°), 0.51 % (60°); coarse order 8: 0.04 % (c→f), 0.03 % (f→c, 0°; reflection −61.9
+dB; 60° c→f −77.1 dB, 0.02 %). The 1.42 % misses the 1 % target and is the
+coarse tile's own dispersion (order 4, 15 PPW, 20 wavelengths of coarse path): a uniform coarse
+run over the 29-wavelength path is 2.06 % off, ×20/29 = 1.42 %; after the best time shift
+0.97 %. With Of = 2 the transmitted error (2.8–7.7 %) is the uniform order-2 fine reference's
+own dispersion (it differs from the uniform coarse order-4 run by 7.8–12.3 %), not the edge.
+L-corner (point source, Gaussian-modulated sinusoid σ = 1 period, source in the coarse tile 4
+wavelengths from the corner, 3 receivers, gated vs uniform fine): −47.3 to −50.0 dB at 10 PPW,
+−54.3 to −56.6 dB at 15 PPW (Of = 4; Of = 2: −54.8 to −56.6).
+Not covered: an absorbing layer crossing an edge (no PML in this prototype), T-junctions with
+different fine orders, local time stepping, float32.
 """
 from __future__ import annotations
 
@@ -1307,8 +1353,8 @@ def main(argv=None):
     ap.add_argument('--skip', default='', help='comma list of parts to skip: design,kernel,energy,study1d,plane,corner')
     ap.add_argument('--steps', type=int, default=None, help='energy-test steps (default 1e5, quick 1e4)')
     ap.add_argument('--cases', default=None, help='explicit plane-wave cases "ppw:r:Oc:Of:angle:dir;..." (replaces the list)')
-    ap.add_argument('--nb', type=int, default=4, help='blend width in coarse cells (default 4; 2 is as accurate in 1-D '
-                    'and makes the band about 40 %% thinner; use >= 3 for coarse order 8)')
+    ap.add_argument('--nb', type=int, default=4, help='blend width in coarse cells (default 4; 2 makes the band 26 %% '
+                    'thinner for a few dB; use >= 3 for coarse order 8)')
     a = ap.parse_args(argv)
     skip = set(a.skip.split(',')) if a.skip else set()
     quick = a.quick
@@ -1316,14 +1362,14 @@ def main(argv=None):
 
     if 'design' not in skip:
         print('\n## 1-D closure tables (per r, Oc, Of): exact conservation and positivity')
-        print('| r | Oc | Of | max |mu| | max weight change | min W (coarse rows, /H) | min W (fine rows, /h) | min tau |')
+        print('| r | Oc | Of | max abs(mu) | max weight change | min W of coarse rows (/H) | W of the edge row (/h) | min tau |')
         print('|---|---|---|---|---|---|---|---|')
         combos = [(3, 4, 4), (3, 4, 2)] if quick else [(r, oc, of) for r in (1, 2, 3, 4) for oc, of in
                                                         ((4, 4), (4, 2), (8, 4), (8, 8), (2, 6), (6, 2))]
         for r, oc, of in combos:
             nc = closure(r, oc, of)
             print('| %d | %d | %d | %.1e | %.3f | %.3f | %.3f | %.3f |' % (
-                r, oc, of, nc.mu_max, nc.info['dth'], nc.WC.min(), nc.WF.min(),
+                r, oc, of, nc.mu_max, nc.info['dth'], nc.WC.min(), nc.WF[0],
                 min(nc.tauC.min(), nc.tauB.min(), nc.tauF.min())), flush=True)
 
     if 'kernel' not in skip:
