@@ -1,6 +1,7 @@
 """The interface between tiles: an energy-conserving, high-order coupling of a coarse and a fine
 tile across a straight edge (designed and measured in ``benchmarks/interface_prototype.py``,
-whose docstring has the derivation; docs/tiles.md the summary).
+whose docstring has the derivation and which imports its 1-D design from here; docs/tiles.md
+the summary).
 
 All tiles together are one system W ü = −A u for the unknowns u. The stiffness is a weighted
 sum of squared face differences over every tile's faces, a(u) = Σ_t Σ_f w_f (D⁺_f ũ_t)², where
