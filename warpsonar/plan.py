@@ -12,7 +12,6 @@ import dataclasses
 import logging
 import time
 from dataclasses import dataclass, field
-from types import SimpleNamespace
 
 import numpy as np
 
@@ -254,9 +253,7 @@ def plan_layout(scene, layout, device: str = "cpu", calibrate: bool = True) -> P
     the kernels and what was left out. The host builds the tiles' materials and the interface's
     maps (the time step depends on them); nothing is allocated on the device. A layout of one
     tile is :func:`plan_scene` of that tile."""
-    from .interface import is_stack, stack_coupling
     from .layout import TileLayout, auto_layout, resolve_layout
-    from .media import MediumGrid, medium_grid
     from .tiled import COUPLING_MARGIN
 
     if isinstance(layout, str) and layout == "auto":
@@ -266,43 +263,20 @@ def plan_layout(scene, layout, device: str = "cpu", calibrate: bool = True) -> P
     if len(tiles) == 1:
         sc = scene.with_grid(dx=tiles[0].dx, order=tiles[0].order)
         return plan_scene(sc, device=device, calibrate=calibrate)
-    from .errors import SceneError
+    from .tiled import couple, place, tile_sides, weighted_media
 
-    b = scene.boundary
-    if not is_stack(tiles):
-        raise SceneError("this tile layout has a vertical edge, a T-junction or a corner between tiles: today tiles "
-                         "couple across horizontal edges only")
-    try:
-        cp = stack_coupling(tiles, (b.left, b.right), top_bottom=(b.top, b.bottom))
-    except ValueError as exc:
-        raise SceneError(str(exc)) from None
+    cp = couple(scene, tiles)
     it = 4 if g.dtype == "float32" else 8
-    media, limits = [], []
-    for t, fa in zip(cp.tiles, cp.factors):
-        m = medium_grid(scene, t, averaging=g.averaging)
-        live = fa.node > 0
-        K = np.where(live[:, None], m.k_unrelaxed / np.where(live, fa.node, 1.0)[:, None], 0.0)
-        m = MediumGrid(k_unrelaxed=K, bx=m.bx * fa.x_face[:, None], bz=m.bz * fa.z_face[:, None], weights=m.weights,
-                       taus=m.taus, averaging=m.averaging, x_reach=m.x_reach, z_reach=m.z_reach)
-        media.append(m)
-        limits.append(m.max_time_step(t.order, t.spacing))
+    media, limits = weighted_media(scene, cp)
     dt = g.courant * COUPLING_MARGIN * min(limits)
     steps = max(1, int(np.ceil(scene.time.duration / dt * (1 - 1e-12))))
-    # sources and receivers go to the tile that owns them (as TiledSimulation._place)
-    from .tiled import TiledSimulation
-
-    placer = TiledSimulation.__new__(TiledSimulation)
-    placer.tiles, placer.coupling = cp.tiles, cp
-    n = len(cp.tiles)
-    placer._sides = [SimpleNamespace(top=b.top if k == 0 else "interface", bottom=b.bottom if k == n - 1 else "interface",
-                                     left=b.left, right=b.right) for k in range(n)]
-    owners_s = [placer._place(s.position, g.interpolation, s.name) for s in scene.sources]
-    owners_r = [placer._place(r.position, g.interpolation, r.name) for r in scene.receivers]
+    sides = tile_sides(scene.boundary, len(cp.tiles))     # sources and receivers: as the run places them
+    owners_s = [place(cp, sides, s.position, g.interpolation, s.name) for s in scene.sources]
+    owners_r = [place(cp, sides, r.position, g.interpolation, r.name) for r in scene.receivers]
     tplans, total = [], 0
     f_max = scene.max_frequency()
     for k, (t, m) in enumerate(zip(cp.tiles, media)):
         nz1, nx1 = t.shape
-        hm = t.halo
         layer = 0
         for side, cells in zip(("top", "bottom", "left", "right"), t.pml):
             if cells:

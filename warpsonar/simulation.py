@@ -91,6 +91,23 @@ def node_sound_speed(scene, tile: Tile):
     return float(ssp.bounds()[1]) if ssp.is_uniform else ssp.sample(tile.x_nodes(), tile.z_nodes())
 
 
+def layer_profiles(scene, tile: Tile, dt: float, c_max: float, at: str = "nodes") -> dict:
+    """CPML profiles of a tile's absorbing sides (none: an empty dict, nothing allocated), at
+    the layer nodes or (variable density) at the faces between them, from the scene's
+    ``[boundary.absorbing]`` (α at half the top frequency unless given)."""
+    from .pml import layer_profile
+
+    spec = scene.boundary.absorbing
+    f_alpha = spec.alpha_frequency if spec.alpha_frequency is not None else 0.5 * scene.max_frequency()
+    out = {}
+    for side, cells in zip(("top", "bottom", "left", "right"), tile.pml):
+        if cells:
+            h = tile.dz if side in ("top", "bottom") else tile.dx
+            out[side] = layer_profile(cells, h, dt, c_max, spec.reflection, spec.kappa_max, spec.power,
+                                      2 * math.pi * f_alpha, outward=1 if side in ("bottom", "right") else -1, at=at)
+    return out
+
+
 def needs_density(scene) -> bool:
     """Whether the scene needs the variable-density operator (a fluid or rigid seabed, losses,
     or any object: objects of every material are laid on the grid by warpsonar/media.py);
@@ -202,21 +219,8 @@ class Simulation:
 
     # ------------------------------------------------------------------ set-up
     def _layers(self, at: str = "nodes") -> dict:
-        """CPML profiles of the tile's absorbing sides (none: an empty dict, nothing allocated),
-        at the layer nodes or (variable density) at the faces between them."""
-        from .pml import layer_profile
-
-        t, sc = self.tile, self.scene
-        spec = sc.boundary.absorbing
-        f_alpha = spec.alpha_frequency if spec.alpha_frequency is not None else 0.5 * sc.max_frequency()
-        out = {}
-        for side, cells in zip(("top", "bottom", "left", "right"), t.pml):
-            if cells:
-                h = t.dz if side in ("top", "bottom") else t.dx
-                out[side] = layer_profile(cells, h, self.dt, self.c_max, spec.reflection, spec.kappa_max,
-                                          spec.power, 2 * math.pi * f_alpha,
-                                          outward=1 if side in ("bottom", "right") else -1, at=at)
-        return out
+        """CPML profiles of the tile's absorbing sides (:func:`layer_profiles`)."""
+        return layer_profiles(self.scene, self.tile, self.dt, self.c_max, at)
 
     def _seabed_rows(self):
         """Per node column, the first node row on or below a pressure-release seabed (None: no seabed)."""

@@ -263,47 +263,24 @@ def exact_traces(scene):
 # --------------------------------------------------------------------------- running
 
 def _run(scene, layout, repeat: int, device: str):
-    """(median seconds, all seconds, the last result, device bytes, tiles) of one configuration."""
-    from .simulation import Simulation
+    """(median seconds, all seconds, the last result, device bytes, tiles) of one configuration:
+    a :class:`~warpsonar.tiled.TiledSimulation` of the layout (of one tile, the core solver;
+    no layout: the scene's own single tile)."""
+    from .tiled import TiledSimulation
+    from .tiling import single_tile
 
-    tile = None
-    n_tiles = 1
-    if layout is not None:
-        from .layout import resolve_layout
-
-        tiles = resolve_layout(layout, scene)
-        if len(tiles) != 1:
-            from .tiled import TiledSimulation
-
-            return _run_tiled(scene, layout, repeat, device, TiledSimulation)
-        tile = tiles[0]
-    walls, res, nbytes = [], None, 0
+    walls, res, nbytes, n_tiles = [], None, 0, 1
     for _ in range(repeat):
-        sim = Simulation(scene, device=device, tile=tile)
+        sim = TiledSimulation(scene, layout if layout is not None else (single_tile(scene),), device=device)
         try:
             res = sim.run(progress=False)
-            nbytes = sim.stepper.device_bytes()
+            nbytes, n_tiles = sim.device_bytes(), len(sim.tiles)
         finally:
             sim.close()
         if not res.summary.complete:
             raise StudyFailed(f"the run blew up: {res.summary.message}")
         walls.append(res.summary.wall_seconds)
     return statistics.median(walls), tuple(walls), res, nbytes, n_tiles
-
-
-def _run_tiled(scene, layout, repeat, device, cls):
-    walls, res, nbytes = [], None, 0
-    for _ in range(repeat):
-        sim = cls(scene, layout, device=device)
-        try:
-            res = sim.run(progress=False)
-            nbytes = sim.device_bytes()
-        finally:
-            sim.close()
-        if not res.summary.complete:
-            raise StudyFailed(f"the run blew up: {res.summary.message}")
-        walls.append(res.summary.wall_seconds)
-    return statistics.median(walls), tuple(walls), res, nbytes, len(sim.tiles)
 
 
 def _errors(p: np.ndarray, ref: np.ndarray) -> tuple[tuple, tuple]:

@@ -40,6 +40,70 @@ log = logging.getLogger("warpsonar")
 COUPLING_MARGIN = 0.9
 
 
+def couple(scene, tiles):
+    """The :class:`~warpsonar.interface.StackCoupling` of resolved ``tiles`` for ``scene``, or a
+    SceneError of one sentence for a layout the interface cannot couple."""
+    from .interface import is_stack, stack_coupling
+
+    b = scene.boundary
+    if not is_stack(tiles):
+        raise SceneError("this tile layout has a vertical edge, a T-junction or a corner between tiles: "
+                         "today tiles couple across horizontal edges only (a stack of tiles that each "
+                         "span the whole width, e.g. a water column over a seabed band)")
+    try:
+        return stack_coupling(tiles, (b.left, b.right), top_bottom=(b.top, b.bottom))
+    except ValueError as exc:
+        raise SceneError(str(exc)) from None
+
+
+def weighted_media(scene, coupling):
+    """Per tile of a coupling, its materials with the interface's weights folded in (B·θ or
+    B·τ on the faces, K/W and the relaxed moduli /W on the unknowns, 0 on band and edge rows),
+    and the stable time step of each (before ``courant`` and :data:`COUPLING_MARGIN`)."""
+    from .media import MediumGrid, medium_grid
+
+    media, limits = [], []
+    for t, fa in zip(coupling.tiles, coupling.factors):
+        m = medium_grid(scene, t, averaging=scene.grid.averaging)
+        live = fa.node > 0
+        node = np.where(live, fa.node, 1.0)
+        K = np.where(live[:, None], m.k_unrelaxed / node[:, None], 0.0)
+        w = None if m.weights is None else np.where(live[None, :, None], m.weights / node[None, :, None], 0.0)
+        m = MediumGrid(k_unrelaxed=K, bx=m.bx * fa.x_face[:, None],
+                       bz=m.bz * fa.z_face[:, None], weights=w, taus=m.taus, averaging=m.averaging,
+                       x_reach=m.x_reach, z_reach=m.z_reach)
+        media.append(m)
+        limits.append(m.max_time_step(t.order, t.spacing))
+    return media, limits
+
+
+def tile_sides(boundary, n: int) -> list:
+    """Each tile's side kinds in a stack of ``n``: the scene's own at the top, bottom, left and
+    right of the domain, "interface" between tiles."""
+    b = boundary
+    return [SimpleNamespace(top=b.top if k == 0 else "interface", bottom=b.bottom if k == n - 1 else "interface",
+                            left=b.left, right=b.right) for k in range(n)]
+
+
+def place(coupling, sides, position, kind: str, what: str):
+    """(tile index, stencil) of the tile that owns a point: the finest whose own rows (band and
+    edge rows excluded) hold the whole interpolation stencil (``kind``, else bilinear)."""
+    x, z = position
+    cands = []
+    for k, (t, own) in enumerate(zip(coupling.tiles, coupling.own_rows)):
+        z0, z1 = t.z[0] + own.start * t.dz, t.z[0] + (own.stop - 1) * t.dz
+        if t.x[0] <= x <= t.x[1] and z0 - 1e-12 <= z <= z1 + 1e-12:
+            cands.append(k)
+    cands.sort(key=lambda k: coupling.tiles[k].dx)              # the finest first
+    for interp in (kind, "bilinear"):
+        for k in cands:
+            own = coupling.own_rows[k]
+            st = point_stencil(coupling.tiles[k], sides[k], x, z, interp, what)
+            if st.rows.min() >= own.start and st.rows.max() < own.stop:
+                return k, st
+    raise SceneError(f"{what} at ({x:g}, {z:g}) m lies in no tile's own nodes")
+
+
 @dataclass(frozen=True)
 class TiledResult(SimulationResult):
     """A :class:`SimulationResult` of several tiles (``tile`` is the first; ``tiles`` all)."""
@@ -73,19 +137,10 @@ class TiledSimulation:
 
     # ------------------------------------------------------------------ set-up
     def _build(self, tiles, form, courant, allow_unstable, time_step):
-        from .interface import is_stack, stack_coupling
-        from .media import MediumGrid, medium_grid
-        from .pml import layer_profile
+        from .simulation import layer_profiles
 
-        sc, b = self.scene, self.scene.boundary
-        if not is_stack(tiles):
-            raise SceneError("this tile layout has a vertical edge, a T-junction or a corner between tiles: "
-                             "today tiles couple across horizontal edges only (a stack of tiles that each "
-                             "span the whole width, e.g. a water column over a seabed band)")
-        try:
-            cp = stack_coupling(tiles, (b.left, b.right), top_bottom=(b.top, b.bottom))
-        except ValueError as exc:
-            raise SceneError(str(exc)) from None
+        sc = self.scene
+        cp = couple(sc, tiles)
         self.coupling = cp
         self.tiles = cp.tiles
         g = sc.grid
@@ -93,17 +148,7 @@ class TiledSimulation:
         if not 0 < self.courant < (math.inf if allow_unstable else 1):
             raise SceneError(f"courant = {self.courant} must be in (0, 1)")
         n = len(self.tiles)
-        media, limits = [], []
-        for k, (t, fa) in enumerate(zip(self.tiles, cp.factors)):
-            m = medium_grid(sc, t, averaging=g.averaging)
-            live = fa.node > 0
-            K = np.where(live[:, None], m.k_unrelaxed / np.where(live, fa.node, 1.0)[:, None], 0.0)
-            w = None if m.weights is None else np.where(live[None, :, None],
-                                                       m.weights / np.where(live, fa.node, 1.0)[None, :, None], 0.0)
-            m = MediumGrid(k_unrelaxed=K, bx=m.bx * fa.x_face[:, None], bz=m.bz * fa.z_face[:, None], weights=w,
-                           taus=m.taus, averaging=m.averaging, x_reach=m.x_reach, z_reach=m.z_reach)
-            media.append(m)
-            limits.append(m.max_time_step(t.order, t.spacing))
+        media, limits = weighted_media(sc, cp)
         self.dt = self.courant * COUPLING_MARGIN * min(limits)
         if time_step is not None:
             if not 0 < time_step <= self.dt / self.courant * (1 + 1e-12) and not allow_unstable:
@@ -115,67 +160,31 @@ class TiledSimulation:
         self.times = self.dt * np.arange(self.n_samples)
         self.c_max = float(sc.max_sound_speed())
         self.source_signal = np.array([s.signal(self.times) for s in sc.sources]).reshape(len(sc.sources), -1)
-        kind = g.interpolation
-        sides = []
-        for k in range(n):
-            sides.append(SimpleNamespace(top=b.top if k == 0 else "interface",
-                                         bottom=b.bottom if k == n - 1 else "interface", left=b.left, right=b.right))
-        self._sides = sides
+        sides = tile_sides(sc.boundary, n)
         src = [[] for _ in range(n)]
         rec = [[] for _ in range(n)]
-        self._src_owner, self._rec_owner = [], []
-        for kind_list, items, owners in ((src, sc.sources, self._src_owner), (rec, sc.receivers, self._rec_owner)):
+        for owned, items in ((src, sc.sources), (rec, sc.receivers)):
             for i, item in enumerate(items):
-                k, st = self._place(item.position, kind, f"'{item.name}'")
-                kind_list[k].append((i, st))
-                owners.append(k)
-        spec = b.absorbing
-        f_alpha = spec.alpha_frequency if spec.alpha_frequency is not None else 0.5 * sc.max_frequency()
+                k, st = place(cp, sides, item.position, g.interpolation, f"'{item.name}'")
+                owned[k].append((i, st))
         self.steppers = []
         for k, (t, m) in enumerate(zip(self.tiles, media)):
-            layers, faces = {}, {}
-            for side, cells in zip(("top", "bottom", "left", "right"), t.pml):
-                if cells:
-                    h = t.dz if side in ("top", "bottom") else t.dx
-                    args = (cells, h, self.dt, self.c_max, spec.reflection, spec.kappa_max, spec.power,
-                            2 * math.pi * f_alpha)
-                    out = 1 if side in ("bottom", "right") else -1
-                    layers[side] = layer_profile(*args, outward=out)
-                    faces[side] = layer_profile(*args, outward=out, at="faces")
             srcs = tuple(st for _, st in src[k])
             sig = self.source_signal[[i for i, _ in src[k]]] if srcs else None
             stp = TileStepper(t, sides[k], None, self.dt, self.n_samples,
                               SourceOperator(srcs, sig) if srcs else None, tuple(st for _, st in rec[k]),
-                              dtype=g.dtype, device=self.device, threads=1, form=form, layers=layers, medium=m,
-                              face_layers=faces)
-            fa = self.coupling.factors[k]
+                              dtype=g.dtype, device=self.device, threads=1, form=form,
+                              layers=layer_profiles(sc, t, self.dt, self.c_max),
+                              medium=m, face_layers=layer_profiles(sc, t, self.dt, self.c_max, "faces"))
             kt = stp.kt.numpy()
-            kt[fa.band, :] = 1.0                 # the update leaves the band's divergence there
+            kt[cp.factors[k].band, :] = 1.0      # the update leaves the band's divergence there
             stp.kt.assign(kt)
             self.steppers.append(stp)
-        self._src_index = [[i for i, _ in s] for s in src]
         self._rec_index = [[i for i, _ in r] for r in rec]
         self._prepare()
         log.info("tiled simulation: %d tiles (%s), %d edges, dt = %.4g s, %d steps", n,
                  ", ".join(f"{t.name} {t.nx + 1}x{t.nz + 1} h={t.dx:.3g} o{t.order}" for t in self.tiles),
                  len(cp.edges), self.dt, self.steps)
-
-    def _place(self, position, kind, what):
-        """The tile that owns a point and its stencil there (within the tile's own rows)."""
-        x, z = position
-        cands = []
-        for k, (t, own) in enumerate(zip(self.tiles, self.coupling.own_rows)):
-            z0, z1 = t.z[0] + own.start * t.dz, t.z[0] + (own.stop - 1) * t.dz
-            if t.x[0] <= x <= t.x[1] and z0 - 1e-12 <= z <= z1 + 1e-12:
-                cands.append(k)
-        cands.sort(key=lambda k: self.tiles[k].dx)              # the finest first
-        for interp in (kind, "bilinear"):
-            for k in cands:
-                own = self.coupling.own_rows[k]
-                st = point_stencil(self.tiles[k], self._sides[k], x, z, interp, what)
-                if st.rows.min() >= own.start and st.rows.max() < own.stop:
-                    return k, st
-        raise SceneError(f"{what} at ({x:g}, {z:g}) m lies in no tile's own nodes")
 
     def _prepare(self):
         from .kernels.halo import halo_kernels
