@@ -22,6 +22,7 @@ nav:
   - Absorbing edges: absorbing.md
   - Realistic media: media.md
   - Tiles: tiles.md
+  - Accuracy and cost: accuracy.md
   - Scene format: scene.md
   - Output format: output.md
   - Command line: cli.md
@@ -37,4 +38,5 @@ nav:
       - Fractal seabed: examples/fractal_seabed.md
       - Sidescan image: examples/sidescan_image.md
       - Beamformed image: examples/beamformed_image.md
+      - Tiled water column: examples/tiled_column.md
   - Benchmarks: benchmarks.md

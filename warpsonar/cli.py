@@ -138,6 +138,9 @@ def _parser() -> argparse.ArgumentParser:
                     help="the exact solution where the scene has one (default), else a fine reference run")
     sy.add_argument("--repeat", type=int, default=3, help="runs per configuration; the median time is reported")
     sy.add_argument("--device", default="cpu", help="Warp device: cpu (default), cuda:0, ...")
+    sy.add_argument("--threads", type=int, default=1, metavar="T",
+                    help="CPU threads of a one-tile configuration (default 1, as a run of several tiles, so that "
+                         "the times compare)")
     sy.add_argument("-o", "--output", help="HDF5 file of everything (traces, references, figures)")
     sy.add_argument("--csv", metavar="FILE", help="the table as CSV too")
     sy.add_argument("--png", metavar="FILE", help="log-log plot of error against run time, Pareto front marked")
@@ -336,10 +339,13 @@ def _cmd_study(args) -> int:
     from .scene import load_scene
     from .study import Configuration, StudyFailed, configurations_from_files, run_study
 
+    if args.threads < 1:
+        raise SceneError(f"--threads {args.threads} must be at least 1")
     scene = load_scene(args.scene)
     configs = configurations_from_files(args.tiles) if args.tiles else (Configuration("scene-grid"),)
     try:
-        result = run_study(scene, configs, reference=args.reference, repeat=args.repeat, device=args.device)
+        result = run_study(scene, configs, reference=args.reference, repeat=args.repeat, device=args.device,
+                           threads=args.threads)
     except StudyFailed as e:
         print(f"warpsonar: study failed: {e}", file=sys.stderr)
         return 1

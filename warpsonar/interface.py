@@ -358,6 +358,56 @@ class StackCoupling:
     scatters: list[Gather]
     own_rows: tuple[slice, ...]   # the rows each tile owns (band and dead rows excluded)
     buffers: tuple = ()           # shapes of the intermediate arrays; index len(tiles) + k
+    edge_maps: tuple = ()         # the same maps per edge in separable form (the CPU form)
+
+
+@dataclass(frozen=True)
+class EdgeMap:
+    """One edge's fill and scatter in separable form (kernels/halo.py's row form). Rows and
+    columns are padded indices of the tiles' arrays, buffer columns are fine columns. The fill:
+
+        R[J, i] = s_J Σ_e w_e C[row_J, col_e]      (e over along_ptr[i]..; J = 1..jmax)
+        R[0, i] = m_i F[fine_row, M_f + i]
+        F[band_b, M_f + i] = Σ_J ν_bJ R[J, i],      its other level twice that;
+
+    the scatter, the transpose with the mass ratio (h/H)² in ``restrict_weights`` and the
+    targets' own Kt:  S[J, i] = Σ_b ν_bJ F'[band_b, M_f + i];
+    C'[row_J, M_c + I] += Kt s_J Σ_e w_e S[J, col_e] (e over restrict_ptr[I]..);
+    F'[fine_row, M_f + i] += Kt m_i S[0, i]."""
+
+    fine: int
+    coarse: int
+    r_buffer: int
+    s_buffer: int
+    coarse_rows: np.ndarray       # [jmax] padded coarse row of lattice row J = 1..jmax
+    coarse_signs: np.ndarray      # [jmax] its mirror sign (0: a p = 0 row)
+    fine_row: int                 # padded fine edge row (J = 0)
+    along_ptr: np.ndarray         # [nx_f + 2]
+    along_cols: np.ndarray        # padded coarse columns
+    along_weights: np.ndarray
+    restrict_ptr: np.ndarray      # [nx_c + 2]
+    restrict_cols: np.ndarray     # fine columns
+    restrict_weights: np.ndarray  # × (h/H)²
+    normal: np.ndarray            # [band rows, jmax + 1] ν
+    band_rows: np.ndarray         # padded fine rows of the band
+    fine_mask: np.ndarray         # [nx_f + 1] 0 on a p = 0 side's column
+
+
+def map_bytes(coupling: StackCoupling, itemsize: int, separable: bool) -> int:
+    """Device bytes of a coupling's maps and buffers as a tiled run allocates them: the
+    separable :class:`EdgeMap` tables (the CPU form) or the general gathers (the CUDA form)."""
+    n = itemsize * sum(int(np.prod(shape)) for shape in coupling.buffers)
+    if separable:
+        for em in coupling.edge_maps:
+            n += 4 * sum(len(a) for a in (em.coarse_rows, em.band_rows, em.along_ptr, em.along_cols,
+                                          em.restrict_ptr, em.restrict_cols))
+            n += itemsize * (len(em.coarse_signs) + em.normal.size + len(em.fine_mask) + len(em.along_weights)
+                             + len(em.restrict_weights))
+        return n
+    for g in list(coupling.fills) + list(coupling.scatters):
+        if len(g.rows):
+            n += 4 * (2 * len(g.rows) + len(g.ptr) + 2 * len(g.src_rows)) + itemsize * len(g.weights)
+    return n
 
 
 def is_stack(tiles) -> bool:
@@ -484,7 +534,7 @@ def stack_coupling(tiles, side_kinds, nb: int = 4, q: int = 5, qt: int = 5,
     # fills and scatters
     left, right = (MIRROR_SIGN[s] for s in side_kinds)
     top_sign, bottom_sign = (MIRROR_SIGN[s] for s in top_bottom)
-    fills, scatters, buffers = [], [], []
+    fills, scatters, buffers, edge_maps = [], [], [], []
     n_tiles = len(new)
     for e in edges:
         f, c = new[e.fine], new[e.coarse]
@@ -518,66 +568,85 @@ def stack_coupling(tiles, side_kinds, nb: int = 4, q: int = 5, qt: int = 5,
                 return 2 * nxc - I, right
             return I, 1.0
 
-        cache = {}
-
         def held(col, n):
             """A column on a p = 0 side (its value is 0: it never enters a map)."""
             return (col == 0 and left < 0) or (col == n and right < 0)
 
-        def lattice(J, i):
-            """Lattice row J at fine column i: {('c'|'f', row, col): weight} (unpadded)."""
-            if (J, i) in cache:
-                return cache[(J, i)]
-            if J == 0:
-                out = {} if held(i, f.nx) else {("f", ef, i): 1.0}
-            else:
-                jr, sr = coarse_row(ec + (-J if top_edge else J))
-                if r == 1:
-                    I, s = coarse_col(i)
-                    out = {} if held(I, nxc) or sr == 0.0 else {("c", jr, I): s * sr}
-                else:
-                    x = i / r
-                    pts = lattice_stencil(x, qt)
-                    out = {}
-                    for p, wp in zip(pts, lagrange(x, pts)):
-                        I, s = coarse_col(p)
-                        if abs(wp) > 1e-15 and not held(I, nxc) and sr != 0.0:
-                            key = ("c", jr, I)
-                            out[key] = out.get(key, 0.0) + wp * s * sr
-            cache[(J, i)] = out
+        def along(i):
+            """The coarse nodes (unpadded column: weight) of a row's value at fine column i: the
+            degree-``qt`` Lagrange along the edge (a copy for r = 1), mirrored at the sides."""
+            if r == 1:
+                I, s = coarse_col(i)
+                return {} if held(I, nxc) else {I: s}
+            x = i / r
+            pts = lattice_stencil(x, qt)
+            out = {}
+            for p, wp in zip(pts, lagrange(x, pts)):
+                I, s = coarse_col(p)
+                if abs(wp) > 1e-15 and not held(I, nxc):
+                    out[I] = out.get(I, 0.0) + wp * s
             return out
 
-        # separable maps through two buffers per edge (the fill: R[J, i] = Σ_I P C[J, I] along the
-        # edge and R[0, i] = the fine edge row, then band[b, i] = Σ_J ν_bJ R[J, i]; the scatter:
-        # the transposes in reverse order): 6 + 6 taps per band node instead of 36
+        # the separable maps through two buffers per edge (the fill: R[J, i] = s_J Σ_I P_iI C[row_J, I]
+        # along the edge and R[0, i] = the fine edge row, then band[b, i] = Σ_J ν_bJ R[J, i]; the
+        # scatter: the transposes in reverse order): 6 + 6 taps per band node instead of 36
         jmax = max(J for row in nc.band for J, w in row if abs(w) > 1e-15)
         rbuf, sbuf = n_tiles + len(buffers), n_tiles + len(buffers) + 1
         buffers.append((jmax + 1, f.nx + 1))
         buffers.append((jmax + 1, f.nx + 1))
-        a_c, a_f, bmap, bt, at_c, at_f = {}, {}, {}, {}, {}, {}
         mass = (f.dx / c.dx) ** 2
+        crow, csign = [], []
+        for J in range(1, jmax + 1):
+            jr, sr = coarse_row(ec + (-J if top_edge else J))
+            crow.append(jr + Mc)
+            csign.append(sr)
+        P = [along(i) for i in range(f.nx + 1)]
+        mask = np.array([0.0 if held(i, f.nx) else 1.0 for i in range(f.nx + 1)])
+        nu = np.zeros((len(nc.band), jmax + 1))
+        for b, row in enumerate(nc.band):
+            for J, wJ in row:
+                if abs(wJ) > 1e-15:
+                    nu[b, J] += wJ
+        brow = np.array([(ef - b if top_edge else ef + b) + Mf for b in range(1, len(nc.band) + 1)])
+        order = np.argsort(brow)                 # ascending rows: the gathers' summation order
+        PT = [dict() for _ in range(nxc + 1)]
+        for i, taps in enumerate(P):
+            for I, w in taps.items():
+                PT[I][i] = PT[I].get(i, 0.0) + w * mass
+        ptr = lambda rows: np.concatenate([[0], np.cumsum([len(t) for t in rows])]).astype(np.int32)
+        idx = lambda rows, off: np.array([k + off for t in rows for k in sorted(t)], dtype=np.int32)
+        val = lambda rows: np.array([t[k] for t in rows for k in sorted(t)], dtype=float)
+        edge_maps.append(EdgeMap(fine=e.fine, coarse=e.coarse, r_buffer=rbuf, s_buffer=sbuf,
+                                 coarse_rows=np.array(crow, dtype=np.int32), coarse_signs=np.array(csign),
+                                 fine_row=ef + Mf, along_ptr=ptr(P), along_cols=idx(P, Mc), along_weights=val(P),
+                                 restrict_ptr=ptr(PT), restrict_cols=idx(PT, 0), restrict_weights=val(PT),
+                                 normal=nu[order], band_rows=brow[order].astype(np.int32), fine_mask=mask))
+
+        # the same maps as general gathers (the CUDA form: one thread per target)
+        a_c, a_f, bmap, bt, at_c, at_f = {}, {}, {}, {}, {}, {}
         for J in range(0, jmax + 1):
             for i in range(0, f.nx + 1):
                 tgt = (J, i)
-                (a_f if J == 0 else a_c).setdefault(tgt, {})
-                for (tile, jr, ic), v in lattice(J, i).items():
-                    if tile == "c":
-                        src = (jr + Mc, ic + Mc)
-                        a_c[tgt][src] = a_c[tgt].get(src, 0.0) + v
-                        at_c.setdefault(src, {})[tgt] = at_c.get(src, {}).get(tgt, 0.0) + v * mass
-                    else:
-                        src = (jr + Mf, ic + Mf)
-                        a_f[tgt][src] = a_f[tgt].get(src, 0.0) + v
-                        at_f.setdefault(src, {})[tgt] = at_f.get(src, {}).get(tgt, 0.0) + v
-        for b, row in enumerate(nc.band, 1):
-            jb = ef - b if top_edge else ef + b
+                if J == 0:
+                    a_f[tgt] = {} if mask[i] == 0 else {(ef + Mf, i + Mf): 1.0}
+                    if mask[i]:
+                        at_f.setdefault((ef + Mf, i + Mf), {})[tgt] = 1.0
+                    continue
+                a_c[tgt] = {}
+                if csign[J - 1] == 0.0:
+                    continue
+                for I, w in P[i].items():
+                    src = (crow[J - 1], I + Mc)
+                    v = csign[J - 1] * w
+                    a_c[tgt][src] = a_c[tgt].get(src, 0.0) + v
+                    at_c.setdefault(src, {})[tgt] = at_c.get(src, {}).get(tgt, 0.0) + v * mass
+        for b in range(len(nc.band)):
             for i in range(0, f.nx + 1):
-                tgt = (jb + Mf, i + Mf)
-                bmap.setdefault(tgt, {})            # every band node is written (0 on p = 0 sides)
-                for J, wJ in row:
-                    if abs(wJ) > 1e-15:
-                        bmap[tgt][(J, i)] = bmap[tgt].get((J, i), 0.0) + wJ
-                        bt.setdefault((J, i), {})[tgt] = bt.get((J, i), {}).get(tgt, 0.0) + wJ
+                tgt = (int(brow[b]), i + Mf)
+                bmap[tgt] = {}                      # every band node is written (0 on p = 0 sides)
+                for J in np.nonzero(nu[b])[0]:
+                    bmap[tgt][(int(J), i)] = nu[b, J]
+                    bt.setdefault((int(J), i), {})[tgt] = nu[b, J]
         fills.append(_csr(rbuf, e.coarse, a_c, mode="set", level="cur"))
         fills.append(_csr(rbuf, e.fine, a_f, mode="set", level="cur"))
         fills.append(_csr(e.fine, rbuf, bmap, mode="set2", level="cur"))
@@ -591,4 +660,5 @@ def stack_coupling(tiles, side_kinds, nb: int = 4, q: int = 5, qt: int = 5,
         idx = np.nonzero(keep)[0]
         own.append(slice(int(idx[0]), int(idx[-1]) + 1))
     return StackCoupling(tiles=tuple(new), edges=tuple(edges), factors=tuple(factors), fills=fills,
-                         scatters=scatters, own_rows=tuple(own), buffers=tuple(buffers))
+                         scatters=scatters, own_rows=tuple(own), buffers=tuple(buffers),
+                         edge_maps=tuple(edge_maps))

@@ -657,9 +657,10 @@ def resolve_layout(layout: TileLayout, scene) -> tuple[Tile, ...]:
     Spacings: given ``dx``/``dz`` as they are; ``ppw`` converted with the scene's slowest sound
     speed and highest frequency, h = c_min / (f_max · ppw), then snapped (docs/tiles.md): never
     coarser than asked, a whole number of cells, an integer ratio to every neighbour. Absorbing
-    sides of the scene add their layer outside the domain to every tile that touches them:
-    ``absorbing_cells(scene)`` cells of the coarsest of those tiles, the same thickness in
-    metres for all of them (``Tile.pml`` counts each tile's own cells). A layout of one tile
+    sides of the scene add their layer outside the domain to every tile that touches them, the
+    same thickness in metres for all of them (``Tile.pml`` counts each tile's own cells): the
+    scene's own layer (``absorbing_cells(scene)`` cells of the scene's spacing) rounded to whole
+    cells of the coarsest of those tiles, at least 10 of them. A layout of one tile
     covering the domain at the scene's spacing and order gives ``single_tile(scene)``.
     """
     from .scene import Scene
@@ -699,12 +700,16 @@ def resolve_layout(layout: TileLayout, scene) -> tuple[Tile, ...]:
     return tuple(tiles)
 
 
+#: The fewest cells of the coarsest tile on an absorbing side that its layer spans.
+_MIN_LAYER_CELLS = 10
+
+
 def _add_absorbing(tiles: list[Tile], scene, tol: float) -> list[Tile]:
     sides = scene.boundary.sides("absorbing")
     if not sides:
         return tiles
     d = scene.domain
-    n = absorbing_cells(scene)
+    metres = absorbing_cells(scene) * scene.spacing()        # the scene's own layer
     edge = {"left": d.x[0], "right": d.x[1], "top": d.z[0], "bottom": d.z[1]}
     new_edge: dict[str, float] = {}
     cells: dict[tuple[int, str], int] = {}
@@ -713,6 +718,7 @@ def _add_absorbing(tiles: list[Tile], scene, tol: float) -> list[Tile]:
         k = 0 if side in ("left", "top") else 1
         touching = [i for i, t in enumerate(tiles) if abs(_extent(t, axis)[k] - edge[side]) <= tol]
         h_max = max(_spacing(tiles[i], axis) for i in touching)
+        n = max(_MIN_LAYER_CELLS, int(round(metres / h_max)))
         thick = n * h_max
         new_edge[side] = edge[side] - thick if k == 0 else edge[side] + thick
         for i in touching:

@@ -253,6 +253,8 @@ def plan_layout(scene, layout, device: str = "cpu", calibrate: bool = True) -> P
     the kernels and what was left out. The host builds the tiles' materials and the interface's
     maps (the time step depends on them); nothing is allocated on the device. A layout of one
     tile is :func:`plan_scene` of that tile."""
+    from . import device as _device
+    from .interface import map_bytes
     from .layout import TileLayout, auto_layout, resolve_layout
     from .tiled import COUPLING_MARGIN
 
@@ -294,18 +296,15 @@ def plan_layout(scene, layout, device: str = "cpu", calibrate: bool = True) -> P
         ppw = scene.min_sound_speed() / (f_max * max(t.dx, t.dz))
         tplans.append(TilePlan(tile=t, ppw=ppw, courant=dt / limits[k], device_bytes=nbytes, layer_bytes=layer,
                                sound_speed_array=True))
-    maps = 0
-    for gth in list(cp.fills) + list(cp.scatters):
-        if len(gth.rows):
-            maps += 4 * (len(gth.rows) * 2 + len(gth.ptr) + 2 * len(gth.src_rows)) + it * len(gth.weights)
-    maps += it * sum(int(np.prod(shape)) for shape in cp.buffers)
+    maps = map_bytes(cp, it, separable=_device.resolve(device).is_cpu)
     total += maps
     cells = sum(t.cells for t in cp.tiles)
     edges = tuple(f"{cp.tiles[e.coarse].name} (h = {cp.tiles[e.coarse].dx:.4g} m, order {cp.tiles[e.coarse].order}) over "
                   f"{cp.tiles[e.fine].name} (ratio {e.ratio}, order {cp.tiles[e.fine].order}): a band of "
                   f"{len(e.closure.band)} fine rows" for e in cp.edges)
     kernels = tuple(f"variable-density update o{o} {g.dtype} (cell and row forms)" for o in sorted({t.order for t in cp.tiles}))
-    kernels += ("interface: band fill and scatter (sparse gathers)",)
+    kernels += ("interface: band fill and scatter (separable row loops)" if _device.resolve(device).is_cpu else
+                "interface: band fill and scatter (gathers, one thread per node)",)
     left_out = ("the constant-density update: every tile of a stack uses the flux form",)
     # a single-tile calibration would leave out the interface's gathers, which dominate small
     # tiled runs on the CPU today (docs/tiles.md): no estimate rather than a wrong one

@@ -262,7 +262,7 @@ def exact_traces(scene):
 
 # --------------------------------------------------------------------------- running
 
-def _run(scene, layout, repeat: int, device: str):
+def _run(scene, layout, repeat: int, device: str, threads: int | None = 1):
     """(median seconds, all seconds, the last result, device bytes, tiles) of one configuration:
     a :class:`~warpsonar.tiled.TiledSimulation` of the layout (of one tile, the core solver;
     no layout: the scene's own single tile)."""
@@ -271,7 +271,8 @@ def _run(scene, layout, repeat: int, device: str):
 
     walls, res, nbytes, n_tiles = [], None, 0, 1
     for _ in range(repeat):
-        sim = TiledSimulation(scene, layout if layout is not None else (single_tile(scene),), device=device)
+        sim = TiledSimulation(scene, layout if layout is not None else (single_tile(scene),), device=device,
+                              threads=threads)
         try:
             res = sim.run(progress=False)
             nbytes, n_tiles = sim.device_bytes(), len(sim.tiles)
@@ -325,8 +326,11 @@ def _fine_reference(scene, configs, device):
     return at, f"fine: one tile at dx = {h / 2:.4g} m, order 8, courant 0.25, float64", est
 
 
-def run_study(scene, configurations, reference: str = "exact", repeat: int = 3, device: str = "cpu") -> StudyResult:
-    """Run every configuration ``repeat`` times and compare it with the reference."""
+def run_study(scene, configurations, reference: str = "exact", repeat: int = 3, device: str = "cpu",
+              threads: int | None = 1) -> StudyResult:
+    """Run every configuration ``repeat`` times and compare it with the reference. On the CPU
+    every configuration runs on ``threads`` threads (default one, as a run of several tiles
+    does today, so that the times compare; None: a single tile takes the usable cores)."""
     if reference not in ("exact", "fine"):
         raise SceneError(f"reference = {reference!r} must be 'exact' or 'fine'")
     if not configurations:
@@ -345,7 +349,7 @@ def run_study(scene, configurations, reference: str = "exact", repeat: int = 3, 
         ref_fn, why, ref_err = _fine_reference(scene, configurations, device)
     results = []
     for c in configurations:
-        med, walls, res, nbytes, n_tiles = _run(scene, c.layout, repeat, device)
+        med, walls, res, nbytes, n_tiles = _run(scene, c.layout, repeat, device, threads)
         ref = ref_fn(res.time)
         mx, l2 = _errors(res.receiver_pressure, ref)
         s = res.summary

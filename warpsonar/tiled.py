@@ -112,11 +112,13 @@ class TiledResult(SimulationResult):
 
 
 class TiledSimulation:
-    """A scene on a tile layout (a :class:`~warpsonar.layout.TileLayout` or resolved tiles)."""
+    """A scene on a tile layout (a :class:`~warpsonar.layout.TileLayout` or resolved tiles).
+    ``threads`` is passed to a single tile's :class:`~warpsonar.simulation.Simulation`; several
+    tiles run on one CPU thread (their whole step is one captured graph)."""
 
     def __init__(self, scene, layout, device: str = "cpu", form: str | None = None, courant: float | None = None,
                  check_interval: int = 25, growth_limit: float = 1e3, allow_unstable: bool = False,
-                 time_step: float | None = None):
+                 time_step: float | None = None, threads: int | None = None):
         from . import device as _device
         from .layout import TileLayout, resolve_layout
 
@@ -128,7 +130,7 @@ class TiledSimulation:
         if len(tiles) == 1:                    # one tile: the core solver itself
             from .simulation import Simulation
 
-            self._single = Simulation(scene, device=device, tile=tiles[0], form=form, courant=courant,
+            self._single = Simulation(scene, device=device, tile=tiles[0], threads=threads, form=form, courant=courant,
                                       check_interval=check_interval, growth_limit=growth_limit,
                                       allow_unstable=allow_unstable, time_step=time_step)
             self.tiles, self.dt, self.steps = tiles, self._single.dt, self._single.steps
@@ -187,13 +189,11 @@ class TiledSimulation:
                  len(cp.edges), self.dt, self.steps)
 
     def _prepare(self):
-        from .kernels.halo import halo_kernels
+        from .kernels.halo import edge_kernels, halo_kernels
 
         dev = self.device
         hk = halo_kernels(self.scene.grid.dtype)
         cpu = self.steppers[0].form != "cell"
-        for kern in (hk.fill, hk.scatter, hk.fill_rows, hk.scatter_rows):
-            kern.module.load(dev, 1 if dev.is_cpu else 256)
         npt = np.float32 if self.scene.grid.dtype == "float32" else np.float64
         T = self.steppers[0].p.dtype
         ia = lambda a: wp.array(np.ascontiguousarray(a, dtype=np.int32), dtype=int, device=dev)
@@ -211,7 +211,32 @@ class TiledSimulation:
             return (cur, prev) if level == "cur" else (prev, cur)
 
         fills, scatters = [[], []], [[], []]
-        for gathers, out in ((self.coupling.fills, fills), (self.coupling.scatters, scatters)):
+        if cpu:                                 # the separable row form, one launch per edge and pass
+            ek = edge_kernels(self.scene.grid.dtype)
+            for kern in (ek.fill, ek.scatter):
+                kern.module.load(dev, 1)
+            for em in self.coupling.edge_maps:
+                f, c = self.steppers[em.fine], self.steppers[em.coarse]
+                common = [ia(em.coarse_rows), fa(em.coarse_signs), int(em.fine_row)]
+                normal = [fa(em.normal), ia(em.band_rows), fa(em.fine_mask)]
+                along = [ia(em.along_ptr), ia(em.along_cols), fa(em.along_weights)]
+                restrict = [ia(em.restrict_ptr), ia(em.restrict_cols), fa(em.restrict_weights)]
+                self._maps.append(common[:2] + normal + along + restrict)
+                R, S = self._buffers[em.r_buffer - n], self._buffers[em.s_buffer - n]
+                for par in (0, 1):
+                    pc, _ = arrays(em.coarse, "cur", par)
+                    pf, qf = arrays(em.fine, "cur", par)
+                    fills[par].append(wp.launch(ek.fill, dim=1, inputs=[pc, pf, qf, R, *common, *along, *normal],
+                                                device=dev, record_cmd=True))
+                    qc, _ = arrays(em.coarse, "prev", par)
+                    qfp, _ = arrays(em.fine, "prev", par)
+                    scatters[par].append(wp.launch(ek.scatter, dim=1, inputs=[qc, qfp, S, c.kt, f.kt, *common,
+                                                                             *restrict, *normal],
+                                                   device=dev, record_cmd=True))
+        else:                                   # the cell form: one thread per target node
+            for kern in (hk.fill, hk.scatter):
+                kern.module.load(dev, 1 if dev.is_cpu else 256)
+        for gathers, out in (() if cpu else ((self.coupling.fills, fills), (self.coupling.scatters, scatters))):
             for gth in gathers:
                 if len(gth.rows) == 0:
                     continue
@@ -227,13 +252,10 @@ class TiledSimulation:
                     tgt, other = arrays(gth.target, gth.level, par)
                     src, _ = arrays(gth.source, gth.level, par)
                     if gth.mode == "add":
-                        kern, inputs = ((hk.scatter_rows, [tgt, *maps, src, nt]) if cpu else
-                                        (hk.scatter, [tgt, *maps, src]))
+                        kern, inputs = hk.scatter, [tgt, *maps, src]
                     else:
-                        twice = int(gth.mode == "set2")
-                        kern, inputs = ((hk.fill_rows, [tgt, other, *maps, src, 0, twice, nt]) if cpu else
-                                        (hk.fill, [tgt, other, *maps, src, 0, twice]))
-                    out[par].append(wp.launch(kern, dim=1 if cpu else nt, inputs=inputs, device=dev, record_cmd=True))
+                        kern, inputs = hk.fill, [tgt, other, *maps, src, 0, int(gth.mode == "set2")]
+                    out[par].append(wp.launch(kern, dim=nt, inputs=inputs, device=dev, record_cmd=True))
         self._fills, self._scatters = fills, scatters
         self.parity = 0
         self._graphs = None

@@ -13,8 +13,21 @@ the interpolation of the neighbour's nodes and sets its previous level to twice 
 the next update leaves its divergence there: with Kt = 1 at such a node,
 q ← 2p − q + δ = δ. ``scatter`` then hands those divergences back to the unknowns they were
 interpolated from, through the transpose of the interpolation (interface.py): the coupled
-operator is the symmetric one of an energy, so the scheme conserves it. Warp kernels, used on
-both devices (the work is a few rows per interface).
+operator is the symmetric one of an energy, so the scheme conserves it. These are the CUDA
+form (one thread per target) and a generic CPU loop.
+
+The CPU form of one edge is separable (``edge_fill_rows`` / ``edge_scatter_rows``, the maps of
+:class:`~warpsonar.interface.EdgeMap`): along the edge a short row operator P (the 6-point
+Lagrange, mirrored at the sides) shared by every lattice row, across it a dense ν of the band
+rows by the lattice rows, applied to whole rows so that the compiler vectorises it:
+
+    fill:    R[J, :] = s_J P C[row_J, :],  R[0, :] = m ∘ F[edge, :],
+             F[band_b, :] = Σ_J ν_bJ R[J, :],  F_other[band_b, :] = 2 F[band_b, :]
+    scatter: S[J, :] = Σ_b ν_bJ F'[band_b, :],
+             C'[row_J, :] += Kt ∘ s_J (h/H)² Pᵀ S[J, :],  F'[edge, :] += Kt ∘ m ∘ S[0, :]
+
+The same sums as the gathers, in the same order for the fill (bit-identical) and to round-off
+for the scatter (Kt is applied after the sum; tests/kernels/test_halo_forms.py).
 """
 
 from dataclasses import dataclass
@@ -27,41 +40,145 @@ from . import c_type, warp_dtype
 
 @dataclass(frozen=True)
 class HaloKernels:
-    """``fill``/``scatter``: one thread per target (CUDA form); ``*_rows``: one native loop over
-    all targets, launched over 1 (CPU form: Warp's CPU threads cost ~20 ns each)."""
+    """``fill``/``scatter``: one thread per target node (the CUDA form)."""
 
     fill: wp.Kernel
     scatter: wp.Kernel
-    fill_rows: wp.Kernel
-    scatter_rows: wp.Kernel
 
 
-def _loop_snippet(ctype: str, fill: bool) -> str:
-    T = ctype
-    src = "p_s" if fill else "q_s"
-    tgt = "p_t" if fill else "q_t"
-    body = ("acc = add ? tr[c] : (T)0;" if fill else "acc = (T)0;").replace("(T)", f"({T})")
-    store = (f"tr[c] = acc; if (twice) (({T}*)q_t.data)[(long)r * sq + c] = ({T})2 * acc;" if fill
-             else "tr[c] += acc;")
-    return f"""
-    const long st = {tgt}.shape[1], ss = {src}.shape[1];
-    const long sq = {"q_t.shape[1]" if fill else "0"};
-    (void)sq;
-    const int* __restrict__ R = (const int*)rows.data;
-    const int* __restrict__ C = (const int*)cols.data;
-    const int* __restrict__ P = (const int*)ptr.data;
-    const int* __restrict__ SR = (const int*)src_rows.data;
-    const int* __restrict__ SC = (const int*)src_cols.data;
-    const {T}* __restrict__ W = (const {T}*)weights.data;
-    const {T}* __restrict__ S = (const {T}*){src}.data;
-    for (int k = 0; k < n; ++k) {{
-        const long r = R[k], c = C[k];
-        {T}* tr = ({T}*){tgt}.data + r * st;
-        {T} {body}
-        for (int e = P[k]; e < P[k + 1]; ++e) acc += W[e] * S[(long)SR[e] * ss + SC[e]];
-        {store}
-    }}
+_EDGE_FILL = """
+    const long sc = p_c.shape[1], sf = p_f.shape[1], sr = R.shape[1];
+    const int nf = (int)R.shape[1], nJ = (int)R.shape[0], nb = (int)nu.shape[0];
+    const long Mf = (sf - nf) / 2;
+    const int* __restrict__ AP = (const int*)along_ptr.data;
+    const int* __restrict__ AC = (const int*)along_cols.data;
+    const T* __restrict__ AW = (const T*)along_weights.data;
+    const int* __restrict__ CR = (const int*)coarse_rows.data;
+    const T* __restrict__ CS = (const T*)coarse_signs.data;
+    const int* __restrict__ BR = (const int*)band_rows.data;
+    const T* __restrict__ NU = (const T*)nu.data;
+    const T* __restrict__ MK = (const T*)mask.data;
+    T* __restrict__ Rd = (T*)R.data;
+    for (int J = 1; J < nJ; ++J) {
+        T* __restrict__ dst = Rd + J * sr;
+        const T s = CS[J - 1];
+        if (s == (T)0) { for (int i = 0; i < nf; ++i) dst[i] = (T)0; continue; }
+        const T* __restrict__ src = (const T*)p_c.data + (long)CR[J - 1] * sc;
+        for (int i = 0; i < nf; ++i) {
+            T acc = (T)0;
+            for (int e = AP[i]; e < AP[i + 1]; ++e) acc += (s * AW[e]) * src[AC[e]];
+            dst[i] = acc;
+        }
+    }
+    {
+        const T* __restrict__ src = (const T*)p_f.data + (long)fine_row * sf + Mf;
+        for (int i = 0; i < nf; ++i) Rd[i] = MK[i] * src[i];
+    }
+    for (int b = 0; b < nb; ++b) {
+        T* __restrict__ dst = (T*)p_f.data + (long)BR[b] * sf + Mf;
+        T* __restrict__ dst2 = (T*)q_f.data + (long)BR[b] * sf + Mf;
+        const T* __restrict__ w = NU + (long)b * nJ;
+        for (int i = 0; i < nf; ++i) dst[i] = (T)0;
+        for (int J = 0; J < nJ; ++J) {
+            const T wj = w[J];
+            if (wj == (T)0) continue;
+            const T* __restrict__ src = Rd + J * sr;
+            for (int i = 0; i < nf; ++i) dst[i] += wj * src[i];
+        }
+        for (int i = 0; i < nf; ++i) dst2[i] = (T)2 * dst[i];
+    }
 """
+
+_EDGE_SCATTER = """
+    const long sc = q_c.shape[1], sf = q_f.shape[1], sr = S.shape[1];
+    const long skc = kt_c.shape[1], skf = kt_f.shape[1];
+    const int nf = (int)S.shape[1], nJ = (int)S.shape[0], nb = (int)nu.shape[0];
+    const int nc = (int)kt_c.shape[1];
+    const long Mf = (sf - nf) / 2, Mc = (sc - nc) / 2;
+    const int* __restrict__ RP = (const int*)restrict_ptr.data;
+    const int* __restrict__ RC = (const int*)restrict_cols.data;
+    const T* __restrict__ RW = (const T*)restrict_weights.data;
+    const int* __restrict__ CR = (const int*)coarse_rows.data;
+    const T* __restrict__ CS = (const T*)coarse_signs.data;
+    const int* __restrict__ BR = (const int*)band_rows.data;
+    const T* __restrict__ NU = (const T*)nu.data;
+    const T* __restrict__ MK = (const T*)mask.data;
+    T* __restrict__ Sd = (T*)S.data;
+    for (int J = 0; J < nJ; ++J) {
+        T* __restrict__ dst = Sd + J * sr;
+        for (int i = 0; i < nf; ++i) dst[i] = (T)0;
+        for (int b = 0; b < nb; ++b) {
+            const T wb = NU[(long)b * nJ + J];
+            if (wb == (T)0) continue;
+            const T* __restrict__ src = (const T*)q_f.data + (long)BR[b] * sf + Mf;
+            for (int i = 0; i < nf; ++i) dst[i] += wb * src[i];
+        }
+    }
+    for (int J = 1; J < nJ; ++J) {
+        const T s = CS[J - 1];
+        if (s == (T)0) continue;
+        const T* __restrict__ src = Sd + J * sr;
+        T* __restrict__ dst = (T*)q_c.data + (long)CR[J - 1] * sc + Mc;
+        const T* __restrict__ kt = (const T*)kt_c.data + (long)(CR[J - 1] - Mc) * skc;
+        for (int I = 0; I < nc; ++I) {
+            T acc = (T)0;
+            for (int e = RP[I]; e < RP[I + 1]; ++e) acc += RW[e] * src[RC[e]];
+            dst[I] += kt[I] * (s * acc);
+        }
+    }
+    {
+        T* __restrict__ dst = (T*)q_f.data + (long)fine_row * sf + Mf;
+        const T* __restrict__ kt = (const T*)kt_f.data + (long)(fine_row - Mf) * skf;
+        for (int i = 0; i < nf; ++i) dst[i] += kt[i] * (MK[i] * Sd[i]);
+    }
+"""
+
+
+@dataclass(frozen=True)
+class EdgeKernels:
+    """The separable CPU form of one edge's fill and scatter (launched over 1)."""
+
+    fill: wp.Kernel
+    scatter: wp.Kernel
+
+
+@lru_cache(maxsize=None)
+def edge_kernels(dtype: str = "float32") -> EdgeKernels:
+    T = warp_dtype(dtype)
+    I = wp.array(dtype=int)
+    V = wp.array(dtype=T)
+    A2 = wp.array2d(dtype=T)
+
+    def fill_native(p_c: A2, p_f: A2, q_f: A2, R: A2, coarse_rows: I, coarse_signs: V, fine_row: int,
+                    along_ptr: I, along_cols: I, along_weights: V, nu: A2, band_rows: I, mask: V):
+        ...
+
+    def scatter_native(q_c: A2, q_f: A2, S: A2, kt_c: A2, kt_f: A2, coarse_rows: I, coarse_signs: V,
+                       fine_row: int, restrict_ptr: I, restrict_cols: I, restrict_weights: V, nu: A2,
+                       band_rows: I, mask: V):
+        ...
+
+    ct = c_type(dtype)
+    fill_native.__name__ = fill_native.__qualname__ = f"edge_fill_native_{dtype}"
+    scatter_native.__name__ = scatter_native.__qualname__ = f"edge_scatter_native_{dtype}"
+    fn = wp.func_native(_EDGE_FILL.replace("T", ct).replace("(const int*)", "(const int*)"))(fill_native)
+    sn = wp.func_native(_EDGE_SCATTER.replace("T", ct))(scatter_native)
+
+    def edge_fill(p_c: A2, p_f: A2, q_f: A2, R: A2, coarse_rows: I, coarse_signs: V, fine_row: int,
+                  along_ptr: I, along_cols: I, along_weights: V, nu: A2, band_rows: I, mask: V):
+        fn(p_c, p_f, q_f, R, coarse_rows, coarse_signs, fine_row, along_ptr, along_cols, along_weights, nu,
+           band_rows, mask)
+
+    def edge_scatter(q_c: A2, q_f: A2, S: A2, kt_c: A2, kt_f: A2, coarse_rows: I, coarse_signs: V,
+                     fine_row: int, restrict_ptr: I, restrict_cols: I, restrict_weights: V, nu: A2,
+                     band_rows: I, mask: V):
+        sn(q_c, q_f, S, kt_c, kt_f, coarse_rows, coarse_signs, fine_row, restrict_ptr, restrict_cols,
+           restrict_weights, nu, band_rows, mask)
+
+    edge_fill.__name__ = edge_fill.__qualname__ = f"edge_fill_rows_{dtype}"
+    edge_scatter.__name__ = edge_scatter.__qualname__ = f"edge_scatter_rows_{dtype}"
+    opts = dict(enable_backward=False, module="unique")
+    return EdgeKernels(fill=wp.kernel(edge_fill, **opts), scatter=wp.kernel(edge_scatter, **opts))
 
 
 @lru_cache(maxsize=None)
@@ -91,37 +208,7 @@ def halo_kernels(dtype: str = "float32") -> HaloKernels:
             acc += weights[e] * q_s[src_rows[e], src_cols[e]]
         q_t[rows[k], cols[k]] = q_t[rows[k], cols[k]] + acc
 
-    def fill_native(p_t: wp.array2d(dtype=T), q_t: wp.array2d(dtype=T), rows: wp.array(dtype=int),
-                    cols: wp.array(dtype=int), ptr: wp.array(dtype=int), src_rows: wp.array(dtype=int),
-                    src_cols: wp.array(dtype=int), weights: wp.array(dtype=T), p_s: wp.array2d(dtype=T), add: int,
-                    twice: int, n: int):
-        ...
-
-    def scatter_native(q_t: wp.array2d(dtype=T), rows: wp.array(dtype=int), cols: wp.array(dtype=int),
-                       ptr: wp.array(dtype=int), src_rows: wp.array(dtype=int), src_cols: wp.array(dtype=int),
-                       weights: wp.array(dtype=T), q_s: wp.array2d(dtype=T), n: int):
-        ...
-
-    fill_native.__name__ = fill_native.__qualname__ = f"halo_fill_native_{dtype}"
-    scatter_native.__name__ = scatter_native.__qualname__ = f"halo_scatter_native_{dtype}"
-    fn = wp.func_native(_loop_snippet(c_type(dtype), True))(fill_native)
-    sn = wp.func_native(_loop_snippet(c_type(dtype), False))(scatter_native)
-
-    def fill_rows(p_t: wp.array2d(dtype=T), q_t: wp.array2d(dtype=T), rows: wp.array(dtype=int),
-                  cols: wp.array(dtype=int), ptr: wp.array(dtype=int), src_rows: wp.array(dtype=int),
-                  src_cols: wp.array(dtype=int), weights: wp.array(dtype=T), p_s: wp.array2d(dtype=T), add: int,
-                  twice: int, n: int):
-        fn(p_t, q_t, rows, cols, ptr, src_rows, src_cols, weights, p_s, add, twice, n)
-
-    def scatter_rows(q_t: wp.array2d(dtype=T), rows: wp.array(dtype=int), cols: wp.array(dtype=int),
-                     ptr: wp.array(dtype=int), src_rows: wp.array(dtype=int), src_cols: wp.array(dtype=int),
-                     weights: wp.array(dtype=T), q_s: wp.array2d(dtype=T), n: int):
-        sn(q_t, rows, cols, ptr, src_rows, src_cols, weights, q_s, n)
-
-    fill_rows.__name__ = fill_rows.__qualname__ = f"halo_fill_rows_{dtype}"
-    scatter_rows.__name__ = scatter_rows.__qualname__ = f"halo_scatter_rows_{dtype}"
     fill.__name__ = fill.__qualname__ = f"halo_fill_{dtype}"
     scatter.__name__ = scatter.__qualname__ = f"halo_scatter_{dtype}"
     opts = dict(enable_backward=False, module="unique")
-    return HaloKernels(fill=wp.kernel(fill, **opts), scatter=wp.kernel(scatter, **opts),
-                       fill_rows=wp.kernel(fill_rows, **opts), scatter_rows=wp.kernel(scatter_rows, **opts))
+    return HaloKernels(fill=wp.kernel(fill, **opts), scatter=wp.kernel(scatter, **opts))

@@ -1,0 +1,68 @@
+"""The interface's two device forms (kernels/halo.py): the separable row loops of the CPU
+against the gathers of one thread per node (the CUDA form), on the same random fields — the
+fill to round-off (the same sums in the same order), the scatter to round-off (Kt applied after
+the sum) — and whole tiled runs of both forms against each other."""
+
+import numpy as np
+import pytest
+
+from warpsonar.layout import parse_layout
+from warpsonar.scene import (Boundary, Domain, Fluid, GridSpec, OutputSpec, PointSource, Receiver, Scene,
+                             SeabedSpec, TimeSpec, Water)
+from warpsonar.seabed import FlatSeabed
+from warpsonar.signals import Ricker
+from warpsonar.tiled import TiledSimulation
+
+
+def scene(sides, dtype="float64", duration=6e-5):
+    return Scene(domain=Domain((0.0, 0.048), (0.0, 0.162)), water=Water(1500.0),
+                 boundary=Boundary(top="pressure-release", bottom=sides, left=sides, right=sides),
+                 seabed=SeabedSpec(FlatSeabed(0.14), kind="fluid", sediment=Fluid(1700.0, 1900.0)),
+                 sources=(PointSource((0.021, 0.05), Ricker(75e3), "s"),),
+                 receivers=(Receiver((0.03, 0.02), "top"), Receiver((0.017, 0.085), "middle"),
+                            Receiver((0.025, 0.15), "bottom")),
+                 grid=GridSpec(dx=1e-3, order=4, courant=0.5, dtype=dtype), time=TimeSpec(duration),
+                 output=OutputSpec("unused.h5"))
+
+
+# fine over coarse over fine: both orientations of an edge, ratios 3 and 2, mixed orders
+LAYOUT = parse_layout("[[tile]]\nx = [0.0, 0.048]\nz = [0.0, 0.036]\ndx = 1e-3\norder = 4\n"
+                      "[[tile]]\nx = [0.0, 0.048]\nz = [0.036, 0.126]\ndx = 3e-3\norder = 8\n"
+                      "[[tile]]\nx = [0.0, 0.048]\nz = [0.126, 0.162]\ndx = 1.5e-3\norder = 6\n")
+
+
+def _random_fields(sims, seed):
+    rng = np.random.default_rng(seed)
+    for sts in zip(*(s.steppers for s in sims)):
+        p0, p1 = rng.standard_normal(sts[0].tile.shape), rng.standard_normal(sts[0].tile.shape)
+        for st in sts:
+            st.set_fields(p0, p1)
+
+
+@pytest.mark.parametrize("sides", ["pressure-release", "absorbing"])
+def test_separable_fill_and_scatter_match_the_gathers(sides):
+    row, cell = (TiledSimulation(scene(sides), LAYOUT, form=f, check_interval=0) for f in (None, "cell"))
+    assert row.steppers[0].form != "cell" and cell.steppers[0].form == "cell"
+    _random_fields((row, cell), 3)
+    for stage in ("_fills", "_scatters"):
+        for sim in (row, cell):
+            for launch in getattr(sim, stage)[0]:
+                launch.launch()
+        for a, b in zip(row.steppers, cell.steppers):
+            for x, y in ((a.p, b.p), (a.q, b.q)):
+                x, y = x.numpy(), y.numpy()
+                assert np.abs(x - y).max() <= 1e-13 * np.abs(y).max()
+    # the fill wrote every band node (and twice it on the other level), the scatter touched the unknowns
+    fa = row.coupling.factors[0]
+    M = row.steppers[0].tile.halo
+    band = row.steppers[0].p.numpy()[M:-M, M:-M][fa.band]
+    assert np.allclose(row.steppers[0].q.numpy()[M:-M, M:-M][fa.band], 2 * band, rtol=0, atol=0)
+    row.close()
+    cell.close()
+
+
+def test_whole_runs_of_both_forms_agree():
+    """Three tiles, a fluid seabed in the bottom one, absorbing sides: the traces to 1e-12."""
+    a, b = (TiledSimulation(scene("absorbing"), LAYOUT, form=f).run(progress=False) for f in (None, "cell"))
+    assert np.abs(b.receiver_pressure).max(axis=1).min() > 0
+    assert np.abs(a.receiver_pressure - b.receiver_pressure).max() <= 1e-12 * np.abs(b.receiver_pressure).max()
