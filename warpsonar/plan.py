@@ -296,14 +296,15 @@ def plan_layout(scene, layout, device: str = "cpu", calibrate: bool = True) -> P
         ppw = scene.min_sound_speed() / (f_max * max(t.dx, t.dz))
         tplans.append(TilePlan(tile=t, ppw=ppw, courant=dt / limits[k], device_bytes=nbytes, layer_bytes=layer,
                                sound_speed_array=True))
-    maps = map_bytes(cp, it, separable=_device.resolve(device).is_cpu)
+    separable = _device.resolve(device).is_cpu            # the interface's CPU form (kernels/halo.py)
+    maps = map_bytes(cp, it, separable=separable)
     total += maps
     cells = sum(t.cells for t in cp.tiles)
     edges = tuple(f"{cp.tiles[e.coarse].name} (h = {cp.tiles[e.coarse].dx:.4g} m, order {cp.tiles[e.coarse].order}) over "
                   f"{cp.tiles[e.fine].name} (ratio {e.ratio}, order {cp.tiles[e.fine].order}): a band of "
                   f"{len(e.closure.band)} fine rows" for e in cp.edges)
     kernels = tuple(f"variable-density update o{o} {g.dtype} (cell and row forms)" for o in sorted({t.order for t in cp.tiles}))
-    kernels += ("interface: band fill and scatter (separable row loops)" if _device.resolve(device).is_cpu else
+    kernels += ("interface: band fill and scatter (separable row loops)" if separable else
                 "interface: band fill and scatter (gathers, one thread per node)",)
     left_out = ("the constant-density update: every tile of a stack uses the flux form",)
     # a single-tile calibration would leave out the interface's gathers, which dominate small

@@ -28,6 +28,15 @@ def stack(hc, oc, r, of, zi=0.06, L=0.048, D=0.096):
                         f"[[tile]]\nname = 'fine'\nx = [0.0, {L}]\nz = [{zi}, {D}]\ndx = {hc / r!r}\norder = {of}\n")
 
 
+def random_start(ts, rng):
+    """Random pⁿ = pⁿ⁻¹ on every tile's unknowns (0 on the band, edge rows and p = 0 sides)."""
+    for st, fa in zip(ts.steppers, ts.coupling.factors):
+        p0 = rng.standard_normal(st.tile.shape) * (fa.node > 0)[:, None]
+        p0[:, 0] = p0[:, -1] = 0.0
+        p0[0] = p0[-1] = 0.0
+        st.set_fields(p0, p0)
+
+
 def test_a_single_tile_layout_is_the_core_solver():
     src = PointSource((0.02, 0.03), Ricker(75e3), "tx")
     sc = box(L=0.05, D=0.05, dx=5e-4, source=src, receivers=(Receiver((0.035, 0.02), "r"),), duration=4e-5)
@@ -44,12 +53,7 @@ def test_a_single_tile_layout_is_the_core_solver():
 def test_coupled_energy_is_conserved(hc, oc, r, of):
     """Random data in a closed box of a coarse over a fine tile, float64, 2000 steps."""
     ts = TiledSimulation(box(), stack(hc, oc, r, of), check_interval=0)
-    rng = np.random.default_rng(r + oc)
-    for st, fa in zip(ts.steppers, ts.coupling.factors):
-        p0 = rng.standard_normal(st.tile.shape) * (fa.node > 0)[:, None]
-        p0[:, 0] = p0[:, -1] = 0.0
-        p0[0] = p0[-1] = 0.0
-        st.set_fields(p0, p0)
+    random_start(ts, np.random.default_rng(r + oc))
     ts.step()
     e0 = tiled_energy(ts)
     for _ in range(2000):
@@ -66,12 +70,7 @@ def test_three_tiles_ratios_2_and_4_mixed_orders_100k_steps():
                        "[[tile]]\nx = [0.0, 0.048]\nz = [0.08, 0.128]\ndx = 2e-3\norder = 4\n"
                        "[[tile]]\nx = [0.0, 0.048]\nz = [0.128, 0.16]\ndx = 1e-3\norder = 2\n")
     ts = TiledSimulation(box(D=0.16), lay, check_interval=0)
-    rng = np.random.default_rng(5)
-    for st, fa in zip(ts.steppers, ts.coupling.factors):
-        p0 = rng.standard_normal(st.tile.shape) * (fa.node > 0)[:, None]
-        p0[:, 0] = p0[:, -1] = 0.0
-        p0[0] = p0[-1] = 0.0
-        st.set_fields(p0, p0)
+    random_start(ts, np.random.default_rng(5))
     ts.step()
     e0 = tiled_energy(ts)
     peaks = []

@@ -13,8 +13,8 @@ the interpolation of the neighbour's nodes and sets its previous level to twice 
 the next update leaves its divergence there: with Kt = 1 at such a node,
 q ← 2p − q + δ = δ. ``scatter`` then hands those divergences back to the unknowns they were
 interpolated from, through the transpose of the interpolation (interface.py): the coupled
-operator is the symmetric one of an energy, so the scheme conserves it. These are the CUDA
-form (one thread per target) and a generic CPU loop.
+operator is the symmetric one of an energy, so the scheme conserves it. These two are the
+CUDA form (one thread per target node; on the CPU, ``form="cell"``).
 
 The CPU form of one edge is separable (``edge_fill_rows`` / ``edge_scatter_rows``, the maps of
 :class:`~warpsonar.interface.EdgeMap`): along the edge a short row operator P (the 6-point
@@ -161,7 +161,7 @@ def edge_kernels(dtype: str = "float32") -> EdgeKernels:
     ct = c_type(dtype)
     fill_native.__name__ = fill_native.__qualname__ = f"edge_fill_native_{dtype}"
     scatter_native.__name__ = scatter_native.__qualname__ = f"edge_scatter_native_{dtype}"
-    fn = wp.func_native(_EDGE_FILL.replace("T", ct).replace("(const int*)", "(const int*)"))(fill_native)
+    fn = wp.func_native(_EDGE_FILL.replace("T", ct))(fill_native)
     sn = wp.func_native(_EDGE_SCATTER.replace("T", ct))(scatter_native)
 
     def edge_fill(p_c: A2, p_f: A2, q_f: A2, R: A2, coarse_rows: I, coarse_signs: V, fine_row: int,
