@@ -8,8 +8,9 @@ pressure-release edges, no absorbing layer.
 For warpsonar a :class:`warpsonar.tiling.Tile` and a :class:`warpsonar.stepper.TileStepper` are
 built directly (no scene). Two things are timed, each with 1 and 2 CPU threads, after a warm-up:
 
-* the interior update alone: the launches the stepper prepared for its row pool
-  (``stepper._pool.run(parity)``; on CUDA the per-cell launch), ``steps`` times;
+* the interior update alone: the launches the stepper prepared for its workers' rows
+  (``stepper.interior``, replayed by a :class:`warpsonar.workers.StepPool` of their own; on
+  CUDA the per-cell launch), ``steps`` times;
 * full steps (``stepper.step()``: receivers, ghost fill, update, sources, clock).
 
 Mcells/s = N² · steps / seconds, the median of ``--repeat`` runs. The peers run as
@@ -202,6 +203,7 @@ class WarpsonarCase:
                                    device=device, threads=threads)
         self.is_cuda = self.stepper.device.is_cuda
         self.threads_used = self.stepper.threads_used
+        self._interior = None
 
     def _sync(self):
         if self.is_cuda:
@@ -227,12 +229,14 @@ class WarpsonarCase:
         return time.perf_counter() - t0
 
     def _update_launcher(self):
-        """parity -> the stepper's prepared interior-update launches (its worker pool, which on
-        CUDA is one worker replaying the per-cell launch; older steppers: ``_update``)."""
+        """parity -> the stepper's prepared interior-update launches (``stepper.interior``, the
+        rows of each worker) replayed by a pool of their own (on CUDA: one per-cell launch)."""
+        from warpsonar.workers import StepPool
+
         st = self.stepper
-        if getattr(st, "_pool", None) is not None:
-            return st._pool.run
-        return lambda parity: st._update[parity].launch()
+        if self._interior is None:
+            self._interior = StepPool([[pw[par] for par in (0, 1)] for pw in st.interior], st.device)
+        return self._interior.run
 
     def full_steps(self) -> float:
         """Seconds for ``steps`` full steps from rest (the receiver trace is kept)."""
@@ -259,6 +263,8 @@ class WarpsonarCase:
         self.reset()
 
     def close(self):
+        if self._interior is not None:
+            self._interior.close()
         self.stepper.close()
 
 

@@ -63,7 +63,7 @@ def time_launches(launches, steps: int) -> float:
 
 def kernel_split(sim: Simulation, steps: int) -> tuple[float, float]:
     """Seconds per step of the interior update launch and of the layer launches (one thread)."""
-    work = sim.stepper._pool._launches[0][0]
+    work = [launch for phase in sim.stepper.interior[0][0] for launch in phase]
     return time_launches(work[:1], steps), (time_launches(work[1:], steps) if len(work) > 1 else 0.0)
 
 

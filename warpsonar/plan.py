@@ -233,11 +233,9 @@ def _calibrate(scene, tile: Tile, dt: float, device: str, nodes: int = 384, step
     sim = Simulation(small, device=device)
     try:
         st = sim.stepper
-        for _ in range(10):
-            st.step()
+        st.advance(10)
         t0 = time.perf_counter()
-        for _ in range(steps):
-            st.step()
+        st.advance(steps)
         sec = time.perf_counter() - t0
         cells = sim.tile.cells
         shape = f"{sim.tile.nx + 1} x {sim.tile.nz + 1}"
@@ -256,8 +254,6 @@ def plan_layout(scene, layout, device: str = "cpu", calibrate: bool = True) -> P
     from . import device as _device
     from .interface import map_bytes
     from .layout import TileLayout, auto_layout, resolve_layout
-    from .tiled import COUPLING_MARGIN
-
     if isinstance(layout, str) and layout == "auto":
         layout = auto_layout(scene)
     tiles = tuple(resolve_layout(layout, scene)) if isinstance(layout, TileLayout) else tuple(layout)
@@ -265,12 +261,12 @@ def plan_layout(scene, layout, device: str = "cpu", calibrate: bool = True) -> P
     if len(tiles) == 1:
         sc = scene.with_grid(dx=tiles[0].dx, order=tiles[0].order)
         return plan_scene(sc, device=device, calibrate=calibrate)
-    from .tiled import couple, place, tile_sides, weighted_media
+    from .tiled import couple, place, tile_sides, tiled_courant, weighted_media
 
     cp = couple(scene, tiles)
     it = 4 if g.dtype == "float32" else 8
     media, limits = weighted_media(scene, cp)
-    dt = g.courant * COUPLING_MARGIN * min(limits)
+    dt = tiled_courant(g.courant) * min(limits)
     steps = max(1, int(np.ceil(scene.time.duration / dt * (1 - 1e-12))))
     sides = tile_sides(scene.boundary, len(cp.tiles))     # sources and receivers: as the run places them
     owners_s = [place(cp, sides, s.position, g.interpolation, s.name) for s in scene.sources]

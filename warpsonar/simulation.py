@@ -293,8 +293,12 @@ class Simulation:
                 snaps_t.append(0.0)
                 snaps_p.append(st.pressure()[core].astype(np.float32))
             while n < self.steps:
-                st.step()
-                n += 1
+                k = self.steps - n                  # up to the next snapshot or check: one chunk
+                for every in (self.snapshot_every, self.check_interval):
+                    if every:
+                        k = min(k, every - n % every)
+                st.advance(k)
+                n += k
                 if self.snapshot_every and n % self.snapshot_every == 0:
                     snaps_t.append(n * self.dt)
                     snaps_p.append(st.pressure()[core].astype(np.float32))

@@ -263,8 +263,7 @@ def run_case(case: StabilityCase, quick: bool = False, device: str = "cpu") -> S
             n = min(every, steps - done)
             while n > 0 and not message:         # checked every CHECK steps: stopped long before overflow
                 k = min(CHECK, n)
-                for _ in range(k):
-                    st.step()
+                st.advance(k)
                 done, n = done + k, n - k
                 m = st.max_abs()
                 if not math.isfinite(m) or m > BLOW_UP * start:

@@ -14,17 +14,17 @@ of :meth:`TileStepper.step` advances pⁿ → pⁿ⁺¹:
     7. n ← n + 1, swap p and q
 
 All launches are prepared once (``record_cmd``) for both parities of the swap; none of them
-changes its arguments or needs a host synchronisation, so a step is cheap to replay, and with
-one worker the whole step is captured as a graph (Warp's CPU graph, or a CUDA graph). On the
-CPU the interior update runs as the vectorised row form on a persistent pool of threads, each
-launching its own band of rows (Warp's CPU launches are serial; ``wp.launch`` releases the GIL).
+changes its arguments or needs a host synchronisation, so a step is cheap to replay: each
+worker's share of a step is captured as a graph (Warp's CPU graph, or a CUDA graph) and
+replayed by a :class:`~warpsonar.workers.StepPool`. On the CPU the interior update runs as the
+vectorised row form, each worker thread on its own band of rows (Warp's CPU launches are
+serial; the workers meet between the phases of a step at native barriers).
 """
 
 from __future__ import annotations
 
 import logging
 import os
-import threading
 from dataclasses import dataclass
 
 import numpy as np
@@ -39,6 +39,7 @@ from .kernels.pml import pml_kernels
 from .kernels.points import point_kernels
 from .kernels.update import update_kernels
 from .stencils import staggered_coefficients
+from .workers import StepPool
 
 log = logging.getLogger("warpsonar")
 
@@ -59,61 +60,6 @@ def default_threads(cells: int) -> int:
     except AttributeError:  # pragma: no cover - not Linux
         cores = os.cpu_count() or 1
     return max(1, min(cores, cells // CELLS_PER_THREAD))
-
-
-class _RowPool:
-    """Persistent threads, each replaying its own launches (a band of rows) per step.
-
-    ``launches[worker][parity]`` is a list of phases, each a list of launches; the workers meet
-    at a barrier between phases (the variable-density update reads fluxes of the neighbouring
-    bands) and at the end of the step."""
-
-    def __init__(self, launches: list[list[list[list]]]):
-        self._launches = launches
-        n = len(launches)
-        self._parity = 0
-        self._stop = False
-        self._start = threading.Barrier(n)
-        self._done = threading.Barrier(n)
-        self._threads = [threading.Thread(target=self._work, args=(w,), daemon=True,
-                                          name=f"warpsonar-rows-{w}") for w in range(1, n)]
-        for t in self._threads:
-            t.start()
-
-    def _phases(self, w: int):
-        phases = self._launches[w][self._parity]
-        for k, phase in enumerate(phases):
-            if k and self._threads:
-                self._done.wait()
-            for launch in phase:
-                launch.launch()
-
-    def _work(self, w: int):
-        while True:
-            self._start.wait()
-            if self._stop:
-                return
-            self._phases(w)
-            self._done.wait()
-
-    def flat(self, parity: int) -> list:
-        """The single worker's launches of one parity, phases in order (for graph capture)."""
-        return [launch for phase in self._launches[0][parity] for launch in phase]
-
-    def run(self, parity: int):
-        self._parity = parity
-        if self._threads:
-            self._start.wait()
-        self._phases(0)
-        if self._threads:
-            self._done.wait()
-
-    def close(self):
-        if self._threads and not self._stop:
-            self._stop = True
-            self._start.wait()
-            for t in self._threads:
-                t.join()
 
 
 @dataclass
@@ -143,13 +89,16 @@ class SourceOperator:
 
 
 class TileStepper:
-    """A tile's device arrays and the prepared launches of a time step."""
+    """A tile's device arrays and the prepared launches of a time step. ``threads``: CPU
+    workers sharing the update's rows (default :func:`default_threads`). ``pool=False`` builds
+    the programs of the workers (``programs``) without a pool to run them: a tiled run
+    composes its tiles' programs into one pool."""
 
     def __init__(self, tile, boundary, sound_speed, dt: float, n_samples: int,
                  sources: SourceOperator | None, receivers: tuple[PointStencil, ...],
                  dtype: str = "float32", device: str = "cpu", threads: int | None = None,
                  form: str | None = None, layers: dict | None = None, seabed_rows: np.ndarray | None = None,
-                 medium=None, face_layers: dict | None = None):
+                 medium=None, face_layers: dict | None = None, pool: bool = True):
         self.tile, self.dt, self.dtype = tile, dt, dtype
         self.medium = medium
         self.device = wp.get_device(device)
@@ -245,6 +194,7 @@ class TileStepper:
         self._nonfinite = wp.zeros(1, dtype=int, device=dev)
         self.parity = 0
         self._pool = None
+        self._own_pool = pool
         self._threads = threads or (default_threads(tile.cells) if not dev.is_cuda else 1)
         self._prepare()
 
@@ -491,36 +441,30 @@ class TileStepper:
                                      self._signal, self.clock, prev]))
 
     def _finish_prepare(self, rec, per_worker):
-        """The clock, the pool of row workers and (one worker) the captured graphs."""
+        """The clock, each worker's program of a step and (``pool``) the pool that replays them.
+
+        ``programs[w][parity]`` is four phases: the receivers and the ghost nodes (worker 0),
+        the worker's rows of the update (one phase, or the fluxes and the nodes of the
+        variable-density update), then the seabed mask, the sources and the clock (worker 0)."""
         self._advance = rec(self._pk["advance_clock"], 1, [self.clock])
-        self._pool = _RowPool(per_worker)
+        self.interior = per_worker
+        self.programs = []
+        for w, pw in enumerate(per_worker):
+            progs = []
+            for par in (0, 1):
+                first = ([self._sample[par]] if self.n_receivers else []) + [self._fill[par]] if w == 0 else []
+                last = ((self._mask[par:par + 1] if self._mask else []) + (self._inject[par:par + 1] if self._inject
+                        else []) + [self._advance]) if w == 0 else []
+                progs.append([first, *pw[par], last])
+            self.programs.append(progs)
         self.threads_used = len(per_worker)
-        self._graphs = self._capture() if self.threads_used == 1 else None
+        self._pool = StepPool(self.programs, self.device) if self._own_pool else None
 
     def _sequence(self, par: int) -> list:
-        """Every launch of one step of parity ``par``, in order."""
-        seq = [self._sample[par]] if self.n_receivers else []
-        seq += [self._fill[par], *self._pool.flat(par)]
-        seq += [self._mask[par]] if self._mask else []
-        seq += [self._inject[par]] if self._inject else []
-        return seq + [self._advance]
-
-    def _capture(self):
-        """With one worker, a step is captured as a graph per parity (a CPU graph on the CPU, a
-        CUDA graph on a GPU): one call replays all its launches (3x faster on small tiles)."""
-        graphs = []
-        try:
-            for par in (0, 1):
-                wp.capture_begin(device=self.device)
-                try:
-                    for launch in self._sequence(par):
-                        launch.launch()
-                finally:
-                    graphs.append(wp.capture_end(device=self.device))
-        except Exception as exc:                # pragma: no cover - depends on the Warp build
-            log.debug("graph capture unavailable (%s): replaying launches one by one", exc)
-            return None
-        return graphs
+        """Every launch of one step of parity ``par``, in order (one worker)."""
+        if len(self.programs) != 1:
+            raise RuntimeError("a step of several workers is not one sequence")
+        return [launch for phase in self.programs[0][par] for launch in phase]
 
     def _row_split(self, nz1: int, band: int, margin: int = 0) -> list[int]:
         """Rows [split[w], split[w+1]) of each CPU worker: whole bands, and never a boundary
@@ -568,21 +512,14 @@ class TileStepper:
 
     def step(self):
         """Advance one time step (see the module docstring for the sequence)."""
-        par = self.parity
-        if self._graphs is not None:
-            wp.capture_launch(self._graphs[par])
-            self.parity = 1 - par
-            return
-        if self.n_receivers:
-            self._sample[par].launch()
-        self._fill[par].launch()
-        self._pool.run(par)                 # interior update and absorbing strips, by rows
-        if self._mask:
-            self._mask[par].launch()        # a pressure-release seabed
-        if self._inject:
-            self._inject[par].launch()
-        self._advance.launch()
-        self.parity = 1 - par
+        self.advance(1)
+
+    def advance(self, steps: int):
+        """Advance ``steps`` time steps (one chunk of the worker pool)."""
+        if self._pool is None:
+            raise RuntimeError("this stepper's programs are run by its owner's pool (pool=False)")
+        self._pool.run(self.parity, steps)
+        self.parity ^= steps & 1
 
     def sample_final(self):
         """Record the receivers from the current field (the last column of the record)."""

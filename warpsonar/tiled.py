@@ -13,7 +13,10 @@ captured as a single graph of every launch of every tile (no per-tile Python wor
     3. scatter the bands' divergences back to the unknowns they were interpolated from
 
 The time step is ``courant`` × the smallest of the tiles' own limits (their weighted
-operators' bounds, media.py) × :data:`COUPLING_MARGIN`.
+operators' bounds, media.py), and a tiled run takes ``courant`` ≤ :data:`COUPLING_MARGIN`:
+the coupled operator's own limit, measured by :func:`coupled_time_step_limit`, is 1.001–1.003×
+that smallest bound in every layout measured (docs/tiles.md), and the margin keeps it so for
+the layouts not measured.
 """
 
 from __future__ import annotations
@@ -31,13 +34,24 @@ from .errors import SceneError
 from .interpolation import point_stencil
 from .progress import ProgressBar
 from .simulation import RunSummary, SimulationResult
-from .stepper import SourceOperator, TileStepper
+from .stepper import SourceOperator, TileStepper, default_threads
+from .workers import StepPool
 
 log = logging.getLogger("warpsonar")
 
-#: The coupled operator's largest eigenvalue exceeds the tiles' own bounds a little near an
-#: edge (the scattered terms); Δt is taken this much below them.
+#: The largest ``courant`` a tiled run takes: Δt at most this fraction of the smallest of the
+#: tiles' own bounds. The coupled operator's measured limit lies above that bound (by 0.1–0.3 %,
+#: :func:`coupled_time_step_limit`); the margin covers the layouts and media not measured.
 COUPLING_MARGIN = 0.9
+
+
+def tiled_courant(courant: float, allow_unstable: bool = False) -> float:
+    """``courant`` if a layout of several tiles may take it (in (0, :data:`COUPLING_MARGIN`]; any
+    positive value with ``allow_unstable``), else a SceneError of one sentence."""
+    if not 0 < courant <= (math.inf if allow_unstable else COUPLING_MARGIN):
+        raise SceneError(f"grid.courant = {courant:g} must be in (0, {COUPLING_MARGIN:g}] for a layout of several "
+                         f"tiles (the margin kept below the tiles' own stability bound)")
+    return courant
 
 
 def couple(scene, tiles):
@@ -59,7 +73,7 @@ def couple(scene, tiles):
 def weighted_media(scene, coupling):
     """Per tile of a coupling, its materials with the interface's weights folded in (B·θ or
     B·τ on the faces, K/W and the relaxed moduli /W on the unknowns, 0 on band and edge rows),
-    and the stable time step of each (before ``courant`` and :data:`COUPLING_MARGIN`)."""
+    and the stable time step of each (before ``courant``)."""
     from .media import MediumGrid, medium_grid
 
     media, limits = [], []
@@ -104,6 +118,39 @@ def place(coupling, sides, position, kind: str, what: str):
     raise SceneError(f"{what} at ({x:g}, {z:g}) m lies in no tile's own nodes")
 
 
+def coupled_time_step_limit(ts, iterations: int = 400, seed: int = 0) -> float:
+    """The largest stable Δt of a :class:`TiledSimulation`'s coupled operator, 2 / √λ_max of
+    W⁻¹A, by power iteration on the solver's own step: from pⁿ = pⁿ⁻¹ = x (unknowns only) one
+    step gives pⁿ⁺¹ = x − Δt² W⁻¹A x. Power iteration approaches λ_max from below, so the limit
+    it returns is an upper estimate; an interface mode above the tiles' own spectrum is an
+    isolated eigenvalue, which it finds within tens of iterations. For closed layouts (no
+    absorbing side: the layer's damping is not part of W⁻¹A). It uses the simulation up: the
+    step clocks are moved past the end (sources silent, nothing recorded), the fields left at 0."""
+    b = ts.scene.boundary
+    if ts._single is not None or "absorbing" in (b.top, b.bottom, b.left, b.right):
+        raise ValueError("coupled_time_step_limit needs a layout of several tiles in a closed domain")
+    masks = []
+    for st, fa in zip(ts.steppers, ts.coupling.factors):
+        st.clock.fill_(1 << 30)
+        m = np.zeros(st.tile.shape)
+        m[1:-1, 1:-1] = (fa.node > 0)[1:-1, None]
+        masks.append(m)
+    rng = np.random.default_rng(seed)
+    x = [rng.standard_normal(m.shape) * m for m in masks]
+    lam = 0.0
+    for _ in range(iterations):
+        norm = math.sqrt(sum(float((a * a).sum()) for a in x))
+        x = [a / norm for a in x]
+        for st, a in zip(ts.steppers, x):
+            st.set_fields(a, a)
+        ts.step()
+        x = [(a - st.pressure()) / ts.dt ** 2 * m for st, a, m in zip(ts.steppers, x, masks)]
+        lam = math.sqrt(sum(float((a * a).sum()) for a in x))
+    for st, m in zip(ts.steppers, masks):
+        st.set_fields(0 * m, 0 * m)
+    return 2.0 / math.sqrt(lam)
+
+
 @dataclass(frozen=True)
 class TiledResult(SimulationResult):
     """A :class:`SimulationResult` of several tiles (``tile`` is the first; ``tiles`` all)."""
@@ -135,10 +182,10 @@ class TiledSimulation:
                                       allow_unstable=allow_unstable, time_step=time_step)
             self.tiles, self.dt, self.steps = tiles, self._single.dt, self._single.steps
             return
-        self._build(tiles, form, courant, allow_unstable, time_step)
+        self._build(tiles, form, courant, allow_unstable, time_step, threads)
 
     # ------------------------------------------------------------------ set-up
-    def _build(self, tiles, form, courant, allow_unstable, time_step):
+    def _build(self, tiles, form, courant, allow_unstable, time_step, threads):
         from .simulation import layer_profiles
 
         sc = self.scene
@@ -147,15 +194,17 @@ class TiledSimulation:
         self.tiles = cp.tiles
         g = sc.grid
         self.courant = g.courant if courant is None else float(courant)
-        if not 0 < self.courant < (math.inf if allow_unstable else 1):
-            raise SceneError(f"courant = {self.courant} must be in (0, 1)")
+        tiled_courant(self.courant, allow_unstable)
         n = len(self.tiles)
+        rows = (form or ("cell" if self.device.is_cuda else "rows")) != "cell"
+        self.workers = (threads or default_threads(sum(t.cells for t in self.tiles))) if rows else 1
         media, limits = weighted_media(sc, cp)
-        self.dt = self.courant * COUPLING_MARGIN * min(limits)
+        self.dt = self.courant * min(limits)
         if time_step is not None:
-            if not 0 < time_step <= self.dt / self.courant * (1 + 1e-12) and not allow_unstable:
-                raise SceneError(f"time_step = {time_step:.6g} s must be positive and at most the stable limit "
-                                 f"{self.dt / self.courant:.6g} s of this layout")
+            top = COUPLING_MARGIN * min(limits)
+            if not 0 < time_step <= top * (1 + 1e-12) and not allow_unstable:
+                raise SceneError(f"time_step = {time_step:.6g} s must be positive and at most {top:.6g} s, "
+                                 f"{COUPLING_MARGIN:g} of this layout's stable limit")
             self.dt = float(time_step)
         self.steps = max(1, math.ceil(sc.time.duration / self.dt * (1 - 1e-12)))
         self.n_samples = self.steps + 1
@@ -175,7 +224,7 @@ class TiledSimulation:
             sig = self.source_signal[[i for i, _ in src[k]]] if srcs else None
             stp = TileStepper(t, sides[k], None, self.dt, self.n_samples,
                               SourceOperator(srcs, sig) if srcs else None, tuple(st for _, st in rec[k]),
-                              dtype=g.dtype, device=self.device, threads=1, form=form,
+                              dtype=g.dtype, device=self.device, threads=self.workers, form=form, pool=False,
                               layers=layer_profiles(sc, t, self.dt, self.c_max),
                               medium=m, face_layers=layer_profiles(sc, t, self.dt, self.c_max, "faces"))
             kt = stp.kt.numpy()
@@ -258,39 +307,54 @@ class TiledSimulation:
                     out[par].append(wp.launch(kern, dim=nt, inputs=inputs, device=dev, record_cmd=True))
         self._fills, self._scatters = fills, scatters
         self.parity = 0
-        self._graphs = None
-        try:
-            graphs = []
-            for par in (0, 1):
-                wp.capture_begin(device=dev)
-                try:
-                    for launch in self._sequence(par):
-                        launch.launch()
-                finally:
-                    graphs.append(wp.capture_end(device=dev))
-            self._graphs = graphs
-        except Exception as exc:            # pragma: no cover - depends on the Warp build
-            log.debug("graph capture unavailable (%s)", exc)
+        self._pool = StepPool(self._programs(), dev)
 
-    def _sequence(self, par):
-        seq = list(self._fills[par])
-        for st in self.steppers:
-            seq += st._sequence(par)
-        return seq + list(self._scatters[par])
+    def _programs(self) -> list:
+        """Each worker's phases of one step (:class:`~warpsonar.workers.StepPool`). With one
+        worker, one phase: the fills, each tile's step, the scatters. With W workers (the CPU
+        row form, one fill and one scatter launch per edge) tile k is headed by worker k mod W
+        and its row bands are dealt out from there:
+
+            1. each head: the fills of its tiles' bands, then their receivers and ghost nodes
+            2. every worker: its rows of the tiles' fluxes;  3. of their nodes
+            4. each head: its tiles' seabed masks, sources and clocks
+            5. the scatters (edge e on worker e mod W);  6. none (the next fills read them)
+
+        Each phase reads what another worker wrote only across a barrier, and no two workers
+        write one node within a phase (a fill writes its fine tile's band, a scatter its coarse
+        tile's rows next to the edge and its fine tile's edge row)."""
+        W = self.workers
+        if W == 1:
+            return [[[list(self._fills[par]) + [x for st in self.steppers for x in st._sequence(par)]
+                      + list(self._scatters[par])] for par in (0, 1)]]
+        progs = [[[[] for _ in range(6)] for _ in (0, 1)] for _ in range(W)]
+        fine = [em.fine for em in self.coupling.edge_maps]
+        for par in (0, 1):
+            for k, st in enumerate(self.steppers):
+                for j, pw in enumerate(st.programs):
+                    w, ph = (k + j) % W, pw[par]
+                    if j == 0:
+                        progs[w][par][0] += [f for t, f in zip(fine, self._fills[par]) if t == k] + ph[0]
+                        progs[w][par][3] += ph[3]
+                    progs[w][par][1] += ph[1]
+                    progs[w][par][2] += ph[2]
+            for e, sc in enumerate(self._scatters[par]):
+                progs[e % W][par][4].append(sc)
+        return progs
 
     # ------------------------------------------------------------------ stepping
     def step(self):
+        self.advance(1)
+
+    def advance(self, steps: int):
+        """Advance ``steps`` time steps (one chunk of the worker pool)."""
         if self._single is not None:
-            return self._single.stepper.step()
-        par = self.parity
-        if self._graphs is not None:
-            wp.capture_launch(self._graphs[par])
-        else:
-            for launch in self._sequence(par):
-                launch.launch()
+            return self._single.stepper.advance(steps)
+        self._pool.run(self.parity, steps)
+        flip = steps & 1
         for st in self.steppers:
-            st.parity = 1 - par
-        self.parity = 1 - par
+            st.parity ^= flip
+        self.parity ^= flip
 
     def max_abs(self) -> float:
         """max |p| over every tile's own nodes (the bands hold divergences, not pressure)."""
@@ -328,8 +392,11 @@ class TiledSimulation:
         t0 = time.perf_counter()
         try:
             while n < self.steps:
-                self.step()
-                n += 1
+                k = self.steps - n
+                if self.check_interval:
+                    k = min(k, self.check_interval - n % self.check_interval)
+                self.advance(k)
+                n += k
                 if self.check_interval and (n % self.check_interval == 0 or n == self.steps):
                     v = self.max_abs()
                     if not math.isfinite(v) or v > self.growth_limit * scale:
@@ -355,7 +422,7 @@ class TiledSimulation:
         cells = self.cells
         summary = RunSummary(cells=cells, steps=self.steps, steps_done=n, dt=self.dt, courant=self.courant,
                              cell_updates=cells * n, wall_seconds=wall,
-                             mcells_per_second=cells * n / wall / 1e6 if wall > 0 else 0.0, threads=1,
+                             mcells_per_second=cells * n / wall / 1e6 if wall > 0 else 0.0, threads=self.workers,
                              device=str(self.device), dtype=sc.grid.dtype,
                              layer_cells=tuple(self.tiles[0].pml), layer_bytes=sum(st.pml_bytes for st in self.steppers),
                              status=status, message=message)
@@ -371,8 +438,11 @@ class TiledSimulation:
         if self._single is not None:
             self._single.close()
             return
+        if getattr(self, "_pool", None) is not None:
+            self._pool.close()
+            self._pool = None
         for st in self.steppers:
             st.close()
 
 
-__all__ = ["TiledSimulation", "TiledResult", "COUPLING_MARGIN"]
+__all__ = ["TiledSimulation", "TiledResult", "COUPLING_MARGIN", "coupled_time_step_limit", "tiled_courant"]

@@ -79,8 +79,8 @@ def test_a_captured_step_graph_equals_the_launches_one_by_one():
     sc = absorbing_scene("float32")
     a = Simulation(sc, threads=1)
     b = Simulation(sc, threads=1)
-    assert a.stepper._graphs is not None
-    b.stepper._graphs = None                              # replay the prepared launches instead
+    assert a.stepper._pool.graphs is not None
+    b.stepper._pool.graphs = None                         # replay the prepared launches instead
     try:
         ra, rb = a.run(progress=False), b.run(progress=False)
     finally:

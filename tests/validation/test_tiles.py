@@ -11,7 +11,7 @@ from warpsonar.scene import (Boundary, Domain, GridSpec, OutputSpec, PointSource
                              Water)
 from warpsonar.signals import Ricker, ToneBurst
 from warpsonar.simulation import Simulation
-from warpsonar.tiled import TiledSimulation
+from warpsonar.tiled import COUPLING_MARGIN, TiledSimulation, coupled_time_step_limit, weighted_media
 
 
 def box(L=0.048, D=0.096, sides="pressure-release", dx=1e-3, order=4, duration=1.0, source=None, receivers=None):
@@ -60,6 +60,20 @@ def test_coupled_energy_is_conserved(hc, oc, r, of):
         ts.step()
     assert e0 > 0 and abs(tiled_energy(ts) / e0 - 1) <= 1e-10
     ts.close()
+
+
+@pytest.mark.parametrize("hc, oc, r, of", [(3e-3, 4, 3, 4), (2e-3, 8, 2, 4), (4e-3, 4, 4, 2), (3e-3, 6, 3, 8)])
+def test_the_coupled_limit_is_not_below_the_tiles_own(hc, oc, r, of):
+    """Power iteration on the coupled operator (3000 iterations, converged to 1e-6 here): the
+    interface adds no mode above the tiles' own bounds, so Δt = courant × the smallest bound is
+    stable for courant ≤ COUPLING_MARGIN (measured 1.0007–1.0013 × the bound)."""
+    sc = box()
+    ts = TiledSimulation(sc, stack(hc, oc, r, of), check_interval=0)
+    _, limits = weighted_media(sc, ts.coupling)
+    ratio = coupled_time_step_limit(ts, iterations=3000) / min(limits)
+    ts.close()
+    assert 1.0 <= ratio <= 1.01
+    assert COUPLING_MARGIN < 1.0
 
 
 @pytest.mark.slow
