@@ -152,6 +152,8 @@ def tiled_energy(ts) -> float:
         kin = np.sum(((b - a) ** 2 / np.where(kt > 0, kt, 1.0))[fa.node > 0])
         signs = [s if s != 0 else 1.0 for s in st._sign_list]      # interface sides: never read (θ = 0)
         ga, gb = staggered_gradient(a, t.order, signs), staggered_gradient(b, t.order, signs)
-        pot = np.sum(st.medium.bx / t.dx ** 2 * ga[0] * gb[0]) + np.sum(st.medium.bz / t.dz ** 2 * ga[1] * gb[1])
+        zc = fa.z_count[:, None] if fa.z_count is not None else 1.0    # a copy edge's faces: counted once
+        pot = (np.sum(st.medium.bx / t.dx ** 2 * ga[0] * gb[0])
+               + np.sum(zc * st.medium.bz / t.dz ** 2 * ga[1] * gb[1]))
         e += t.dx * t.dz * (kin + pot)
     return 0.5 * e

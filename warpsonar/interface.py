@@ -24,6 +24,10 @@ Per step: fill the band from the neighbour (kernels/halo.py), the tiles' flux an
 passes as always, then scatter the band's divergences back through the transpose of the
 interpolation, scaled by the mass ratio (h/H)².
 
+Two tiles of one spacing and one order need none of this: each copies 2·halo − 1 of its rows
+into the other's ghost rows per step (a *copy edge*), which makes the stack exactly the one
+tile over the same domain.
+
 Geometry today: tiles stacked in z, each spanning the whole width, coupled across horizontal
 edges (the seed paper's scene class: a coarse water column over a fine seabed band); vertical
 edges, T-junctions and corners are refused with a sentence (the design for an L-corner is in
@@ -305,14 +309,18 @@ def closure(r, Oc, Of, nb=4, q=5):
 
 @dataclass(frozen=True)
 class Edge:
-    """A horizontal edge between tiles ``upper`` and ``lower`` (indices in the stack)."""
+    """A horizontal edge between tiles ``upper`` and ``lower`` (indices in the stack): the
+    blended coupling of ``closure``, or (``copy``: the same spacing and order on both sides)
+    a copy of each tile's rows into the other's ghost rows."""
 
     upper: int
     lower: int
     coarse: int
     fine: int
     ratio: int
-    closure: NormalClosure = field(repr=False)
+    closure: NormalClosure | None = field(repr=False)
+    copy: bool = False
+    ghost_rows: int = 0           # rows a copy edge copies each way: 2·halo − 1 (a flux's and a divergence's reach)
 
 
 @dataclass
@@ -324,7 +332,8 @@ class TileFactors:
     x_face: np.ndarray            # [nz1]
     node: np.ndarray              # [nz1]; 0 where the row holds no unknowns
     band: np.ndarray              # [nz1] bool: rows interpolated from a coarser neighbour
-    dead: np.ndarray              # [nz1] bool: a coarse edge row (not an unknown, never read)
+    dead: np.ndarray              # [nz1] bool: not an unknown (a coarse edge row; a copy's ghost rows)
+    z_count: np.ndarray = None    # [nz1 − 1] 1 where the z-face belongs to this tile's energy
 
 
 @dataclass
@@ -359,6 +368,19 @@ class StackCoupling:
     own_rows: tuple[slice, ...]   # the rows each tile owns (band and dead rows excluded)
     buffers: tuple = ()           # shapes of the intermediate arrays; index len(tiles) + k
     edge_maps: tuple = ()         # the same maps per edge in separable form (the CPU form)
+    copy_maps: tuple = ()         # the copy edges' row copies (the CPU form; their gathers are in fills)
+
+
+@dataclass(frozen=True)
+class CopyMap:
+    """``rows`` padded rows of tile ``source`` from ``src_row`` copied into tile ``target``'s
+    ghost rows from ``dst_row``, the interior columns (kernels/halo.py ``copy_rows``)."""
+
+    target: int
+    source: int
+    dst_row: int
+    src_row: int
+    rows: int
 
 
 @dataclass(frozen=True)
@@ -455,6 +477,9 @@ def stack_coupling(tiles, side_kinds, nb: int = 4, q: int = 5, qt: int = 5,
     for k in range(len(tiles) - 1):
         a, b = tiles[k], tiles[k + 1]
         ha, hb = a.dx, b.dx
+        if abs(ha - hb) <= 1e-9 * ha and abs(a.dz - b.dz) <= 1e-9 * a.dz and a.order == b.order:
+            edges.append(Edge(k, k + 1, k, k + 1, 1, None, copy=True, ghost_rows=2 * a.halo - 1))
+            continue
         if ha >= hb * (1 - 1e-9):
             r = int(round(ha / hb))
             coarse, fine = k, k + 1
@@ -469,6 +494,15 @@ def stack_coupling(tiles, side_kinds, nb: int = 4, q: int = 5, qt: int = 5,
         edges.append(Edge(k, k + 1, coarse, fine, r, nc))
     # each tile must hold its edges' tables (and its stencil's reach) before any other side
     for e in edges:
+        if e.copy:
+            for k, other in ((e.upper, e.lower), (e.lower, e.upper)):
+                t, need = tiles[k], e.ghost_rows + 1
+                if t.nz < need:
+                    raise ValueError(f"tile '{t.name}' is {t.nz} cells thick: its edge with tile "
+                                     f"'{tiles[other].name}' (the same spacing and order: a copy of "
+                                     f"{e.ghost_rows} rows each way) needs at least {need} of its cells "
+                                     f"({need * t.dz:.4g} m)")
+            continue
         nc = e.closure
         for k, tabs in ((e.coarse, (nc.thC, nc.WC, nc.tauC)), (e.fine, (nc.WF, nc.tauF))):
             t = tiles[k]
@@ -483,6 +517,9 @@ def stack_coupling(tiles, side_kinds, nb: int = 4, q: int = 5, qt: int = 5,
     ext_top = [0] * len(tiles)
     ext_bot = [0] * len(tiles)
     for e in edges:
+        if e.copy:
+            ext_bot[e.upper] = ext_top[e.lower] = e.ghost_rows
+            continue
         n = len(e.closure.band)
         if e.fine == e.lower:
             ext_top[e.lower] = n
@@ -498,9 +535,18 @@ def stack_coupling(tiles, side_kinds, nb: int = 4, q: int = 5, qt: int = 5,
         fz, tx, wn = np.ones(nz1 - 1), np.ones(nz1), np.ones(nz1)
         band = np.zeros(nz1, dtype=bool)
         dead = np.zeros(nz1, dtype=bool)
+        zc = np.ones(nz1 - 1)
         tab = lambda a, i, beyond: a[i] if 0 <= i < len(a) else beyond
         for e in edges:
             if k not in (e.upper, e.lower):
+                continue
+            if e.copy:                         # ghost rows: read by the fluxes, never updated
+                top_edge = (k == e.lower)      # the edge row belongs to the lower tile
+                edge_row = ext_top[k] if top_edge else nz1 - 1 - ext_bot[k]
+                ghost = np.arange(nz1) < edge_row if top_edge else np.arange(nz1) >= edge_row
+                wn[ghost], tx[ghost], dead[ghost] = 0.0, 0.0, True
+                faces = np.arange(nz1 - 1)
+                zc[faces < edge_row if top_edge else faces >= edge_row] = 0.0
                 continue
             nc = e.closure
             top_edge = (k == e.lower)          # the edge is this tile's top side
@@ -530,13 +576,22 @@ def stack_coupling(tiles, side_kinds, nb: int = 4, q: int = 5, qt: int = 5,
                         fz[j] *= tab(nc.thF, int(round(-df - 0.5)), 0.0)
                 else:
                     fz[j] *= tab(nc.thC, int(round(df - 0.5)), 1.0) if df > 0 else 0.0
-        factors.append(TileFactors(z_face=fz, x_face=tx, node=wn, band=band, dead=dead))
+        factors.append(TileFactors(z_face=fz, x_face=tx, node=wn, band=band, dead=dead, z_count=zc))
     # fills and scatters
     left, right = (MIRROR_SIGN[s] for s in side_kinds)
     top_sign, bottom_sign = (MIRROR_SIGN[s] for s in top_bottom)
-    fills, scatters, buffers, edge_maps = [], [], [], []
+    fills, scatters, buffers, edge_maps, copy_maps = [], [], [], [], []
     n_tiles = len(new)
     for e in edges:
+        if e.copy:
+            a, b, G, M = e.upper, e.lower, e.ghost_rows, new[e.upper].halo
+            ea, eb = new[a].nz - ext_bot[a], ext_top[b]          # the edge row in each
+            for cm in (CopyMap(a, b, ea + M, eb + M, G), CopyMap(b, a, eb - G + M, ea - G + M, G)):
+                copy_maps.append(cm)
+                cols = range(M, M + new[cm.target].nx + 1)
+                fills.append(_csr(cm.target, cm.source, {(cm.dst_row + i, col): {(cm.src_row + i, col): 1.0}
+                                                         for i in range(G) for col in cols}))
+            continue
         f, c = new[e.fine], new[e.coarse]
         nc, r = e.closure, e.ratio
         Mf, Mc = f.halo, c.halo
@@ -661,4 +716,4 @@ def stack_coupling(tiles, side_kinds, nb: int = 4, q: int = 5, qt: int = 5,
         own.append(slice(int(idx[0]), int(idx[-1]) + 1))
     return StackCoupling(tiles=tuple(new), edges=tuple(edges), factors=tuple(factors), fills=fills,
                          scatters=scatters, own_rows=tuple(own), buffers=tuple(buffers),
-                         edge_maps=tuple(edge_maps))
+                         edge_maps=tuple(edge_maps), copy_maps=tuple(copy_maps))

@@ -296,7 +296,9 @@ def plan_layout(scene, layout, device: str = "cpu", calibrate: bool = True) -> P
     maps = map_bytes(cp, it, separable=separable)
     total += maps
     cells = sum(t.cells for t in cp.tiles)
-    edges = tuple(f"{cp.tiles[e.coarse].name} (h = {cp.tiles[e.coarse].dx:.4g} m, order {cp.tiles[e.coarse].order}) over "
+    edges = tuple(f"{cp.tiles[e.upper].name} over {cp.tiles[e.lower].name} (the same h = {cp.tiles[e.upper].dx:.4g} m "
+                  f"and order {cp.tiles[e.upper].order}): a copy of {e.ghost_rows} rows each way" if e.copy else
+                  f"{cp.tiles[e.coarse].name} (h = {cp.tiles[e.coarse].dx:.4g} m, order {cp.tiles[e.coarse].order}) over "
                   f"{cp.tiles[e.fine].name} (ratio {e.ratio}, order {cp.tiles[e.fine].order}): a band of "
                   f"{len(e.closure.band)} fine rows" for e in cp.edges)
     kernels = tuple(f"variable-density update o{o} {g.dtype} (cell and row forms)" for o in sorted({t.order for t in cp.tiles}))

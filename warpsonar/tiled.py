@@ -3,18 +3,19 @@
 A :class:`TiledSimulation` runs a scene on a tile layout (``tiles/*.toml``, docs/tiles.md).
 A layout of one tile is exactly a :class:`~warpsonar.simulation.Simulation` of that tile
 (bit-identical). Several tiles form a stack of full-width tiles coupled across their
-horizontal edges by the energy-conserving interface of :mod:`warpsonar.interface`; every tile
-of a stack uses the variable-density (flux) operator, the coupling's weights folded into its
-face and node coefficients. One step, for both parities prepared once and, with one worker,
-captured as a single graph of every launch of every tile (no per-tile Python work per step):
+horizontal edges by the energy-conserving interface of :mod:`warpsonar.interface` (tiles of
+one spacing and order by a copy of their rows into each other's ghost rows); every tile of a
+stack uses the variable-density (flux) operator, the coupling's weights folded into its face
+and node coefficients. One step, for both parities prepared once and captured as one graph
+per worker (:class:`~warpsonar.workers.StepPool`; no per-tile Python work per step):
 
-    1. fill the fine tiles' bands from their coarse neighbours (kernels/halo.py)
+    1. fill the fine tiles' bands from their coarse neighbours, copy the ghost rows (kernels/halo.py)
     2. each tile's own step: receivers, ghost nodes, fluxes, update, absorbing strips, sources
     3. scatter the bands' divergences back to the unknowns they were interpolated from
 
 The time step is ``courant`` × the smallest of the tiles' own limits (their weighted
 operators' bounds, media.py), and a tiled run takes ``courant`` ≤ :data:`COUPLING_MARGIN`:
-the coupled operator's own limit, measured by :func:`coupled_time_step_limit`, is 1.001–1.003×
+the coupled operator's own limit, measured by :func:`coupled_time_step_limit`, is 1.0006–1.0013×
 that smallest bound in every layout measured (docs/tiles.md), and the margin keeps it so for
 the layouts not measured.
 """
@@ -91,6 +92,28 @@ def weighted_media(scene, coupling):
     return media, limits
 
 
+#: Whole tiles go to workers when the fullest worker then has at most this much more than the
+#: mean load (cells); otherwise every tile's rows are split among all workers.
+BALANCE = 1.1
+
+
+def balance(tiles, workers: int) -> tuple[list[int], bool]:
+    """(each tile's head worker, whether tiles are split by rows): whole tiles dealt to the
+    least-loaded worker, the largest first, when that balances within :data:`BALANCE`
+    (many tiles: no per-tile split, fewer launches); else tile k is headed by worker k mod W
+    and every tile's rows are shared by all workers (one big tile and a thin band)."""
+    if workers <= 1:
+        return [0] * len(tiles), False
+    loads, heads = [0] * workers, [0] * len(tiles)
+    for k in sorted(range(len(tiles)), key=lambda k: -tiles[k].cells):
+        w = loads.index(min(loads))
+        heads[k] = w
+        loads[w] += tiles[k].cells
+    if max(loads) <= BALANCE * sum(loads) / workers:
+        return heads, False
+    return [k % workers for k in range(len(tiles))], True
+
+
 def tile_sides(boundary, n: int) -> list:
     """Each tile's side kinds in a stack of ``n``: the scene's own at the top, bottom, left and
     right of the domain, "interface" between tiles."""
@@ -160,8 +183,9 @@ class TiledResult(SimulationResult):
 
 class TiledSimulation:
     """A scene on a tile layout (a :class:`~warpsonar.layout.TileLayout` or resolved tiles).
-    ``threads`` is passed to a single tile's :class:`~warpsonar.simulation.Simulation`; several
-    tiles run on one CPU thread (their whole step is one captured graph)."""
+    ``threads``: CPU workers (default :func:`~warpsonar.stepper.default_threads` of all the
+    cells); a single tile passes it to its :class:`~warpsonar.simulation.Simulation`, several
+    tiles share each step among them (:meth:`_programs`)."""
 
     def __init__(self, scene, layout, device: str = "cpu", form: str | None = None, courant: float | None = None,
                  check_interval: int = 25, growth_limit: float = 1e3, allow_unstable: bool = False,
@@ -198,6 +222,7 @@ class TiledSimulation:
         n = len(self.tiles)
         rows = (form or ("cell" if self.device.is_cuda else "rows")) != "cell"
         self.workers = (threads or default_threads(sum(t.cells for t in self.tiles))) if rows else 1
+        self._heads, split = balance(self.tiles, self.workers)
         media, limits = weighted_media(sc, cp)
         self.dt = self.courant * min(limits)
         if time_step is not None:
@@ -224,7 +249,8 @@ class TiledSimulation:
             sig = self.source_signal[[i for i, _ in src[k]]] if srcs else None
             stp = TileStepper(t, sides[k], None, self.dt, self.n_samples,
                               SourceOperator(srcs, sig) if srcs else None, tuple(st for _, st in rec[k]),
-                              dtype=g.dtype, device=self.device, threads=self.workers, form=form, pool=False,
+                              dtype=g.dtype, device=self.device, threads=self.workers if split else 1, form=form,
+                              pool=False,
                               layers=layer_profiles(sc, t, self.dt, self.c_max),
                               medium=m, face_layers=layer_profiles(sc, t, self.dt, self.c_max, "faces"))
             kt = stp.kt.numpy()
@@ -262,7 +288,7 @@ class TiledSimulation:
         fills, scatters = [[], []], [[], []]
         if cpu:                                 # the separable row form, one launch per edge and pass
             ek = edge_kernels(self.scene.grid.dtype)
-            for kern in (ek.fill, ek.scatter):
+            for kern in (ek.fill, ek.scatter, ek.copy_rows):
                 kern.module.load(dev, 1)
             for em in self.coupling.edge_maps:
                 f, c = self.steppers[em.fine], self.steppers[em.coarse]
@@ -282,6 +308,15 @@ class TiledSimulation:
                     scatters[par].append(wp.launch(ek.scatter, dim=1, inputs=[qc, qfp, S, c.kt, f.kt, *common,
                                                                              *restrict, *normal],
                                                    device=dev, record_cmd=True))
+            for cm in self.coupling.copy_maps:  # same spacing and order: rows copied both ways
+                M = self.tiles[cm.target].halo
+                for par in (0, 1):
+                    dst, _ = arrays(cm.target, "cur", par)
+                    src, _ = arrays(cm.source, "cur", par)
+                    fills[par].append(wp.launch(ek.copy_rows, dim=1, inputs=[dst, src, cm.dst_row, cm.src_row,
+                                                                           cm.rows, M], device=dev, record_cmd=True))
+            self._fill_targets = [em.fine for em in self.coupling.edge_maps] + [cm.target for cm in
+                                                                                self.coupling.copy_maps]
         else:                                   # the cell form: one thread per target node
             for kern in (hk.fill, hk.scatter):
                 kern.module.load(dev, 1 if dev.is_cpu else 256)
@@ -312,8 +347,8 @@ class TiledSimulation:
     def _programs(self) -> list:
         """Each worker's phases of one step (:class:`~warpsonar.workers.StepPool`). With one
         worker, one phase: the fills, each tile's step, the scatters. With W workers (the CPU
-        row form, one fill and one scatter launch per edge) tile k is headed by worker k mod W
-        and its row bands are dealt out from there:
+        row form, one fill and one scatter launch per edge) each tile has a head worker
+        (:func:`balance`), and its row bands, when tiles are split, are dealt out from there:
 
             1. each head: the fills of its tiles' bands, then their receivers and ghost nodes
             2. every worker: its rows of the tiles' fluxes;  3. of their nodes
@@ -328,11 +363,11 @@ class TiledSimulation:
             return [[[list(self._fills[par]) + [x for st in self.steppers for x in st._sequence(par)]
                       + list(self._scatters[par])] for par in (0, 1)]]
         progs = [[[[] for _ in range(6)] for _ in (0, 1)] for _ in range(W)]
-        fine = [em.fine for em in self.coupling.edge_maps]
+        fine = self._fill_targets
         for par in (0, 1):
             for k, st in enumerate(self.steppers):
                 for j, pw in enumerate(st.programs):
-                    w, ph = (k + j) % W, pw[par]
+                    w, ph = (self._heads[k] + j) % W, pw[par]
                     if j == 0:
                         progs[w][par][0] += [f for t, f in zip(fine, self._fills[par]) if t == k] + ph[0]
                         progs[w][par][3] += ph[3]

@@ -7,8 +7,10 @@ import pytest
 
 from warpsonar.energy import tiled_energy
 from warpsonar.layout import parse_layout
-from warpsonar.scene import (Boundary, Domain, GridSpec, OutputSpec, PointSource, Receiver, Scene, TimeSpec,
-                             Water)
+from warpsonar.errors import SceneError
+from warpsonar.scene import (Boundary, Domain, Fluid, GridSpec, OutputSpec, PointSource, Receiver, Scene, SeabedSpec,
+                             TimeSpec, Water)
+from warpsonar.seabed import FlatSeabed
 from warpsonar.signals import Ricker, ToneBurst
 from warpsonar.simulation import Simulation
 from warpsonar.tiled import COUPLING_MARGIN, TiledSimulation, coupled_time_step_limit, weighted_media
@@ -49,9 +51,11 @@ def test_a_single_tile_layout_is_the_core_solver():
     assert np.array_equal(a.receiver_pressure, b.receiver_pressure)
 
 
-@pytest.mark.parametrize("hc, oc, r, of", [(3e-3, 4, 3, 4), (2e-3, 8, 2, 4), (4e-3, 4, 4, 2), (3e-3, 6, 3, 8)])
+@pytest.mark.parametrize("hc, oc, r, of", [(3e-3, 4, 3, 4), (2e-3, 8, 2, 4), (4e-3, 4, 4, 2), (3e-3, 6, 3, 8),
+                                           (1e-3, 8, 1, 8), (1e-3, 8, 1, 4)])
 def test_coupled_energy_is_conserved(hc, oc, r, of):
-    """Random data in a closed box of a coarse over a fine tile, float64, 2000 steps."""
+    """Random data in a closed box of a coarse over a fine tile, float64, 2000 steps (ratio 1:
+    a copy edge for one order, the blended interface for two)."""
     ts = TiledSimulation(box(), stack(hc, oc, r, of), check_interval=0)
     random_start(ts, np.random.default_rng(r + oc))
     ts.step()
@@ -62,11 +66,12 @@ def test_coupled_energy_is_conserved(hc, oc, r, of):
     ts.close()
 
 
-@pytest.mark.parametrize("hc, oc, r, of", [(3e-3, 4, 3, 4), (2e-3, 8, 2, 4), (4e-3, 4, 4, 2), (3e-3, 6, 3, 8)])
+@pytest.mark.parametrize("hc, oc, r, of", [(3e-3, 4, 3, 4), (2e-3, 8, 2, 4), (4e-3, 4, 4, 2), (3e-3, 6, 3, 8),
+                                           (1e-3, 8, 1, 8)])
 def test_the_coupled_limit_is_not_below_the_tiles_own(hc, oc, r, of):
     """Power iteration on the coupled operator (3000 iterations, converged to 1e-6 here): the
     interface adds no mode above the tiles' own bounds, so Δt = courant × the smallest bound is
-    stable for courant ≤ COUPLING_MARGIN (measured 1.0007–1.0013 × the bound)."""
+    stable for courant ≤ COUPLING_MARGIN (measured 1.0006–1.0013 × the bound)."""
     sc = box()
     ts = TiledSimulation(sc, stack(hc, oc, r, of), check_interval=0)
     _, limits = weighted_media(sc, ts.coupling)
@@ -74,6 +79,42 @@ def test_the_coupled_limit_is_not_below_the_tiles_own(hc, oc, r, of):
     ts.close()
     assert 1.0 <= ratio <= 1.01
     assert COUPLING_MARGIN < 1.0
+
+
+@pytest.mark.parametrize("order", [4, 8])
+def test_tiles_of_one_spacing_and_order_are_the_single_tile(order):
+    """Four tiles at 1 mm and one order (copy edges: 2·halo − 1 rows each way), absorbing sides
+    and bottom crossing every edge, a fluid seabed in the last tile, float32, one and two
+    workers: bit-identical to the scene on one tile (the variable-density operator)."""
+    sc = Scene(domain=Domain((0.0, 0.048), (0.0, 0.12)), water=Water(1500.0),
+               boundary=Boundary(top="pressure-release", bottom="absorbing", left="absorbing", right="absorbing"),
+               seabed=SeabedSpec(FlatSeabed(0.1), kind="fluid", sediment=Fluid(1700.0, 1900.0)),
+               sources=(PointSource((0.021, 0.03), Ricker(75e3), "s"),),
+               receivers=(Receiver((0.03, 0.02), "a"), Receiver((0.017, 0.06), "b"), Receiver((0.025, 0.105), "c")),
+               grid=GridSpec(dx=1e-3, order=order, courant=0.5, dtype="float32"), time=TimeSpec(6e-5),
+               output=OutputSpec("unused.h5"))
+    lay = parse_layout("".join(f"[[tile]]\nx = [0.0, 0.048]\nz = [{z0}, {z1}]\ndx = 1e-3\norder = {order}\n"
+                               for z0, z1 in [(0.0, 0.03), (0.03, 0.05), (0.05, 0.09), (0.09, 0.12)]))
+    one = None
+    for threads in (1, 2):
+        ts = TiledSimulation(sc, lay, threads=threads)
+        assert all(e.copy for e in ts.coupling.edges)
+        if one is None:                      # Δt as the tiles take it (equal to 1e-15: another sum order)
+            sim = Simulation(sc, variable_density=True, time_step=ts.dt)
+            one = sim.run(progress=False)
+            sim.close()
+            assert np.abs(one.receiver_pressure).max() > 0
+        r = ts.run(progress=False)
+        ts.close()
+        assert np.array_equal(r.receiver_pressure, one.receiver_pressure)
+
+
+def test_a_copy_edge_refuses_a_tile_thinner_than_its_rows():
+    lay = parse_layout("[[tile]]\nname = 'top'\nx = [0.0, 0.048]\nz = [0.0, 0.05]\ndx = 1e-3\norder = 8\n"
+                       "[[tile]]\nname = 'thin'\nx = [0.0, 0.048]\nz = [0.05, 0.056]\ndx = 1e-3\norder = 8\n"
+                       "[[tile]]\nname = 'bottom'\nx = [0.0, 0.048]\nz = [0.056, 0.096]\ndx = 1e-3\norder = 8\n")
+    with pytest.raises(SceneError, match="tile 'thin' is 6 cells thick: .*a copy of 7 rows each way.* at least 8"):
+        TiledSimulation(box(), lay)
 
 
 @pytest.mark.slow

@@ -134,12 +134,24 @@ _EDGE_SCATTER = """
 """
 
 
+_COPY_ROWS = """
+    const long s = dst.shape[1], n = s - 2 * (long)halo;
+    for (int r = 0; r < rows; ++r) {
+        T* __restrict__ d = (T*)dst.data + (long)(dst_row + r) * s + halo;
+        const T* __restrict__ x = (const T*)src.data + (long)(src_row + r) * s + halo;
+        for (long i = 0; i < n; ++i) d[i] = x[i];
+    }
+"""
+
+
 @dataclass(frozen=True)
 class EdgeKernels:
-    """The separable CPU form of one edge's fill and scatter (launched over 1)."""
+    """The separable CPU form of one edge's fill and scatter (launched over 1), and a copy
+    edge's ``copy_rows``: dst[dst_row + r, M:−M] = src[src_row + r, M:−M] for r < rows."""
 
     fill: wp.Kernel
     scatter: wp.Kernel
+    copy_rows: wp.Kernel
 
 
 @lru_cache(maxsize=None)
@@ -158,7 +170,17 @@ def edge_kernels(dtype: str = "float32") -> EdgeKernels:
                        band_rows: I, mask: V):
         ...
 
+    def copy_native(dst: A2, src: A2, dst_row: int, src_row: int, rows: int, halo: int):
+        ...
+
     ct = c_type(dtype)
+    copy_native.__name__ = copy_native.__qualname__ = f"copy_rows_native_{dtype}"
+    cn = wp.func_native(_COPY_ROWS.replace("T", ct))(copy_native)
+
+    def copy_rows(dst: A2, src: A2, dst_row: int, src_row: int, rows: int, halo: int):
+        cn(dst, src, dst_row, src_row, rows, halo)
+
+    copy_rows.__name__ = copy_rows.__qualname__ = f"copy_rows_{dtype}"
     fill_native.__name__ = fill_native.__qualname__ = f"edge_fill_native_{dtype}"
     scatter_native.__name__ = scatter_native.__qualname__ = f"edge_scatter_native_{dtype}"
     fn = wp.func_native(_EDGE_FILL.replace("T", ct))(fill_native)
@@ -178,7 +200,8 @@ def edge_kernels(dtype: str = "float32") -> EdgeKernels:
     edge_fill.__name__ = edge_fill.__qualname__ = f"edge_fill_rows_{dtype}"
     edge_scatter.__name__ = edge_scatter.__qualname__ = f"edge_scatter_rows_{dtype}"
     opts = dict(enable_backward=False, module="unique")
-    return EdgeKernels(fill=wp.kernel(edge_fill, **opts), scatter=wp.kernel(edge_scatter, **opts))
+    return EdgeKernels(fill=wp.kernel(edge_fill, **opts), scatter=wp.kernel(edge_scatter, **opts),
+                       copy_rows=wp.kernel(copy_rows, **opts))
 
 
 @lru_cache(maxsize=None)
