@@ -139,8 +139,7 @@ def _parser() -> argparse.ArgumentParser:
     sy.add_argument("--repeat", type=int, default=3, help="runs per configuration; the median time is reported")
     sy.add_argument("--device", default="cpu", help="Warp device: cpu (default), cuda:0, ...")
     sy.add_argument("--threads", type=int, default=1, metavar="T",
-                    help="CPU threads of a one-tile configuration (default 1, as a run of several tiles, so that "
-                         "the times compare)")
+                    help="CPU worker threads of every configuration (default 1, so that the times compare)")
     sy.add_argument("-o", "--output", help="HDF5 file of everything (traces, references, figures)")
     sy.add_argument("--csv", metavar="FILE", help="the table as CSV too")
     sy.add_argument("--png", metavar="FILE", help="log-log plot of error against run time, Pareto front marked")

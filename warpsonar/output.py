@@ -15,6 +15,7 @@ scales, so xarray/h5netcdf and MATLAB's ``h5read`` open the file without a guide
     /sources/name         [n_sources]               str
     /snapshots/pressure   [n, nz + 1, nx + 1]       Pa    (optional)
     /snapshots/time, /snapshots/x, /snapshots/z     s, m  (dimension scales)
+    /snapshots/tiles/<name>/pressure, x, z          Pa, m (a tiled run: each tile's own nodes)
 
 Root attributes: ``dt``, ``steps``, ``steps_done``, ``cells``, ``cell_updates``, ``wall_seconds``,
 ``mcells_per_second``, ``status`` (complete | blew-up | interrupted), ``complete``, ``message``,
@@ -115,6 +116,18 @@ def write_result(result, path, extra_attrs: dict | None = None) -> Path:
                                   chunks=(1,) + sn.pressure.shape[1:])
             sp.attrs["units"] = "Pa"
             _attach(sp, st, sz, sx)
+            tiles = getattr(result, "tile_snapshots", ())
+            if tiles:
+                g.attrs["composite"] = "the tiles' own nodes, linear in x then z onto the finest spacing"
+                for tile, ts in zip(result.tiles, tiles):
+                    gt = g.create_group(f"tiles/{tile.name}")
+                    tz = _scale(gt, "z", ts.z, "m", "z")
+                    tx = _scale(gt, "x", ts.x, "m", "x")
+                    tp = gt.create_dataset("pressure", data=ts.pressure, compression="gzip", shuffle=True,
+                                           chunks=(1,) + ts.pressure.shape[1:])
+                    tp.attrs["units"] = "Pa"
+                    tp.attrs.update(dx=tile.dx, dz=tile.dz, order=tile.order)
+                    _attach(tp, st, tz, tx)
         import warp
 
         attrs = dict(dt=s.dt, steps=s.steps, steps_done=s.steps_done, cells=s.cells,

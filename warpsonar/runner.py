@@ -71,7 +71,7 @@ def run_scene(scene, output=None, device: str = "cpu", progress: bool | None = N
 
         if isinstance(layout, str) and layout == "auto":
             layout = auto_layout(scene)
-        sim = TiledSimulation(scene, layout, device=device, **simulation_options)
+        sim = TiledSimulation(scene, layout, device=device, threads=threads, **simulation_options)
         extra.update(tile_layout=layout.text, tiles=len(sim.tiles))
         try:
             result = sim.run(progress=progress)

@@ -37,6 +37,16 @@ class Snapshots:
     z: np.ndarray
 
 
+def chunk(n: int, steps: int, *every: int) -> int:
+    """Steps from step ``n`` to the next multiple of any non-zero ``every`` (a snapshot, a
+    check), or to ``steps``: the steps a run advances in one chunk of its worker pool."""
+    k = steps - n
+    for e in every:
+        if e:
+            k = min(k, e - n % e)
+    return k
+
+
 @dataclass(frozen=True)
 class RunSummary:
     """What a run cost and how it ended."""
@@ -293,10 +303,7 @@ class Simulation:
                 snaps_t.append(0.0)
                 snaps_p.append(st.pressure()[core].astype(np.float32))
             while n < self.steps:
-                k = self.steps - n                  # up to the next snapshot or check: one chunk
-                for every in (self.snapshot_every, self.check_interval):
-                    if every:
-                        k = min(k, every - n % every)
+                k = chunk(n, self.steps, self.snapshot_every, self.check_interval)
                 st.advance(k)
                 n += k
                 if self.snapshot_every and n % self.snapshot_every == 0:

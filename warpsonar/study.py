@@ -329,8 +329,8 @@ def _fine_reference(scene, configs, device):
 def run_study(scene, configurations, reference: str = "exact", repeat: int = 3, device: str = "cpu",
               threads: int | None = 1) -> StudyResult:
     """Run every configuration ``repeat`` times and compare it with the reference. On the CPU
-    every configuration runs on ``threads`` threads (default one, as a run of several tiles
-    does today, so that the times compare; None: a single tile takes the usable cores)."""
+    every configuration, of one tile or several, runs on ``threads`` worker threads (default
+    one, so that the times compare; None: each takes its default, the usable cores that pay)."""
     if reference not in ("exact", "fine"):
         raise SceneError(f"reference = {reference!r} must be 'exact' or 'fine'")
     if not configurations:

@@ -34,7 +34,8 @@ import warp as wp
 from .errors import SceneError
 from .interpolation import point_stencil
 from .progress import ProgressBar
-from .simulation import RunSummary, SimulationResult
+from .mosaic import Mosaic
+from .simulation import RunSummary, SimulationResult, Snapshots, chunk
 from .stepper import SourceOperator, TileStepper, default_threads
 from .workers import StepPool
 
@@ -176,9 +177,12 @@ def coupled_time_step_limit(ts, iterations: int = 400, seed: int = 0) -> float:
 
 @dataclass(frozen=True)
 class TiledResult(SimulationResult):
-    """A :class:`SimulationResult` of several tiles (``tile`` is the first; ``tiles`` all)."""
+    """A :class:`SimulationResult` of several tiles (``tile`` is the first; ``tiles`` all).
+    ``snapshots`` is the composite on the finest grid (:mod:`warpsonar.mosaic`);
+    ``tile_snapshots`` each tile's own nodes, at the same times."""
 
     tiles: tuple = ()
+    tile_snapshots: tuple = ()
 
 
 class TiledSimulation:
@@ -232,6 +236,8 @@ class TiledSimulation:
                                  f"{COUPLING_MARGIN:g} of this layout's stable limit")
             self.dt = float(time_step)
         self.steps = max(1, math.ceil(sc.time.duration / self.dt * (1 - 1e-12)))
+        interval = sc.output.snapshot_interval
+        self.snapshot_every = max(1, round(interval / self.dt)) if interval else 0
         self.n_samples = self.steps + 1
         self.times = self.dt * np.arange(self.n_samples)
         self.c_max = float(sc.max_sound_speed())
@@ -424,14 +430,25 @@ class TiledSimulation:
         bar = ProgressBar(self.steps, self.cells, enabled=progress)
         scale = max(st.injected_bound for st in self.steppers) or 1.0
         status, message, n = "complete", "", 0
+        snaps_t, snaps = [], []
+        mosaic = Mosaic(self.tiles, self.coupling.own_rows, sc.domain) if self.snapshot_every else None
+
+        def snapshot():
+            fields = [st.pressure() for st in self.steppers]
+            snaps_t.append(n * self.dt)
+            snaps.append((mosaic.composite(fields).astype(np.float32),
+                          [f.astype(np.float32) for f in mosaic.tile_fields(fields)]))
+
         t0 = time.perf_counter()
         try:
+            if mosaic is not None:
+                snapshot()
             while n < self.steps:
-                k = self.steps - n
-                if self.check_interval:
-                    k = min(k, self.check_interval - n % self.check_interval)
+                k = chunk(n, self.steps, self.snapshot_every, self.check_interval)
                 self.advance(k)
                 n += k
+                if self.snapshot_every and n % self.snapshot_every == 0:
+                    snapshot()
                 if self.check_interval and (n % self.check_interval == 0 or n == self.steps):
                     v = self.max_abs()
                     if not math.isfinite(v) or v > self.growth_limit * scale:
@@ -454,6 +471,12 @@ class TiledSimulation:
             rec = st.receiver_record(samples)
             for j, i in enumerate(self._rec_index[k]):
                 traces[i] = rec[j]
+        composite = tiles = None
+        if snaps:
+            tt = np.array(snaps_t)
+            composite = Snapshots(time=tt, pressure=np.stack([c for c, _ in snaps]), x=mosaic.x, z=mosaic.z)
+            tiles = tuple(Snapshots(time=tt, pressure=np.stack([parts[k] for _, parts in snaps]), x=part.x, z=part.z)
+                          for k, part in enumerate(mosaic.parts))
         cells = self.cells
         summary = RunSummary(cells=cells, steps=self.steps, steps_done=n, dt=self.dt, courant=self.courant,
                              cell_updates=cells * n, wall_seconds=wall,
@@ -466,8 +489,9 @@ class TiledSimulation:
                            receiver_names=tuple(r.name for r in sc.receivers),
                            source_signal=self.source_signal[:, :samples].copy(),
                            source_positions=np.array([s.position for s in sc.sources], dtype=float).reshape(-1, 2),
-                           source_names=tuple(s.name for s in sc.sources), snapshots=None, summary=summary,
-                           tile=self.tiles[0], scene_text=getattr(sc, "text", ""), tiles=self.tiles)
+                           source_names=tuple(s.name for s in sc.sources), snapshots=composite, summary=summary,
+                           tile=self.tiles[0], scene_text=getattr(sc, "text", ""), tiles=self.tiles,
+                           tile_snapshots=tiles or ())
 
     def close(self):
         if self._single is not None:

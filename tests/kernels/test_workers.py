@@ -57,3 +57,15 @@ def test_a_stack_on_two_workers_is_bit_identical_to_one():
         runs.append(r.receiver_pressure)
     assert np.abs(runs[0]).max() > 0
     assert np.array_equal(runs[0], runs[1])
+
+
+def test_whole_tiles_go_to_workers_when_they_balance():
+    from types import SimpleNamespace
+
+    from warpsonar.tiled import balance
+
+    tiles = lambda *cells: [SimpleNamespace(cells=c) for c in cells]
+    assert balance(tiles(100, 100, 100, 100), 2) == ([0, 1, 0, 1], False)
+    assert balance(tiles(300, 100, 100, 100), 2) == ([0, 1, 1, 1], False)     # 300 | 100 + 100 + 100
+    assert balance(tiles(75_000, 34_000), 2) == ([0, 1], True)                # one big tile: rows split
+    assert balance(tiles(75_000, 34_000), 1) == ([0, 0], False)
