@@ -305,12 +305,44 @@ def plan_layout(scene, layout, device: str = "cpu", calibrate: bool = True) -> P
     kernels += ("interface: band fill and scatter (separable row loops)" if separable else
                 "interface: band fill and scatter (gathers, one thread per node)",)
     left_out = ("the constant-density update: every tile of a stack uses the flux form",)
-    # a single-tile calibration would leave out the interface's gathers, which dominate small
-    # tiled runs on the CPU today (docs/tiles.md): no estimate rather than a wrong one
     notes = (f"interface maps: {maps / 2 ** 20:.2f} MiB",) + tuple(f"interface: {e}" for e in edges)
-    if calibrate:
-        notes += ("no run-time estimate for a tiled run: a one-tile calibration leaves out the interface's "
-                  "gathers (run a few steps with warpsonar run --tiles instead)",)
+    rate, how = (_calibrate_layout(scene, tiles, dt, device, cells) if calibrate else (None, ""))
     return Plan(tiles=tuple(tplans), dt=dt, steps=steps, dtype=g.dtype, kernels=kernels, left_out=left_out,
                 device_bytes=total, cell_updates=cells * steps, cell_updates_per_simulated_second=cells / dt,
-                notes=notes)
+                calibrated_mcells_per_second=rate, calibration=how, notes=notes)
+
+
+def _calibrate_layout(scene, tiles, dt: float, device: str, cells: int, columns: int = 96,
+                      steps: int = 60) -> tuple[float, str]:
+    """Mcells/s of a *miniature* of the layout on this device: the same tiles (orders, spacings,
+    depths, absorbing layers), edges and interface, ``columns`` cells of the coarsest tile wide,
+    run by a :class:`~warpsonar.tiled.TiledSimulation` with the workers the full run would take
+    (a stack's work per step grows with its width; a one-tile calibration would leave out the
+    interface's fills and scatters)."""
+    from .scene import Domain, OutputSpec, PointSource, Receiver, TimeSpec
+    from .stepper import default_threads
+    from .tiled import TiledSimulation
+
+    x0, x1 = scene.domain.x
+    coarse = max(t.dx for t in tiles)
+    width = min(columns, int(round((x1 - x0) / coarse))) * coarse
+    mini = tuple(dataclasses.replace(t, x=(t.x[0], t.x[0] + (t.pml[2] + round(width / t.dx) + t.pml[3]) * t.dx),
+                                     nx=t.pml[2] + round(width / t.dx) + t.pml[3]) for t in tiles)
+    z0, z1 = scene.domain.z
+    centre = (x0 + 0.5 * width, 0.5 * (z0 + z1))
+    small = dataclasses.replace(scene, domain=Domain((x0, x0 + width), (z0, z1)), objects=(),
+                                sources=(PointSource(centre, scene.sources[0].signal, "calibration"),),
+                                receivers=(Receiver(centre, "calibration"),),
+                                time=TimeSpec((steps + 20) * dt), output=OutputSpec())
+    sim = TiledSimulation(small, mini, device=device, time_step=dt, check_interval=0,
+                          threads=default_threads(cells))
+    try:
+        sim.advance(10)
+        t0 = time.perf_counter()
+        sim.advance(steps)
+        sec = time.perf_counter() - t0
+        n = sim.cells
+    finally:
+        sim.close()
+    return n * steps / sec / 1e6, (f"calibrated on {device} with {steps} steps of the layout {width:.4g} m wide, "
+                                   f"{n} cells, {sim.workers} worker{'s' if sim.workers > 1 else ''}")

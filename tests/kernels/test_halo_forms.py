@@ -14,13 +14,13 @@ from warpsonar.signals import Ricker
 from warpsonar.tiled import TiledSimulation
 
 
-def scene(sides, dtype="float64", duration=6e-5):
-    return Scene(domain=Domain((0.0, 0.048), (0.0, 0.162)), water=Water(1500.0),
+def scene(sides, dtype="float64", duration=6e-5, depth=0.162):
+    return Scene(domain=Domain((0.0, 0.048), (0.0, depth)), water=Water(1500.0),
                  boundary=Boundary(top="pressure-release", bottom=sides, left=sides, right=sides),
-                 seabed=SeabedSpec(FlatSeabed(0.14), kind="fluid", sediment=Fluid(1700.0, 1900.0)),
+                 seabed=SeabedSpec(FlatSeabed(depth - 0.022), kind="fluid", sediment=Fluid(1700.0, 1900.0)),
                  sources=(PointSource((0.021, 0.05), Ricker(75e3), "s"),),
                  receivers=(Receiver((0.03, 0.02), "top"), Receiver((0.017, 0.085), "middle"),
-                            Receiver((0.025, 0.15), "bottom")),
+                            Receiver((0.025, depth - 0.012), "bottom")),
                  grid=GridSpec(dx=1e-3, order=4, courant=0.5, dtype=dtype), time=TimeSpec(duration),
                  output=OutputSpec("unused.h5"))
 
@@ -61,8 +61,18 @@ def test_separable_fill_and_scatter_match_the_gathers(sides):
     cell.close()
 
 
-def test_whole_runs_of_both_forms_agree():
-    """Three tiles, a fluid seabed in the bottom one, absorbing sides: the traces to 1e-12."""
-    a, b = (TiledSimulation(scene("absorbing"), LAYOUT, form=f).run(progress=False) for f in (None, "cell"))
+# a copy edge (3 mm, order 8 on both sides) between two coarse tiles
+COPY_LAYOUT = parse_layout("[[tile]]\nx = [0.0, 0.048]\nz = [0.0, 0.036]\ndx = 1e-3\norder = 4\n"
+                           "[[tile]]\nx = [0.0, 0.048]\nz = [0.036, 0.09]\ndx = 3e-3\norder = 8\n"
+                           "[[tile]]\nx = [0.0, 0.048]\nz = [0.09, 0.15]\ndx = 3e-3\norder = 8\n"
+                           "[[tile]]\nx = [0.0, 0.048]\nz = [0.15, 0.204]\ndx = 1.5e-3\norder = 6\n")
+
+
+@pytest.mark.parametrize("layout, depth", [(LAYOUT, 0.162), (COPY_LAYOUT, 0.204)], ids=["blended", "with-a-copy-edge"])
+def test_whole_runs_of_both_forms_agree(layout, depth):
+    """Three tiles (or four: a copy edge in the middle), a fluid seabed in the bottom one,
+    absorbing sides: the traces to 1e-12."""
+    sc = scene("absorbing", depth=depth)
+    a, b = (TiledSimulation(sc, layout, form=f).run(progress=False) for f in (None, "cell"))
     assert np.abs(b.receiver_pressure).max(axis=1).min() > 0
     assert np.abs(a.receiver_pressure - b.receiver_pressure).max() <= 1e-12 * np.abs(b.receiver_pressure).max()

@@ -84,3 +84,10 @@ def test_plan_of_a_tile_layout_counts_what_the_tiled_run_allocates():
         ts.close()
     text = plan.format()
     assert "interface:" in text and "band of" in text and "tile 1" in text
+    timed = plan_layout(scene, layout)                   # calibrated on a miniature of the layout itself
+    assert timed.calibrated_mcells_per_second > 0 and "of the layout" in timed.calibration
+    assert timed.estimated_seconds == pytest.approx(timed.cell_updates / timed.calibrated_mcells_per_second / 1e6)
+    assert "estimated run time" in timed.format()
+    same = parse_layout("[[tile]]\nx = [0.0, 0.048]\nz = [0.0, 0.05]\ndx = 1e-3\norder = 4\n"
+                        "[[tile]]\nx = [0.0, 0.048]\nz = [0.05, 0.096]\ndx = 1e-3\norder = 4\n")
+    assert "a copy of 3 rows each way" in plan_layout(scene, same, calibrate=False).format()
