@@ -313,7 +313,7 @@ def plan_layout(scene, layout, device: str = "cpu", calibrate: bool = True) -> P
 
 
 def _calibrate_layout(scene, tiles, dt: float, device: str, cells: int, columns: int = 96,
-                      steps: int = 60) -> tuple[float, str]:
+                      steps: int = 200) -> tuple[float, str]:
     """Mcells/s of a *miniature* of the layout on this device: the same tiles (orders, spacings,
     depths, absorbing layers), edges and interface, ``columns`` cells of the coarsest tile wide,
     run by a :class:`~warpsonar.tiled.TiledSimulation` with the workers the full run would take

@@ -44,10 +44,11 @@ from .workers import StepPool
 log = logging.getLogger("warpsonar")
 
 
-#: Nodes per CPU thread below which a second thread costs more than it saves: one thread
-#: replays a captured graph per step, a pool of threads pays two barriers (~50 µs) per step;
-#: measured here, one thread wins up to ~0.4–0.5 M nodes.
-CELLS_PER_THREAD = 250_000
+#: Nodes per CPU thread below which a second thread costs more than it saves. The workers meet
+#: at native barriers inside their captured graphs (workers.py); measured here
+#: (benchmarks/bench_workers.py), two threads break even at ~20 000 nodes with the flux form
+#: and ~90 000 with the constant-density one, and give 1.3–1.7x from 90 000–250 000 up.
+CELLS_PER_THREAD = 50_000
 
 
 def default_threads(cells: int) -> int:
@@ -443,18 +444,20 @@ class TileStepper:
     def _finish_prepare(self, rec, per_worker):
         """The clock, each worker's program of a step and (``pool``) the pool that replays them.
 
-        ``programs[w][parity]`` is four phases: the receivers and the ghost nodes (worker 0),
-        the worker's rows of the update (one phase, or the fluxes and the nodes of the
-        variable-density update), then the seabed mask, the sources and the clock (worker 0)."""
+        ``programs[w][parity]`` is a list of phases: the receivers and the ghost nodes (worker
+        0), the worker's rows of the update (one phase, or two: the fluxes, then the nodes of
+        the variable-density update), then the seabed mask, the sources and the clock (worker
+        0). ``interior[w][parity]`` is the update's phases alone."""
         self._advance = rec(self._pk["advance_clock"], 1, [self.clock])
         self.interior = per_worker
         self.programs = []
         for w, pw in enumerate(per_worker):
             progs = []
             for par in (0, 1):
-                first = ([self._sample[par]] if self.n_receivers else []) + [self._fill[par]] if w == 0 else []
-                last = ((self._mask[par:par + 1] if self._mask else []) + (self._inject[par:par + 1] if self._inject
-                        else []) + [self._advance]) if w == 0 else []
+                first, last = [], []
+                if w == 0:
+                    first = ([self._sample[par]] if self.n_receivers else []) + [self._fill[par]]
+                    last = self._mask[par:par + 1] + self._inject[par:par + 1] + [self._advance]
                 progs.append([first, *pw[par], last])
             self.programs.append(progs)
         self.threads_used = len(per_worker)
