@@ -24,7 +24,7 @@ def test_receivers_in_both_tiles_match_the_exact_solution(column):
     assert fig["reference"].startswith("exact")
     # the open-water receivers in the coarse tile, the one above the seabed in the fine band
     assert fig["tiled"]["owners"] == ("water", "water", "band")
-    # measured at the quick size: uniform 0.21 / 0.30 / 0.26 %, tiled 0.36 / 0.61 / 0.38 %
+    # measured at the quick size: uniform 0.21 / 0.30 / 0.26 %, tiled 0.44 / 0.65 / 0.47 %
     # (the direct pulse, the surface echo and the first seabed echo at 'deep' and 'seabed')
     assert max(fig["uniform"]["error"]) <= 0.006
     assert max(fig["tiled"]["error"]) <= 0.01
