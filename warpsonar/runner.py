@@ -62,6 +62,10 @@ def run_scene(scene, output=None, device: str = "cpu", progress: bool | None = N
     ``layout``: a :class:`~warpsonar.layout.TileLayout` (or ``"auto"``) to run on tiles
     (:class:`~warpsonar.tiled.TiledSimulation`); its text goes into the file's attributes.
     """
+    if quick and layout is not None and not (isinstance(layout, str) and layout == "auto"):
+        raise SceneError("--quick halves the scene's [grid] resolution, but a tile layout file sets every "
+                         "tile's spacing itself: run it without --quick, or with --tiles auto (which follows "
+                         "the scene's resolution)")
     if quick:
         scene = quick_scene(scene)
     extra = {"quick": bool(quick)}
