@@ -149,11 +149,17 @@ def tiled_energy(ts) -> float:
         t, M = st.tile, st.tile.halo
         a, b = fields[k][0][M:-M, M:-M], fields[k][1][M:-M, M:-M]
         kt = st.kt.numpy()
-        kin = np.sum(((b - a) ** 2 / np.where(kt > 0, kt, 1.0))[fa.node > 0])
-        signs = [s if s != 0 else 1.0 for s in st._sign_list]      # interface sides: never read (θ = 0)
+        sg = st._sign_list
+        # rigid sides (tiles of one spacing and order only): the trapezoid's ½ on their nodes and
+        # on the faces along them, as discrete_energy
+        wrow = np.where(np.array([sg[0] > 0] + [False] * (t.shape[0] - 2) + [sg[1] > 0]), 0.5, 1.0)
+        wcol = np.where(np.array([sg[2] > 0] + [False] * (t.shape[1] - 2) + [sg[3] > 0]), 0.5, 1.0)
+        wn = wrow[:, None] * wcol[None, :]
+        kin = np.sum((wn * (b - a) ** 2 / np.where(kt > 0, kt, 1.0))[fa.node > 0])
+        signs = [s if s != 0 else 1.0 for s in sg]      # interface sides: read only by faces not counted
         ga, gb = staggered_gradient(a, t.order, signs), staggered_gradient(b, t.order, signs)
         zc = fa.z_count[:, None] if fa.z_count is not None else 1.0    # a copy edge's faces: counted once
-        pot = (np.sum(st.medium.bx / t.dx ** 2 * ga[0] * gb[0])
-               + np.sum(zc * st.medium.bz / t.dz ** 2 * ga[1] * gb[1]))
+        pot = (np.sum(wrow[:, None] * st.medium.bx / t.dx ** 2 * ga[0] * gb[0])
+               + np.sum(zc * wcol[None, :] * st.medium.bz / t.dz ** 2 * ga[1] * gb[1]))
         e += t.dx * t.dz * (kin + pot)
     return 0.5 * e

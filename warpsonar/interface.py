@@ -463,10 +463,6 @@ def stack_coupling(tiles, side_kinds, nb: int = 4, q: int = 5, qt: int = 5,
     ``top_bottom`` the kinds of the scene's sides ("pressure-release", "absorbing"; the
     outer edge of an absorbing layer is p = 0): the interpolation mirrors at them as the p
     ghosts do, and nodes held at p = 0 never enter a map."""
-    if any(k == "rigid" for k in side_kinds):
-        raise ValueError("a rigid left or right side with several tiles is not supported: the interface's "
-                         "interpolation and its transpose need p = 0 there; make it \"absorbing\" or "
-                         "\"pressure-release\"")
     from .interpolation import MIRROR_SIGN
     from .tiling import Tile
 
@@ -492,6 +488,10 @@ def stack_coupling(tiles, side_kinds, nb: int = 4, q: int = 5, qt: int = 5,
             coarse, fine = k + 1, k
         nc = closure(r, tiles[coarse].order, tiles[fine].order, nb, q)
         edges.append(Edge(k, k + 1, coarse, fine, r, nc))
+    if any(k == "rigid" for k in side_kinds) and not all(e.copy for e in edges):
+        raise ValueError("a rigid left or right side with tiles of different spacings or orders is not "
+                         "supported: the interface's interpolation and its transpose need p = 0 there; make it "
+                         "\"absorbing\" or \"pressure-release\" (tiles of one spacing and order may have one)")
     # each tile must hold its edges' tables (and its stencil's reach) before any other side
     for e in edges:
         if e.copy:

@@ -161,6 +161,18 @@ def _stack(hc, oc, r, of, zi, D, L=0.048, sides="pressure-release", fine_seabed=
     return scene, {}, lay
 
 
+def _thin_copy(quick):
+    """Three order-8 tiles of one spacing (copy edges), the middle one 8 cells thick (the least a
+    copy of 7 rows each way allows), closed, random c: (scene, kw, layout)."""
+    from .layout import parse_layout
+
+    scene = _box(8, n=(39, 40), courant=0.9, water=_random_water((39, 40), seed=8))
+    z = (0.0, 0.016, 0.024, 0.04)
+    lay = parse_layout("".join(f"[[tile]]\nname = 't{k}'\nx = [0.0, 0.039]\nz = [{z[k]!r}, {z[k + 1]!r}]\n"
+                               f"dx = 1e-3\norder = 8\n" for k in range(3)))
+    return scene, {}, lay
+
+
 def _unstable(quick):
     """Uniform c: the CFL bound is sharp there (with a random c, 1.05 x the bound of its fastest
     node can still be stable)."""
@@ -193,6 +205,9 @@ CASES: tuple[StabilityCase, ...] = (
                   "use a smaller refinement ratio (2 to 4) between neighbouring tiles"),
     StabilityCase("tiles-thin-band", "a fine band as thin as the coarse halo it holds (12 mm: order 8 at 3 mm over order 2 at 1 mm)",
                   lambda quick: _stack(3e-3, 8, 3, 2, 0.06, 0.072), 50_000, 5_000, True,
+                  "make the thin tile thicker"),
+    StabilityCase("tiles-thin-copy", "three order-8 tiles of one spacing at copy edges, the middle one 8 cells "
+                  "thick (the least its copies allow), closed, random c", _thin_copy, 50_000, 5_000, True,
                   "make the thin tile thicker"),
     StabilityCase("tiles-absorbing-across-interface", "absorbing sides and bottom crossing a 1:3 interface, "
                   "meeting the pressure-release surface at the corners, a pulse",

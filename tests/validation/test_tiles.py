@@ -81,13 +81,13 @@ def test_the_coupled_limit_is_not_below_the_tiles_own(hc, oc, r, of):
     assert COUPLING_MARGIN < 1.0
 
 
-@pytest.mark.parametrize("order", [4, 8])
-def test_tiles_of_one_spacing_and_order_are_the_single_tile(order):
+@pytest.mark.parametrize("order, sides", [(4, "absorbing"), (8, "absorbing"), (4, "rigid")])
+def test_tiles_of_one_spacing_and_order_are_the_single_tile(order, sides):
     """Four tiles at 1 mm and one order (copy edges: 2·halo − 1 rows each way), absorbing sides
-    and bottom crossing every edge, a fluid seabed in the last tile, float32, one and two
-    workers: bit-identical to the scene on one tile (the variable-density operator)."""
+    and bottom crossing every edge (or rigid sides), a fluid seabed in the last tile, float32,
+    one and two workers: bit-identical to the scene on one tile (the variable-density operator)."""
     sc = Scene(domain=Domain((0.0, 0.048), (0.0, 0.12)), water=Water(1500.0),
-               boundary=Boundary(top="pressure-release", bottom="absorbing", left="absorbing", right="absorbing"),
+               boundary=Boundary(top="pressure-release", bottom="absorbing", left=sides, right=sides),
                seabed=SeabedSpec(FlatSeabed(0.1), kind="fluid", sediment=Fluid(1700.0, 1900.0)),
                sources=(PointSource((0.021, 0.03), Ricker(75e3), "s"),),
                receivers=(Receiver((0.03, 0.02), "a"), Receiver((0.017, 0.06), "b"), Receiver((0.025, 0.105), "c")),
