@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .errors import SceneError
 from .interpolation import point_stencil
 from .stencils import cfl_limit
 from .tiling import Tile, single_tile
@@ -306,7 +307,12 @@ def plan_layout(scene, layout, device: str = "cpu", calibrate: bool = True) -> P
                 "interface: band fill and scatter (gathers, one thread per node)",)
     left_out = ("the constant-density update: every tile of a stack uses the flux form",)
     notes = (f"interface maps: {maps / 2 ** 20:.2f} MiB",) + tuple(f"interface: {e}" for e in edges)
-    rate, how = (_calibrate_layout(scene, tiles, dt, device, cells) if calibrate else (None, ""))
+    rate, how = None, ""
+    if calibrate:
+        try:
+            rate, how = _calibrate_layout(scene, tiles, dt, device, cells)
+        except SceneError as exc:          # a scene whose miniature cannot be built: say so, plan on
+            notes += (f"no run-time estimate: the layout's miniature could not be built ({exc})",)
     return Plan(tiles=tuple(tplans), dt=dt, steps=steps, dtype=g.dtype, kernels=kernels, left_out=left_out,
                 device_bytes=total, cell_updates=cells * steps, cell_updates_per_simulated_second=cells / dt,
                 calibrated_mcells_per_second=rate, calibration=how, notes=notes)

@@ -42,7 +42,7 @@ from .workers import StepPool
 log = logging.getLogger("warpsonar")
 
 #: The largest ``courant`` a tiled run takes: Δt at most this fraction of the smallest of the
-#: tiles' own bounds. The coupled operator's measured limit lies above that bound (by 0.1–0.3 %,
+#: tiles' own bounds. The coupled operator's measured limit lies above that bound (by 0.06–0.13 %,
 #: :func:`coupled_time_step_limit`); the margin covers the layouts and media not measured.
 COUPLING_MARGIN = 0.9
 
