@@ -90,4 +90,10 @@ def test_plan_of_a_tile_layout_counts_what_the_tiled_run_allocates():
     assert "estimated run time" in timed.format()
     same = parse_layout("[[tile]]\nx = [0.0, 0.048]\nz = [0.0, 0.05]\ndx = 1e-3\norder = 4\n"
                         "[[tile]]\nx = [0.0, 0.048]\nz = [0.05, 0.096]\ndx = 1e-3\norder = 4\n")
-    assert "a copy of 3 rows each way" in plan_layout(scene, same, calibrate=False).format()
+    copied = plan_layout(scene, same, calibrate=False)
+    assert "a copy of 3 rows each way" in copied.format()
+    ts = TiledSimulation(scene, same)
+    try:
+        assert copied.device_bytes == ts.device_bytes() and copied.steps == ts.steps
+    finally:
+        ts.close()
