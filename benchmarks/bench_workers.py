@@ -10,7 +10,9 @@ phases of a step (docs/numerics.md). This script times, in one run and interleav
 * the shipped tiled layouts of ``examples/scenes/seabed_column.toml`` (``--layouts``).
 
 Each case: ``--steps`` steps after a warm-up, median of ``--repeat``; ms per step and the
-ratio one thread / two threads. It prints a markdown table and, with ``--out``, writes the
+ratio one thread / two threads. First, the cost of one meeting of two workers: the native
+barrier inside the replayed graphs (a pool of two workers whose step is 100 empty phases)
+against Python's ``threading.Barrier``. It prints a markdown table and, with ``--out``, writes the
 table (``.md``) and every run (``.json``) next to each other. The crossover it finds is what
 :data:`warpsonar.stepper.CELLS_PER_THREAD` is set from.
 
@@ -66,6 +68,36 @@ def seconds_per_step(make, steps: int) -> tuple[float, int, int]:
         sim.close()
 
 
+def barrier_costs(steps: int = 200, phases: int = 101) -> tuple[float, float]:
+    """(µs per native barrier, µs per ``threading.Barrier`` wait) for two workers."""
+    import threading
+
+    import warp as wp
+
+    from warpsonar.workers import StepPool
+
+    pool = StepPool([[[[] for _ in range(phases)]] * 2 for _ in range(2)], wp.get_device("cpu"))
+    try:
+        pool.run(0, 10)
+        t0 = time.perf_counter()
+        pool.run(0, steps)
+        native = (time.perf_counter() - t0) / (steps * (phases - 1)) * 1e6
+    finally:
+        pool.close()
+    b, n = threading.Barrier(2), 2000
+
+    def meet():
+        for _ in range(n):
+            b.wait()
+
+    other = threading.Thread(target=meet)
+    t0 = time.perf_counter()
+    other.start()
+    meet()
+    other.join()
+    return native, (time.perf_counter() - t0) / n * 1e6
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--sizes", default="60,100,150,200,300,500,800")
@@ -88,6 +120,9 @@ def main(argv=None):
         lay = load_layout(ROOT / path)
         cases.append((f"seabed_column on {pathlib.Path(path).stem}",
                       lambda t, lay=lay: TiledSimulation(column, lay, threads=t, check_interval=0)))
+    costs = [barrier_costs() for _ in range(a.repeat)]
+    native, python = (statistics.median(c[k] for c in costs) for k in (0, 1))
+    print(f"two workers meet in {native:.2f} us at the native barrier, {python:.1f} us at threading.Barrier", flush=True)
     rows, runs = [], []
     for name, make in cases:
         times = {1: [], 2: []}
@@ -108,7 +143,9 @@ def main(argv=None):
     for r in rows:
         two = f"{r['ms_2']:.3f}" + ("" if r["threads_used"] == 2 else f" ({r['threads_used']} used)")
         lines.append(f"| {r['case']} | {r['cells']} | {r['ms_1']:.3f} | {two} | {r['ratio']:.2f} |")
-    lines += ["", f"machine: {machine}; {a.steps} steps after 20, median of {a.repeat}, float32, interleaved"]
+    lines += ["", f"two workers meet in {native:.2f} µs at the native barrier (kernels/barrier.py), "
+              f"{python:.1f} µs at Python's threading.Barrier",
+              "", f"machine: {machine}; {a.steps} steps after 20, median of {a.repeat}, float32, interleaved"]
     text = "\n".join(lines)
     print(text)
     if a.out:
@@ -116,6 +153,7 @@ def main(argv=None):
         out.parent.mkdir(parents=True, exist_ok=True)
         out.with_suffix(".md").write_text(text + "\n")
         out.with_suffix(".json").write_text(json.dumps(dict(machine=machine, steps=a.steps, repeat=a.repeat,
+                                                            barrier_us=native, python_barrier_us=python,
                                                             rows=runs), indent=1))
 
 
