@@ -25,13 +25,9 @@ usage:
 from __future__ import annotations
 
 import argparse
-import json
-import os
 import pathlib
-import platform
 import statistics
 import sys
-import time
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -42,6 +38,8 @@ from warpsonar.scene import (Boundary, Domain, GridSpec, OutputSpec, PointSource
 from warpsonar.signals import Ricker  # noqa: E402
 from warpsonar.simulation import Simulation  # noqa: E402
 from warpsonar.tiled import TiledSimulation  # noqa: E402
+
+from bench_workers import machine, seconds_per_step, write_results  # noqa: E402
 
 H = 1e-3
 
@@ -61,21 +59,11 @@ def stack(width: float, depth: float, n: int, order: int):
                                 for k in range(n)))
 
 
-def seconds_per_step(sc, lay, threads: int, steps: int) -> tuple[float, int]:
-    """(s per step, cells) on a layout; ``lay`` "flux" or "pressure": one tile, that operator."""
+def run(sc, lay, threads: int):
+    """The run of a layout; ``lay`` "flux" or "pressure": one tile with that operator."""
     if isinstance(lay, str):
-        sim = Simulation(sc, threads=threads, check_interval=0, variable_density=(lay == "flux") or None)
-        advance, cells = sim.stepper.advance, sim.tile.cells
-    else:
-        sim = TiledSimulation(sc, lay, threads=threads, check_interval=0)
-        advance, cells = sim.advance, sim.cells
-    try:
-        advance(20)
-        t0 = time.perf_counter()
-        advance(steps)
-        return (time.perf_counter() - t0) / steps, cells
-    finally:
-        sim.close()
+        return Simulation(sc, threads=threads, check_interval=0, variable_density=(lay == "flux") or None)
+    return TiledSimulation(sc, lay, threads=threads, check_interval=0)
 
 
 def main(argv=None):
@@ -102,7 +90,7 @@ def main(argv=None):
         for _ in range(a.repeat):
             for t in threads:
                 for n in counts:
-                    s, cells[n] = seconds_per_step(sc, lays[n], t, a.steps)
+                    s, _, cells[n] = seconds_per_step(lambda: run(sc, lays[n], t), a.steps)
                     times[n, t].append(s)
         for t in threads:
             base = statistics.median(times["flux", t])
@@ -111,20 +99,16 @@ def main(argv=None):
                 rows.append(dict(order=order, threads=t, tiles=n, cells=cells[n], ms=m * 1e3,
                                  ratio=m / base, runs=times[n, t]))
                 print(f"order {order}, {t} thread(s), {n} tiles: {m * 1e3:.3f} ms/step, x{m / base:.3f}", flush=True)
-    machine = f"{platform.node()} ({platform.machine()}), {os.cpu_count()} cores, Python {platform.python_version()}"
     name = lambda n: "1 (constant density)" if n == "pressure" else "1 (flux form)" if n == "flux" else str(n)
     lines = ["| order | threads | tiles | cells | ms/step | / one tile, flux form |", "|---|---|---|---|---|---|"]
     lines += [f"| {r['order']} | {r['threads']} | {name(r['tiles'])} | {r['cells']} | {r['ms']:.3f} | {r['ratio']:.3f} |"
               for r in rows]
     lines += ["", f"domain {a.width:g} x {depth:g} m at 1 mm, float32; {a.steps} steps after 20, median of "
-              f"{a.repeat}, interleaved; machine: {machine}"]
+              f"{a.repeat}, interleaved; machine: {machine()}"]
     text = "\n".join(lines)
     print(text)
     if a.out:
-        out = pathlib.Path(a.out)
-        out.parent.mkdir(parents=True, exist_ok=True)
-        out.with_suffix(".md").write_text(text + "\n")
-        out.with_suffix(".json").write_text(json.dumps(dict(machine=machine, rows=rows, args=vars(a)), indent=1))
+        write_results(a.out, text, dict(machine=machine(), rows=rows, args=vars(a)))
 
 
 if __name__ == "__main__":

@@ -68,6 +68,19 @@ def seconds_per_step(make, steps: int) -> tuple[float, int, int]:
         sim.close()
 
 
+def machine() -> str:
+    """The machine line of the benchmarks' tables."""
+    return f"{platform.node()} ({platform.machine()}), {os.cpu_count()} cores, Python {platform.python_version()}"
+
+
+def write_results(path, text: str, record: dict):
+    """``text`` to PATH.md and ``record`` to PATH.json (folders made as needed)."""
+    out = pathlib.Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.with_suffix(".md").write_text(text + "\n")
+    out.with_suffix(".json").write_text(json.dumps(record, indent=1))
+
+
 def barrier_costs(steps: int = 200, phases: int = 101) -> tuple[float, float]:
     """(µs per native barrier, µs per ``threading.Barrier`` wait) for two workers."""
     import threading
@@ -138,23 +151,18 @@ def main(argv=None):
         rows.append(row)
         runs.append(row)
         print(f"{name}: {m1 * 1e3:.3f} ms 1 thread, {m2 * 1e3:.3f} ms {used[2]} threads, x{m1 / m2:.2f}", flush=True)
-    machine = f"{platform.node()} ({platform.machine()}), {os.cpu_count()} cores, Python {platform.python_version()}"
     lines = ["| case | cells | 1 thread (ms/step) | 2 threads (ms/step) | 1 / 2 |", "|---|---|---|---|---|"]
     for r in rows:
         two = f"{r['ms_2']:.3f}" + ("" if r["threads_used"] == 2 else f" ({r['threads_used']} used)")
         lines.append(f"| {r['case']} | {r['cells']} | {r['ms_1']:.3f} | {two} | {r['ratio']:.2f} |")
     lines += ["", f"two workers meet in {native:.2f} µs at the native barrier (kernels/barrier.py), "
               f"{python:.1f} µs at Python's threading.Barrier",
-              "", f"machine: {machine}; {a.steps} steps after 20, median of {a.repeat}, float32, interleaved"]
+              "", f"machine: {machine()}; {a.steps} steps after 20, median of {a.repeat}, float32, interleaved"]
     text = "\n".join(lines)
     print(text)
     if a.out:
-        out = pathlib.Path(a.out)
-        out.parent.mkdir(parents=True, exist_ok=True)
-        out.with_suffix(".md").write_text(text + "\n")
-        out.with_suffix(".json").write_text(json.dumps(dict(machine=machine, steps=a.steps, repeat=a.repeat,
-                                                            barrier_us=native, python_barrier_us=python,
-                                                            rows=runs), indent=1))
+        write_results(a.out, text, dict(machine=machine(), steps=a.steps, repeat=a.repeat, barrier_us=native,
+                                         python_barrier_us=python, rows=runs))
 
 
 if __name__ == "__main__":

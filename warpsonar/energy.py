@@ -84,6 +84,15 @@ def _weights(shape, signs) -> np.ndarray:
     return w
 
 
+def _side_weights(shape, signs) -> tuple[np.ndarray, np.ndarray]:
+    """(per row, per column) ½ on the node rows and columns of rigid sides (σ > 0), else 1:
+    the trapezoid weights of the faces that lie along such a side."""
+    nz1, nx1 = shape
+    wrow = np.where(np.array([signs[0] > 0] + [False] * (nz1 - 2) + [signs[1] > 0]), 0.5, 1.0)
+    wcol = np.where(np.array([signs[2] > 0] + [False] * (nx1 - 2) + [signs[3] > 0]), 0.5, 1.0)
+    return wrow, wcol
+
+
 def discrete_energy(stepper) -> float:
     """E^{n+½} of a :class:`~warpsonar.stepper.TileStepper`'s current state (see the module
     docstring). Raises ValueError for a tile with absorbing layers or lossy media."""
@@ -109,9 +118,7 @@ def discrete_energy(stepper) -> float:
     kin = np.sum(np.where(live, w * (b - a) ** 2 / np.where(live, K, 1.0), 0.0)) / dt ** 2
     ga = staggered_gradient(a, t.order, signs, med.x_reach, med.z_reach)
     gb = staggered_gradient(b, t.order, signs, med.x_reach, med.z_reach)
-    # faces along a rigid side lie on its mirror line: half weight, as its nodes
-    wrow = np.where(np.array([signs[0] > 0] + [False] * (t.shape[0] - 2) + [signs[1] > 0]), 0.5, 1.0)
-    wcol = np.where(np.array([signs[2] > 0] + [False] * (t.shape[1] - 2) + [signs[3] > 0]), 0.5, 1.0)
+    wrow, wcol = _side_weights(t.shape, signs)     # faces along a rigid side: half weight, as its nodes
     pot = (np.sum(wrow[:, None] * med.bx / t.dx ** 2 * ga[0] * gb[0])
            + np.sum(wcol[None, :] * med.bz / t.dz ** 2 * ga[1] * gb[1]))
     return 0.5 * (kin + pot)
@@ -152,8 +159,7 @@ def tiled_energy(ts) -> float:
         sg = st._sign_list
         # rigid sides (tiles of one spacing and order only): the trapezoid's ½ on their nodes and
         # on the faces along them, as discrete_energy
-        wrow = np.where(np.array([sg[0] > 0] + [False] * (t.shape[0] - 2) + [sg[1] > 0]), 0.5, 1.0)
-        wcol = np.where(np.array([sg[2] > 0] + [False] * (t.shape[1] - 2) + [sg[3] > 0]), 0.5, 1.0)
+        wrow, wcol = _side_weights(t.shape, sg)
         wn = wrow[:, None] * wcol[None, :]
         kin = np.sum((wn * (b - a) ** 2 / np.where(kt > 0, kt, 1.0))[fa.node > 0])
         signs = [s if s != 0 else 1.0 for s in sg]      # interface sides: read only by faces not counted

@@ -33,7 +33,7 @@ log = logging.getLogger("warpsonar")
 class StepPool:
     """Replays ``programs[worker][parity]`` (lists of phases of recorded launches) per step."""
 
-    def __init__(self, programs: list, device, capture: bool = True):
+    def __init__(self, programs: list, device):
         counts = {len(prog) for worker in programs for prog in worker}
         if len(counts) != 1:
             raise ValueError(f"every worker needs the same number of phases, got {sorted(counts)}")
@@ -57,7 +57,7 @@ class StepPool:
                     seq.extend(phase)
                 per.append(seq)
             self._flat.append(per)
-        self.graphs = self._capture() if capture else None
+        self.graphs = self._capture()
         self._parity, self._steps = 0, 0
         self._stop = False
         self._error = None
@@ -87,10 +87,6 @@ class StepPool:
             log.debug("graph capture unavailable (%s): replaying launches one by one", exc)
             return None
         return graphs
-
-    def flat(self, parity: int, worker: int = 0) -> list:
-        """One worker's launches of one step, barriers included, in replay order."""
-        return list(self._flat[worker][parity])
 
     def _replay(self, w: int, parity: int, steps: int):
         graphs = self.graphs[w] if self.graphs is not None else None
