@@ -7,10 +7,11 @@ source and a receiver in it), float32. Its domain is ``--width`` wide and ``--ti
 cells each (``--counts``, N dividing the maximum); one tile runs with both operators, the
 constant-density one that a one-tile scene of uniform water takes and the variable-density
 (flux) one that every tile of a stack takes, and the ratios are to the latter. Tiles of one spacing and order meet at copy
-edges (docs/tiles.md): each tile also computes 2·halo − 1 ghost rows per edge, copied from
-its neighbour each step, so a stack has that many more cells; the tiled result is the one
-tile's, bit for bit (tests/validation/test_tiles.py). The per-step cost beyond those rows is
-the tiles' own launches (captured in one graph per worker) and the row copies.
+edges (docs/tiles.md): each tile also holds 2·halo − 1 ghost rows per edge, copied from its
+neighbour each step (the ``cells`` column counts them); its update skips them and its fluxes
+reach only the halo's rows into them. The tiled result is the one tile's, bit for bit
+(tests/validation/test_tiles.py). The per-step cost beyond one tile's is those fluxes, the
+tiles' own launches (captured in one graph per worker) and the row copies.
 
 Each configuration: ``--steps`` steps after 20, median of ``--repeat``, configurations
 interleaved within each repeat; 1 and 2 threads. Prints a markdown table (ms per step, the
@@ -100,7 +101,7 @@ def main(argv=None):
                                  ratio=m / base, runs=times[n, t]))
                 print(f"order {order}, {t} thread(s), {n} tiles: {m * 1e3:.3f} ms/step, x{m / base:.3f}", flush=True)
     name = lambda n: "1 (constant density)" if n == "pressure" else "1 (flux form)" if n == "flux" else str(n)
-    lines = ["| order | threads | tiles | cells | ms/step | / one tile, flux form |", "|---|---|---|---|---|---|"]
+    lines = ["| order | threads | tiles | cells (with ghost rows) | ms/step | / one tile, flux form |", "|---|---|---|---|---|---|"]
     lines += [f"| {r['order']} | {r['threads']} | {name(r['tiles'])} | {r['cells']} | {r['ms']:.3f} | {r['ratio']:.3f} |"
               for r in rows]
     lines += ["", f"domain {a.width:g} x {depth:g} m at 1 mm, float32; {a.steps} steps after 20, median of "

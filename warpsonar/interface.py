@@ -366,6 +366,7 @@ class StackCoupling:
     fills: list[Gather]
     scatters: list[Gather]
     own_rows: tuple[slice, ...]   # the rows each tile owns (band and dead rows excluded)
+    update_rows: tuple = ()       # (lo, hi) per tile: the node rows its update computes (not a copy's ghost rows)
     buffers: tuple = ()           # shapes of the intermediate arrays; index len(tiles) + k
     edge_maps: tuple = ()         # the same maps per edge in separable form (the CPU form)
     copy_maps: tuple = ()         # the copy edges' row copies (the CPU form; their gathers are in fills)
@@ -714,6 +715,11 @@ def stack_coupling(tiles, side_kinds, nb: int = 4, q: int = 5, qt: int = 5,
         keep = ~(fa.band | fa.dead)
         idx = np.nonzero(keep)[0]
         own.append(slice(int(idx[0]), int(idx[-1]) + 1))
+    updated = []                               # a copy's ghost rows are filled, never updated
+    for k, t in enumerate(new):
+        lo = ext_top[k] if any(e.copy and e.lower == k for e in edges) else 0
+        hi = t.nz - ext_bot[k] if any(e.copy and e.upper == k for e in edges) else t.nz + 1
+        updated.append((lo, hi))
     return StackCoupling(tiles=tuple(new), edges=tuple(edges), factors=tuple(factors), fills=fills,
-                         scatters=scatters, own_rows=tuple(own), buffers=tuple(buffers),
+                         scatters=scatters, own_rows=tuple(own), update_rows=tuple(updated), buffers=tuple(buffers),
                          edge_maps=tuple(edge_maps), copy_maps=tuple(copy_maps))

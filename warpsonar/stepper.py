@@ -93,14 +93,24 @@ class TileStepper:
     """A tile's device arrays and the prepared launches of a time step. ``threads``: CPU
     workers sharing the update's rows (default :func:`default_threads`). ``pool=False`` builds
     the programs of the workers (``programs``) without a pool to run them: a tiled run
-    composes its tiles' programs into one pool."""
+    composes its tiles' programs into one pool. ``rows``: the node rows [lo, hi) that hold
+    unknowns (a variable-density tile only); the rows outside are a copy edge's ghost rows,
+    which a neighbour fills every step, so the update leaves them alone and computes the
+    fluxes only within the stencil's reach of the unknowns (default: every row)."""
 
     def __init__(self, tile, boundary, sound_speed, dt: float, n_samples: int,
                  sources: SourceOperator | None, receivers: tuple[PointStencil, ...],
                  dtype: str = "float32", device: str = "cpu", threads: int | None = None,
                  form: str | None = None, layers: dict | None = None, seabed_rows: np.ndarray | None = None,
-                 medium=None, face_layers: dict | None = None, pool: bool = True):
+                 medium=None, face_layers: dict | None = None, pool: bool = True,
+                 rows: tuple[int, int] | None = None):
         self.tile, self.dt, self.dtype = tile, dt, dtype
+        nz1 = tile.shape[0]
+        lo, hi = (0, nz1) if rows is None else (int(rows[0]), int(rows[1]))
+        if not 0 <= lo < hi <= nz1 or (rows is not None and medium is None):
+            raise ValueError(f"rows = {rows} must be a range [lo, hi) within the tile's {nz1} node rows, "
+                             "and only for a variable-density tile")
+        self.rows = (lo, hi)
         self.medium = medium
         self.device = wp.get_device(device)
         self.n_samples = n_samples
@@ -376,11 +386,14 @@ class TileStepper:
         rec = lambda kern, dim, inputs: wp.launch(kern, dim=dim, inputs=inputs, device=dev, record_cmd=True)
         self._sample, self._fill, self._inject, self._mask = [], [], [], []
         cell = self.form == "cell"
-        split = self._row_split(nz1, D.band, margin=1) if not cell else [0, nz1]
+        lo, hi = self.rows
+        M = tile.halo
+        split = self._row_split(nz1, D.band, margin=1) if not cell else [lo, hi]
         nthreads = len(split) - 1
+        # the fluxes' rows: the faces of the unknowns' divergences, j − M + ½ … j + M − ½
+        fsplit = [max(0, lo - M)] + split[1:-1] + [min(nz1, hi + M - 1)]
         per_worker = [[None, None] for _ in range(nthreads)]
         face_sign = [-sg for sg in self._sign_list]                  # flux mirror: −σ of p's
-        M = tile.halo
         for parity, (cur, prev) in enumerate(((self.p, self.q), (self.q, self.p))):
             self._sample.append(rec(pk["sample_receivers"], self.n_receivers,
                                     [cur, self._rec_rows, self._rec_cols, self._rec_w, self.clock, self.record]))
@@ -390,15 +403,17 @@ class TileStepper:
                 self._fill.append(rec(self._mirror.sides, 4, [cur, self._signs, nz1, nx1]))
             for w in range(nthreads):
                 r0, r1 = split[w], split[w + 1]
+                f0, f1 = fsplit[w], fsplit[w + 1]
                 if cell:
-                    flux = [rec(D.flux_cell, (nz1, nx1), [cur, self.fx, self.fz, self.bx, self.bz, nz1, nx1])]
-                    upd = [rec(D.update_cell, (nz1, nx1), [cur, prev, self.fx, self.fz, self.kt, self.xi,
-                                                           self.w_relax, self.decay, nz1, nx1])]
+                    flux = [rec(D.flux_cell, (f1 - f0, nx1), [cur, self.fx, self.fz, self.bx, self.bz, f0, nz1, nx1])]
+                    upd = [rec(D.update_cell, (r1 - r0, nx1), [cur, prev, self.fx, self.fz, self.kt, self.xi,
+                                                               self.w_relax, self.decay, r0, nz1, nx1])]
                 else:
-                    b0, b1 = r0 // D.band, -(-r1 // D.band)
-                    flux = [rec(D.flux_rows, b1 - b0, [cur, self.fx, self.fz, self.bx, self.bz, b0, nz1, nx1])]
-                    upd = [rec(D.update_rows, b1 - b0, [cur, prev, self.fx, self.fz, self.kt, self.xi,
-                                                        self.w_relax, self.decay, b0, nz1, nx1])]
+                    bands = lambda a, b: -(-(b - a) // D.band)
+                    flux = [rec(D.flux_rows, bands(f0, f1), [cur, self.fx, self.fz, self.bx, self.bz,
+                                                              f0, f1, nz1, nx1])]
+                    upd = [rec(D.update_rows, bands(r0, r1), [cur, prev, self.fx, self.fz, self.kt, self.xi,
+                                                              self.w_relax, self.decay, r0, r1, nz1, nx1])]
                 faces, nodes = [], []
                 for st in self.strips:
                     fa, fb, fk, na, nb, nk = st.coef
@@ -425,10 +440,10 @@ class TileStepper:
                     if side >= 2:
                         ghosts.append(rec(D.ghost_faces, (M, r1 - r0), [self.fx, self.fz, side, self._np(sign),
                                                                         nz1, nx1, r0]))
-                    elif (side == 0 and r0 == 0) or (side == 1 and r1 == nz1):
+                    elif (side == 0 and f0 == 0) or (side == 1 and f1 == nz1):
                         ghosts.append(rec(D.ghost_faces, (M, nx1), [self.fx, self.fz, side, self._np(sign),
                                                                     nz1, nx1, 0]))
-                wall_f, wall_n = self._wall_launches(rec, cur, prev, r0, r1)
+                wall_f, wall_n = self._wall_launches(rec, cur, prev, f0, f1)
                 per_worker[w][parity] = [flux + faces + wall_f + ghosts, upd + nodes + wall_n]
             self._record_inject(rec, prev)
         self._finish_prepare(rec, per_worker)
@@ -473,15 +488,16 @@ class TileStepper:
         """Rows [split[w], split[w+1]) of each CPU worker: whole bands, and never a boundary
         inside a top or bottom absorbing strip (a strip's memory couples its rows; ``margin``
         more rows for the variable-density strips, whose first face lies outside them)."""
-        bands = -(-nz1 // band)
+        lo, hi = self.rows
+        bands = -(-(hi - lo) // band)
         top = max((s.n + margin for s in self.strips if s.side == "top"), default=0)
         bottom = max((s.n + margin for s in self.strips if s.side == "bottom"), default=0)
         for n in range(max(1, min(self._threads, bands)), 1, -1):
-            split = [min(int(round(k * bands / n)) * band, nz1) for k in range(n + 1)]
+            split = [min(lo + int(round(k * bands / n)) * band, hi) for k in range(n + 1)]
             inner = split[1:-1]
             if all(top <= r <= nz1 - bottom for r in inner) and len(set(split)) == n + 1:
                 return split
-        return [0, nz1]
+        return [lo, hi]
 
     def _pml_launches(self, rec, cur, prev, r0: int, r1: int) -> list:
         """Memory then apply launches of every strip, for the rows [r0, r1) (one parity)."""

@@ -256,7 +256,7 @@ class TiledSimulation:
             stp = TileStepper(t, sides[k], None, self.dt, self.n_samples,
                               SourceOperator(srcs, sig) if srcs else None, tuple(st for _, st in rec[k]),
                               dtype=g.dtype, device=self.device, threads=self.workers if split else 1, form=form,
-                              pool=False,
+                              pool=False, rows=cp.update_rows[k],
                               layers=layer_profiles(sc, t, self.dt, self.c_max),
                               medium=m, face_layers=layer_profiles(sc, t, self.dt, self.c_max, "faces"))
             kt = stp.kt.numpy()

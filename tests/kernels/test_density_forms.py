@@ -56,11 +56,14 @@ def divergence(p, bx, bz, order, sides):
 @pytest.mark.parametrize("dtype", ["float32", "float64"])
 @pytest.mark.parametrize("order", [2, 4, 8])
 @pytest.mark.parametrize("mechanisms", [0, 3])
-def test_cell_and_row_forms_are_bit_identical(order, dtype, mechanisms):
+@pytest.mark.parametrize("rows", [None, (5, 30)])
+def test_cell_and_row_forms_are_bit_identical(order, dtype, mechanisms, rows):
     """The CUDA form (one thread per node) and the CPU form (native row loops) compute the same
-    fluxes, update and relaxation memories bit for bit."""
+    fluxes, update and relaxation memories bit for bit, over every row or over a range of
+    rows that starts off a band's boundary (a copy edge's tile: the rows outside untouched)."""
     K = density_kernels(order, dtype, mechanisms)
     M, nz1, nx1 = order // 2, 37, 29
+    r0, r1 = rows or (0, nz1)
     npt = np.float32 if dtype == "float32" else np.float64
     rng = np.random.default_rng(order + mechanisms)
     L = max(mechanisms, 1)
@@ -74,15 +77,19 @@ def test_cell_and_row_forms_are_bit_identical(order, dtype, mechanisms):
         fz = wp.zeros((nz1 - 1 + 2 * M, nx1), dtype=a["p"].dtype, device="cpu")
         upd = [a["p"], a["q"], fx, fz, a["kt"], a["xi"], a["w"], a["decay"]]
         if form == "cell":
-            wp.launch(K.flux_cell, (nz1, nx1), [a["p"], fx, fz, a["bx"], a["bz"], nz1, nx1], device="cpu")
-            wp.launch(K.update_cell, (nz1, nx1), upd + [nz1, nx1], device="cpu")
+            wp.launch(K.flux_cell, (r1 - r0, nx1), [a["p"], fx, fz, a["bx"], a["bz"], r0, nz1, nx1], device="cpu")
+            wp.launch(K.update_cell, (r1 - r0, nx1), upd + [r0, nz1, nx1], device="cpu")
         else:
-            bands = -(-nz1 // K.band)
-            wp.launch(K.flux_rows, bands, [a["p"], fx, fz, a["bx"], a["bz"], 0, nz1, nx1], device="cpu")
-            wp.launch(K.update_rows, bands, upd + [0, nz1, nx1], device="cpu")
+            bands = -(-(r1 - r0) // K.band)
+            wp.launch(K.flux_rows, bands, [a["p"], fx, fz, a["bx"], a["bz"], r0, r1, nz1, nx1], device="cpu")
+            wp.launch(K.update_rows, bands, upd + [r0, r1, nz1, nx1], device="cpu")
         out[form] = [fx.numpy(), fz.numpy(), a["q"].numpy(), a["xi"].numpy()]
     for c, r in zip(out["cell"], out["rows"]):
         assert np.array_equal(c, r)
+    q = out["rows"][2]
+    outside = np.r_[0:M + r0, M + r1:nz1 + 2 * M]
+    assert np.array_equal(q[outside], data["q"].astype(npt)[outside])
+    assert not np.array_equal(q[M + r0:M + r1], data["q"].astype(npt)[M + r0:M + r1])
 
 
 def _random_medium(tile, rng, contrast):

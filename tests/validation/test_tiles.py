@@ -102,8 +102,12 @@ def test_tiles_of_one_spacing_and_order_are_the_single_tile(order, sides):
         if one is None:                      # Δt as the tiles take it (equal to 1e-15: another sum order)
             sim = Simulation(sc, variable_density=True, time_step=ts.dt)
             one = sim.run(progress=False)
+            rows_of_one = sim.stepper.tile.shape[0]
             sim.close()
             assert np.abs(one.receiver_pressure).max() > 0
+        # the updates skip the ghost rows: the rows they compute are the one tile's, once each
+        assert [st.rows for st in ts.steppers] == list(ts.coupling.update_rows)
+        assert sum(hi - lo for lo, hi in ts.coupling.update_rows) == rows_of_one
         r = ts.run(progress=False)
         ts.close()
         assert np.array_equal(r.receiver_pressure, one.receiver_pressure)

@@ -68,9 +68,11 @@ _FTZ_OFF = """
 class DensityKernels:
     """Every kernel of one specialisation (order, precision, relaxation mechanisms).
 
-    Interior passes: ``flux_cell`` over ``(nz1, nx1)``; ``flux_rows`` over bands
-    (args ``p, fx, fz, bx, bz, first_band, nz1, nx1``); ``update_cell`` over ``(nz1, nx1)``;
-    ``update_rows`` over bands (args ``p, q, fx, fz, kt, xi, w, decay, first_band, nz1, nx1``).
+    Interior passes, each over the node rows [row0, row1) it is given: ``flux_cell`` over
+    ``(row1 − row0, nx1)`` (args ``p, fx, fz, bx, bz, row0, nz1, nx1``); ``flux_rows`` over the
+    bands of ROW_BAND rows from row0 (args ``p, fx, fz, bx, bz, row0, row1, nz1, nx1``);
+    ``update_cell`` over ``(row1 − row0, nx1)`` (args ``p, q, fx, fz, kt, xi, w, decay, row0,
+    nz1, nx1``); ``update_rows`` over bands (args ``…, decay, row0, row1, nz1, nx1``).
     ``ghost_faces`` over ``(M, o1 - o0)`` for one side (args ``fx, fz, side, sign, nz1, nx1, o0``).
     Strips: ``psi_x``/``psi_z`` over the strip's faces, ``zeta_x``/``zeta_z`` over its nodes
     (CUDA form); ``*_rows``: the same as one native loop over the strip's rows [o0, o1) (x) or
@@ -291,8 +293,9 @@ def density_kernels(order: int, dtype: str = "float32", mechanisms: int = 0) -> 
 
     # ------------------------------------------------------------------ pass 1: fluxes
     def flux_cell(p: wp.array2d(dtype=T), fx: wp.array2d(dtype=T), fz: wp.array2d(dtype=T),
-                  bx: wp.array2d(dtype=T), bz: wp.array2d(dtype=T), nz1: int, nx1: int):
-        j, i = wp.tid()
+                  bx: wp.array2d(dtype=T), bz: wp.array2d(dtype=T), row0: int, nz1: int, nx1: int):
+        jj, i = wp.tid()
+        j = jj + row0
         r = j + M
         c = i + M
         if i < nx1 - 1:
@@ -313,17 +316,17 @@ def density_kernels(order: int, dtype: str = "float32", mechanisms: int = 0) -> 
     fnative = wp.func_native(_flux_snippet(order, c_type(dtype)))(named(flux_native, "flux_rows_native"))
 
     def flux_rows(p: wp.array2d(dtype=T), fx: wp.array2d(dtype=T), fz: wp.array2d(dtype=T),
-                  bx: wp.array2d(dtype=T), bz: wp.array2d(dtype=T), first_band: int, nz1: int, nx1: int):
-        b = wp.tid() + first_band
-        r0 = b * wp.static(ROW_BAND)
-        r1 = wp.min(r0 + wp.static(ROW_BAND), nz1)
+                  bx: wp.array2d(dtype=T), bz: wp.array2d(dtype=T), row0: int, row1: int, nz1: int, nx1: int):
+        r0 = row0 + wp.tid() * wp.static(ROW_BAND)
+        r1 = wp.min(r0 + wp.static(ROW_BAND), row1)
         fnative(p, fx, fz, bx, bz, r0, r1, nz1, nx1)
 
     # ------------------------------------------------------------------ pass 2: nodes
     def update_cell(p: wp.array2d(dtype=T), q: wp.array2d(dtype=T), fx: wp.array2d(dtype=T),
                     fz: wp.array2d(dtype=T), kt: wp.array2d(dtype=T), xi: wp.array3d(dtype=T),
-                    w: wp.array3d(dtype=T), decay: wp.array(dtype=T), nz1: int, nx1: int):
-        j, i = wp.tid()
+                    w: wp.array3d(dtype=T), decay: wp.array(dtype=T), row0: int, nz1: int, nx1: int):
+        jj, i = wp.tid()
+        j = jj + row0
         r = j + M
         c = i + M
         d = T(0.0)
@@ -345,10 +348,9 @@ def density_kernels(order: int, dtype: str = "float32", mechanisms: int = 0) -> 
 
     def update_rows(p: wp.array2d(dtype=T), q: wp.array2d(dtype=T), fx: wp.array2d(dtype=T),
                     fz: wp.array2d(dtype=T), kt: wp.array2d(dtype=T), xi: wp.array3d(dtype=T),
-                    w: wp.array3d(dtype=T), decay: wp.array(dtype=T), first_band: int, nz1: int, nx1: int):
-        b = wp.tid() + first_band
-        r0 = b * wp.static(ROW_BAND)
-        r1 = wp.min(r0 + wp.static(ROW_BAND), nz1)
+                    w: wp.array3d(dtype=T), decay: wp.array(dtype=T), row0: int, row1: int, nz1: int, nx1: int):
+        r0 = row0 + wp.tid() * wp.static(ROW_BAND)
+        r1 = wp.min(r0 + wp.static(ROW_BAND), row1)
         unative(p, q, fx, fz, kt, xi, w, decay, r0, r1, nz1, nx1)
 
     # ------------------------------------------------------------------ ghost faces
