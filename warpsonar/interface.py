@@ -433,6 +433,15 @@ def map_bytes(coupling: StackCoupling, itemsize: int, separable: bool) -> int:
     return n
 
 
+def _column_weights(nx: int, left: float, right: float) -> np.ndarray:
+    """The trapezoid's weights of a row's nx + 1 columns: ½ on a rigid side's column (mirror
+    sign +1), 1 elsewhere (a p = 0 side's column holds no unknown)."""
+    w = np.ones(nx + 1)
+    w[0] *= 0.5 if left > 0 else 1.0
+    w[-1] *= 0.5 if right > 0 else 1.0
+    return w
+
+
 def is_stack(tiles) -> bool:
     """Whether every tile spans the same x-range (a vertical stack of full-width tiles)."""
     x0 = {round(t.x[0], 12) for t in tiles}
@@ -489,10 +498,6 @@ def stack_coupling(tiles, side_kinds, nb: int = 4, q: int = 5, qt: int = 5,
             coarse, fine = k + 1, k
         nc = closure(r, tiles[coarse].order, tiles[fine].order, nb, q)
         edges.append(Edge(k, k + 1, coarse, fine, r, nc))
-    if any(k == "rigid" for k in side_kinds) and not all(e.copy for e in edges):
-        raise ValueError("a rigid left or right side with tiles of different spacings or orders is not "
-                         "supported: the interface's interpolation and its transpose need p = 0 there; make it "
-                         "\"absorbing\" or \"pressure-release\" (tiles of one spacing and order may have one)")
     # each tile must hold its edges' tables (and its stencil's reach) before any other side
     for e in edges:
         if e.copy:
@@ -665,10 +670,14 @@ def stack_coupling(tiles, side_kinds, nb: int = 4, q: int = 5, qt: int = 5,
                     nu[b, J] += wJ
         brow = np.array([(ef - b if top_edge else ef + b) + Mf for b in range(1, len(nc.band) + 1)])
         order = np.argsort(brow)                 # ascending rows: the gathers' summation order
+        # the scatter is the fill's adjoint in the energy's inner product: on a rigid side the
+        # trapezoid gives the side's column ½ (discrete_energy), so the transpose carries the
+        # column weights, w_f[i] / w_c[I] (2 where a fine column next to the side reaches it)
+        wf, wc = _column_weights(f.nx, left, right), _column_weights(nxc, left, right)
         PT = [dict() for _ in range(nxc + 1)]
         for i, taps in enumerate(P):
             for I, w in taps.items():
-                PT[I][i] = PT[I].get(i, 0.0) + w * mass
+                PT[I][i] = PT[I].get(i, 0.0) + w * mass * wf[i] / wc[I]
         ptr = lambda rows: np.concatenate([[0], np.cumsum([len(t) for t in rows])]).astype(np.int32)
         idx = lambda rows, off: np.array([k + off for t in rows for k in sorted(t)], dtype=np.int32)
         val = lambda rows: np.array([t[k] for t in rows for k in sorted(t)], dtype=float)
@@ -695,7 +704,7 @@ def stack_coupling(tiles, side_kinds, nb: int = 4, q: int = 5, qt: int = 5,
                     src = (crow[J - 1], I + Mc)
                     v = csign[J - 1] * w
                     a_c[tgt][src] = a_c[tgt].get(src, 0.0) + v
-                    at_c.setdefault(src, {})[tgt] = at_c.get(src, {}).get(tgt, 0.0) + v * mass
+                    at_c.setdefault(src, {})[tgt] = at_c.get(src, {}).get(tgt, 0.0) + v * mass * wf[i] / wc[I]
         for b in range(len(nc.band)):
             for i in range(0, f.nx + 1):
                 tgt = (int(brow[b]), i + Mf)

@@ -209,6 +209,10 @@ CASES: tuple[StabilityCase, ...] = (
     StabilityCase("tiles-thin-copy", "three order-8 tiles of one spacing at copy edges, the middle one 8 cells "
                   "thick (the least its copies allow), closed, random c", _thin_copy, 50_000, 5_000, True,
                   "make the thin tile thicker"),
+    StabilityCase("tiles-rigid-sides", "rigid left and right sides meeting a 1:2 interface (order 8 at 2 mm over "
+                  "order 4 at 1 mm), closed, random data",
+                  lambda quick: _stack(2e-3, 8, 2, 4, 0.06, 0.096, sides="rigid"), 50_000, 5_000, True,
+                  "make the sides pressure-release or absorbing"),
     StabilityCase("tiles-absorbing-across-interface", "absorbing sides and bottom crossing a 1:3 interface, "
                   "meeting the pressure-release surface at the corners, a pulse",
                   lambda quick: _stack(3e-3, 4, 3, 4, 0.054, 0.075, open_=True), 50_000, 5_000, False,

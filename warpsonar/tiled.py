@@ -25,7 +25,7 @@ from __future__ import annotations
 import logging
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from types import SimpleNamespace
 
 import numpy as np
@@ -248,6 +248,8 @@ class TiledSimulation:
         for owned, items in ((src, sc.sources), (rec, sc.receivers)):
             for i, item in enumerate(items):
                 k, st = place(cp, sides, item.position, g.interpolation, f"'{item.name}'")
+                if owned is src:               # W ü = −A u + f: a source's weights over its nodes' W
+                    st = replace(st, weights=st.weights / cp.factors[k].node[st.rows])
                 owned[k].append((i, st))
         self.steppers = []
         for k, (t, m) in enumerate(zip(self.tiles, media)):

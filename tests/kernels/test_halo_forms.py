@@ -39,7 +39,7 @@ def _random_fields(sims, seed):
             st.set_fields(p0, p1)
 
 
-@pytest.mark.parametrize("sides", ["pressure-release", "absorbing"])
+@pytest.mark.parametrize("sides", ["pressure-release", "absorbing", "rigid"])
 def test_separable_fill_and_scatter_match_the_gathers(sides):
     row, cell = (TiledSimulation(scene(sides), LAYOUT, form=f, check_interval=0) for f in (None, "cell"))
     assert row.steppers[0].form != "cell" and cell.steppers[0].form == "cell"

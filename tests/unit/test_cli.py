@@ -127,8 +127,8 @@ def test_run_on_tiles(tmp_path):
         assert f.attrs["tiles"] == 2 and "[[tile]]" in f.attrs["tile_layout"]
         assert np.abs(f["receivers/pressure"][...]).max() > 0
     (tmp_path / "rigid.toml").write_text(scene.replace('left = "absorbing"', 'left = "rigid"'))
-    bad = cli("run", "rigid.toml", "--tiles", "t.toml", "-o", "x.h5", cwd=tmp_path)
-    assert bad.returncode == 2 and "rigid left or right side" in bad.stderr and "Traceback" not in bad.stderr
+    rigid = cli("run", "rigid.toml", "--tiles", "t.toml", "-o", "x.h5", "--quiet", cwd=tmp_path)
+    assert rigid.returncode == 0, rigid.stderr         # a rigid side beside a blended edge
     quick = cli("run", "s.toml", "--tiles", "t.toml", "--quick", "-o", "q.h5", cwd=tmp_path)
     assert quick.returncode == 2 and "--quick halves the scene's [grid] resolution" in quick.stderr
     assert "Traceback" not in quick.stderr and not (tmp_path / "q.h5").exists()

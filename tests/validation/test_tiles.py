@@ -34,7 +34,10 @@ def random_start(ts, rng):
     """Random pⁿ = pⁿ⁻¹ on every tile's unknowns (0 on the band, edge rows and p = 0 sides)."""
     for st, fa in zip(ts.steppers, ts.coupling.factors):
         p0 = rng.standard_normal(st.tile.shape) * (fa.node > 0)[:, None]
-        p0[:, 0] = p0[:, -1] = 0.0
+        if st._sign_list[2] < 0:
+            p0[:, 0] = 0.0
+        if st._sign_list[3] < 0:
+            p0[:, -1] = 0.0
         p0[0] = p0[-1] = 0.0
         st.set_fields(p0, p0)
 
@@ -51,12 +54,16 @@ def test_a_single_tile_layout_is_the_core_solver():
     assert np.array_equal(a.receiver_pressure, b.receiver_pressure)
 
 
-@pytest.mark.parametrize("hc, oc, r, of", [(3e-3, 4, 3, 4), (2e-3, 8, 2, 4), (4e-3, 4, 4, 2), (3e-3, 6, 3, 8),
-                                           (1e-3, 8, 1, 8), (1e-3, 8, 1, 4)])
-def test_coupled_energy_is_conserved(hc, oc, r, of):
+@pytest.mark.parametrize("hc, oc, r, of, sides", [(3e-3, 4, 3, 4, "pressure-release"), (2e-3, 8, 2, 4, "pressure-release"),
+                                                  (4e-3, 4, 4, 2, "pressure-release"), (3e-3, 6, 3, 8, "pressure-release"),
+                                                  (1e-3, 8, 1, 8, "pressure-release"), (1e-3, 8, 1, 4, "pressure-release"),
+                                                  (3e-3, 4, 3, 4, "rigid"), (2e-3, 8, 2, 4, "rigid"),
+                                                  (4e-3, 4, 4, 2, "rigid"), (3e-3, 6, 3, 8, "rigid")])
+def test_coupled_energy_is_conserved(hc, oc, r, of, sides):
     """Random data in a closed box of a coarse over a fine tile, float64, 2000 steps (ratio 1:
-    a copy edge for one order, the blended interface for two)."""
-    ts = TiledSimulation(box(), stack(hc, oc, r, of), check_interval=0)
+    a copy edge for one order, the blended interface for two). Rigid left and right sides: the
+    scatter carries the trapezoid's column weights (without them the energy drifts 4e-4–3e-2)."""
+    ts = TiledSimulation(box(sides=sides), stack(hc, oc, r, of), check_interval=0)
     random_start(ts, np.random.default_rng(r + oc))
     ts.step()
     e0 = tiled_energy(ts)
@@ -66,13 +73,14 @@ def test_coupled_energy_is_conserved(hc, oc, r, of):
     ts.close()
 
 
-@pytest.mark.parametrize("hc, oc, r, of", [(3e-3, 4, 3, 4), (2e-3, 8, 2, 4), (4e-3, 4, 4, 2), (3e-3, 6, 3, 8),
-                                           (1e-3, 8, 1, 8)])
-def test_the_coupled_limit_is_not_below_the_tiles_own(hc, oc, r, of):
+@pytest.mark.parametrize("hc, oc, r, of, sides", [(3e-3, 4, 3, 4, "pressure-release"), (2e-3, 8, 2, 4, "pressure-release"),
+                                                  (4e-3, 4, 4, 2, "pressure-release"), (3e-3, 6, 3, 8, "pressure-release"),
+                                                  (1e-3, 8, 1, 8, "pressure-release"), (2e-3, 8, 2, 4, "rigid")])
+def test_the_coupled_limit_is_not_below_the_tiles_own(hc, oc, r, of, sides):
     """Power iteration on the coupled operator (3000 iterations, converged to 1e-6 here): the
     interface adds no mode above the tiles' own bounds, so Δt = courant × the smallest bound is
     stable for courant ≤ COUPLING_MARGIN (measured 1.0006–1.0013 × the bound)."""
-    sc = box()
+    sc = box(sides=sides)
     ts = TiledSimulation(sc, stack(hc, oc, r, of), check_interval=0)
     _, limits = weighted_media(sc, ts.coupling)
     ratio = coupled_time_step_limit(ts, iterations=3000) / min(limits)
@@ -111,6 +119,29 @@ def test_tiles_of_one_spacing_and_order_are_the_single_tile(order, sides):
         r = ts.run(progress=False)
         ts.close()
         assert np.array_equal(r.receiver_pressure, one.receiver_pressure)
+
+
+@pytest.mark.parametrize("sides", ["pressure-release", "rigid"])
+def test_a_source_in_the_blend_is_the_fine_runs(sides):
+    """A 12 kHz Ricker source one coarse cell above a 1:3 edge (3 mm order 4 over 1 mm order 4),
+    where the coarse nodes' interface weights W differ most from 1, receivers in the fine tile
+    by the side (pressure-release or rigid) and by the edge, 1980 steps: the traces of the
+    uniform 1 mm run to 0.1 % of their peak (measured 0.02–0.03 %). The source's weights are
+    divided by W (W ü = −A u + f); without that this source was 33 % too strong. (A receiver in
+    the coarse tile sees its 3 mm dispersion: 0.8 % 6 mm from the source.)"""
+    src = PointSource((0.006, 0.057), Ricker(12e3), "s")
+    recs = (Receiver((0.003, 0.075), "fine, by the side"), Receiver((0.024, 0.062), "fine, by the edge"))
+    sc = box(sides=sides, source=src, receivers=recs, duration=4e-4)
+    ts = TiledSimulation(sc, stack(3e-3, 4, 3, 4), check_interval=0)
+    assert ts.coupling.factors[0].node[ts.coupling.own_rows[0]].min() < 0.9      # the source's W is not 1
+    a = ts.run(progress=False)
+    ts.close()
+    sim = Simulation(sc, variable_density=True, time_step=ts.dt)
+    b = sim.run(progress=False)
+    sim.close()
+    peak = np.abs(b.receiver_pressure).max(axis=1)
+    assert peak.min() > 0
+    assert (np.abs(a.receiver_pressure - b.receiver_pressure).max(axis=1) / peak).max() <= 1e-3
 
 
 def test_a_copy_edge_refuses_a_tile_thinner_than_its_rows():
