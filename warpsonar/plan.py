@@ -108,12 +108,14 @@ def _stepper_bytes(sim_like) -> int:
 
 def _density_bytes(tile: Tile, it: int, medium) -> int:
     """Device bytes of a variable-density tile's own arrays (TileStepper._density_arrays and
-    _wall_lists): fluxes with ghost faces, face buoyancies, Kt, relaxation memories, walls."""
+    _wall_lists): fluxes with ghost faces, face buoyancies (and per row for the folded update),
+    Kt, relaxation memories, walls."""
     nz1, nx1 = tile.shape
     m = tile.halo
     L = medium.mechanisms
     total = it * (nz1 * (nx1 - 1 + 2 * m) + (nz1 - 1 + 2 * m) * nx1)           # fluxes
     total += it * (nz1 * (nx1 - 1) + (nz1 - 1) * nx1 + nz1 * nx1)               # B and Kt
+    total += it * 2 * nz1                                                         # the folded rows' B
     total += it * (2 * L * nz1 * nx1 + L) if L else it * 3                      # ξ, W, e (or stand-ins)
     if medium.x_reach is not None:
         total += 4 * (nz1 * (nx1 - 1 + 2 * m) + (nz1 - 1 + 2 * m) * nx1) + it * (m + 1) * m

@@ -165,12 +165,16 @@ class Simulation:
     variable_density: True runs the variable-density operator even where the scene does not
         need it (runs compared with each other, e.g. sidescan lines with and without an object,
         then share one discretisation); default: as the scene needs.
+    fold: the variable-density update folds its two passes into one stencil on the rows where
+        the buoyancy is constant (kernels/density.py; the same operator, to round-off). None:
+        for the orders where that measured faster (``stepper.FOLD_ORDERS``: 2, 4); True: any
+        order; False: the two passes everywhere (comparisons, benchmarks).
     """
 
     def __init__(self, scene, device: str = "cpu", tile: Tile | None = None, threads: int | None = None,
                  check_interval: int = 25, growth_limit: float = 1e3, form: str | None = None,
                  courant: float | None = None, allow_unstable: bool = False, averaging: str | None = None,
-                 time_step: float | None = None, variable_density: bool | None = None):
+                 time_step: float | None = None, variable_density: bool | None = None, fold: bool | None = None):
         from . import device as _device
 
         self.scene = scene
@@ -215,7 +219,8 @@ class Simulation:
                                    SourceOperator(src_st, self.source_signal) if src_st else None,
                                    rec_st, dtype=g.dtype, device=self.device, threads=threads, form=form,
                                    layers=self.layers, seabed_rows=self.seabed_rows, medium=self.medium,
-                                   face_layers=self._layers("faces") if self.medium is not None else None)
+                                   face_layers=self._layers("faces") if self.medium is not None else None,
+                                   fold=fold)
         self._initial_max = 0.0
         interval = scene.output.snapshot_interval
         self.snapshot_every = max(1, round(interval / self.dt)) if interval else 0

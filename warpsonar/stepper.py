@@ -26,6 +26,7 @@ from __future__ import annotations
 import logging
 import os
 from dataclasses import dataclass
+from types import SimpleNamespace
 
 import numpy as np
 import warp as wp
@@ -89,6 +90,24 @@ class SourceOperator:
     signals: np.ndarray            # [n_sources, n_samples], s(tₙ)
 
 
+#: The orders whose variable-density update folds by default where b is constant. Measured
+#: (benchmarks/bench_fold.py, the seabed column on a 2-core VM): a whole step 1.4–1.6× faster
+#: at order 4 on one thread; at orders 6 and 8 0.7–1.3×, within this machine's noise or slower
+#: (the kernel alone is 1.2–1.8× faster, but the fluxes next to the absorbing strips and the
+#: extra launches take it back on tiles of 10⁴–10⁵ nodes). ``fold=True`` folds any order.
+FOLD_ORDERS = (2, 4)
+
+
+def _runs(mask: np.ndarray, a: int, b: int):
+    """Maximal runs [start, stop) of equal ``mask`` within [a, b), with their value."""
+    out, start = [], a
+    for k in range(a + 1, b + 1):
+        if k == b or mask[k] != mask[start]:
+            out.append((start, k, bool(mask[start])))
+            start = k
+    return out
+
+
 class TileStepper:
     """A tile's device arrays and the prepared launches of a time step. ``threads``: CPU
     workers sharing the update's rows (default :func:`default_threads`). ``pool=False`` builds
@@ -96,14 +115,16 @@ class TileStepper:
     composes its tiles' programs into one pool. ``rows``: the node rows [lo, hi) that hold
     unknowns (a variable-density tile only); the rows outside are a copy edge's ghost rows,
     which a neighbour fills every step, so the update leaves them alone and computes the
-    fluxes only within the stencil's reach of the unknowns (default: every row)."""
+    fluxes only within the stencil's reach of the unknowns (default: every row). ``fold``:
+    the variable-density update folds its two passes into one where b is constant
+    (:meth:`_fold_plan`; None: for the orders in :data:`FOLD_ORDERS`, True: any order)."""
 
     def __init__(self, tile, boundary, sound_speed, dt: float, n_samples: int,
                  sources: SourceOperator | None, receivers: tuple[PointStencil, ...],
                  dtype: str = "float32", device: str = "cpu", threads: int | None = None,
                  form: str | None = None, layers: dict | None = None, seabed_rows: np.ndarray | None = None,
                  medium=None, face_layers: dict | None = None, pool: bool = True,
-                 rows: tuple[int, int] | None = None):
+                 rows: tuple[int, int] | None = None, fold: bool | None = None):
         self.tile, self.dt, self.dtype = tile, dt, dtype
         nz1 = tile.shape[0]
         lo, hi = (0, nz1) if rows is None else (int(rows[0]), int(rows[1]))
@@ -111,6 +132,7 @@ class TileStepper:
             raise ValueError(f"rows = {rows} must be a range [lo, hi) within the tile's {nz1} node rows, "
                              "and only for a variable-density tile")
         self.rows = (lo, hi)
+        self._fold_wanted = (tile.order in FOLD_ORDERS) if fold is None else bool(fold)
         self.medium = medium
         self.device = wp.get_device(device)
         self.n_samples = n_samples
@@ -241,6 +263,8 @@ class TileStepper:
         self.bx = arr(medium.bx / t.dx ** 2)
         self.bz = arr(medium.bz / t.dz ** 2)
         self.kt = arr(medium.k_unrelaxed * dt * dt)
+        self.fold_bx = wp.zeros(nz1, dtype=T, device=dev)     # per node row: the folded update's B_x, B_z
+        self.fold_bz = wp.zeros(nz1, dtype=T, device=dev)
         L = medium.mechanisms
         if L:
             decay = np.exp(-dt / medium.taus)
@@ -388,6 +412,7 @@ class TileStepper:
         cell = self.form == "cell"
         lo, hi = self.rows
         M = tile.halo
+        self._fold = self._fold_plan()
         split = self._row_split(nz1, D.band, margin=1) if not cell else [lo, hi]
         nthreads = len(split) - 1
         # the fluxes' rows: the faces of the unknowns' divergences, j − M + ½ … j + M − ½
@@ -404,16 +429,7 @@ class TileStepper:
             for w in range(nthreads):
                 r0, r1 = split[w], split[w + 1]
                 f0, f1 = fsplit[w], fsplit[w + 1]
-                if cell:
-                    flux = [rec(D.flux_cell, (f1 - f0, nx1), [cur, self.fx, self.fz, self.bx, self.bz, f0, nz1, nx1])]
-                    upd = [rec(D.update_cell, (r1 - r0, nx1), [cur, prev, self.fx, self.fz, self.kt, self.xi,
-                                                               self.w_relax, self.decay, r0, nz1, nx1])]
-                else:
-                    bands = lambda a, b: -(-(b - a) // D.band)
-                    flux = [rec(D.flux_rows, bands(f0, f1), [cur, self.fx, self.fz, self.bx, self.bz,
-                                                              f0, f1, nz1, nx1])]
-                    upd = [rec(D.update_rows, bands(r0, r1), [cur, prev, self.fx, self.fz, self.kt, self.xi,
-                                                              self.w_relax, self.decay, r0, r1, nz1, nx1])]
+                flux, upd = self._interior_launches(rec, cur, prev, (r0, r1), (f0, f1))
                 faces, nodes = [], []
                 for st in self.strips:
                     fa, fb, fk, na, nb, nk = st.coef
@@ -447,6 +463,87 @@ class TileStepper:
                 per_worker[w][parity] = [flux + faces + wall_f + ghosts, upd + nodes + wall_n]
             self._record_inject(rec, prev)
         self._finish_prepare(rec, per_worker)
+
+    def _fold_plan(self):
+        """Where the folded update replaces the two passes (None: nowhere): node rows whose
+        divergence reads only faces of one buoyancy (B_x = bx0, B_z = bz0), on the columns
+        [c0, c1) beyond the reach of the side strips; not within reach of a top or bottom strip,
+        of a rigid wall's corrected faces, or of the arrays' ends (its faces are the tile's)."""
+        t = self.tile
+        M = t.halo
+        nz1, nx1 = t.shape
+        lo, hi = self.rows
+        if not self._fold_wanted or nz1 < 2 * M + 2 or nx1 < 2 * M + 2:
+            return None
+        c0, c1 = M, nx1 - M
+        r_lo, r_hi = max(lo, M), min(hi, nz1 - M)            # rows j with faces j − M … j + M − 1 inside
+        for st in self.strips:                                 # a strip's faces are read M nodes beyond it
+            if st.side == "left":
+                c0 = max(c0, st.n + M + 1)
+            elif st.side == "right":
+                c1 = min(c1, nx1 - st.n - M - 1)
+            elif st.side == "top":
+                r_lo = max(r_lo, st.n + M + 1)
+            else:
+                r_hi = min(r_hi, nz1 - st.n - M - 1)
+        if c1 - c0 < 2 * M or r_hi <= r_lo:
+            return None
+        bx, bz = self.bx.numpy(), self.bz.numpy()
+        xs = bx[:, max(0, c0 - M):min(nx1 - 1, c1 + M - 1)]                # the x-faces a row's nodes read
+        x_ok = np.all(xs == xs[:, :1], axis=1)
+        bx0 = xs[:, 0].copy()
+        bz0 = np.zeros(nz1, dtype=bx0.dtype)
+        rows = np.zeros(nz1, dtype=bool)
+        for j in range(r_lo, r_hi):                                        # the z-faces j − M … j + M − 1
+            zs = bz[j - M:j + M, c0:c1]
+            bz0[j] = zs[0, 0]
+            rows[j] = x_ok[j] and bool(np.all(zs == zs[0, 0]))
+        if self._walls is not None and len(self._walls["nodes"]):
+            rows[np.unique(self._walls["nodes"][:, 0])] = False
+        if rows.sum() < M:
+            return None
+        self.fold_bx.assign(bx0)
+        self.fold_bz.assign(bz0)
+        return SimpleNamespace(rows=rows, c0=int(c0), c1=int(c1), bx0=self.fold_bx, bz0=self.fold_bz)
+
+    def _interior_launches(self, rec, cur, prev, nodes, faces) -> tuple[list, list]:
+        """The fluxes of face rows [f0, f1) and the update of node rows [r0, r1): the two passes,
+        or, on the rows and columns of the fold plan, the folded update, with the fluxes only
+        where a node of the two passes reads them (the strips' columns and rows next to them)."""
+        D, t = self._dk, self.tile
+        nz1, nx1 = t.shape
+        M = t.halo
+        cell = self.form == "cell"
+        fp = self._fold
+        (r0, r1), (f0, f1) = nodes, faces
+        folded = fp.rows if fp is not None else np.zeros(nz1, dtype=bool)
+        lo, hi = self.rows
+        two_pass = np.zeros(nz1, dtype=bool)
+        two_pass[lo:hi] = ~folded[lo:hi]
+        # face row r is read whole by a two-pass node row j ∈ [r − M + 1, r + M]
+        whole = np.array([two_pass[max(0, r - M + 1):r + M + 1].any() for r in range(nz1)])
+        bands = lambda a, b: -(-(b - a) // D.band)
+        A = [cur, self.fx, self.fz, self.bx, self.bz]
+        U = [cur, prev, self.fx, self.fz, self.kt, self.xi, self.w_relax, self.decay]
+        F = U + ([fp.bx0, fp.bz0] if fp is not None else [])
+        flux, upd = [], []
+        for a, b, full in _runs(whole, f0, f1):
+            s0, s1 = (0, 0) if full else (fp.c0 + M, fp.c1 - M)
+            if not cell:
+                flux.append(rec(D.flux_rows, bands(a, b), A + [a, b, s0, s1, nz1, nx1]))
+                continue
+            for c_a, c_b in ([(0, nx1)] if full else [(0, s0), (s1, nx1)]):
+                flux.append(rec(D.flux_cell, (b - a, c_b - c_a), A + [a, c_a, nz1, nx1]))
+        for a, b, fold in _runs(folded, r0, r1):    # folded rows: one pass, the side columns' divergence in it
+            if fold and not cell:
+                upd.append(rec(D.fold_rows, bands(a, b), F + [a, b, fp.c0, fp.c1, nz1, nx1]))
+            elif fold:
+                upd.append(rec(D.fold_cell, (b - a, nx1), F + [a, fp.c0, fp.c1, nz1, nx1]))
+            elif not cell:
+                upd.append(rec(D.update_rows, bands(a, b), U + [a, b, 0, 0, nz1, nx1]))
+            else:
+                upd.append(rec(D.update_cell, (b - a, nx1), U + [a, 0, nz1, nx1]))
+        return flux, upd
 
     def _record_inject(self, rec, prev):
         """The source injection into ``prev`` (pⁿ⁺¹ after the update) of one parity."""

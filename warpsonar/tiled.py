@@ -189,11 +189,12 @@ class TiledSimulation:
     """A scene on a tile layout (a :class:`~warpsonar.layout.TileLayout` or resolved tiles).
     ``threads``: CPU workers (default :func:`~warpsonar.stepper.default_threads` of all the
     cells); a single tile passes it to its :class:`~warpsonar.simulation.Simulation`, several
-    tiles share each step among them (:meth:`_programs`)."""
+    tiles share each step among them (:meth:`_programs`). ``fold``: as for
+    :class:`~warpsonar.simulation.Simulation`."""
 
     def __init__(self, scene, layout, device: str = "cpu", form: str | None = None, courant: float | None = None,
                  check_interval: int = 25, growth_limit: float = 1e3, allow_unstable: bool = False,
-                 time_step: float | None = None, threads: int | None = None):
+                 time_step: float | None = None, threads: int | None = None, fold: bool | None = None):
         from . import device as _device
         from .layout import TileLayout, resolve_layout
 
@@ -207,9 +208,10 @@ class TiledSimulation:
 
             self._single = Simulation(scene, device=device, tile=tiles[0], threads=threads, form=form, courant=courant,
                                       check_interval=check_interval, growth_limit=growth_limit,
-                                      allow_unstable=allow_unstable, time_step=time_step)
+                                      allow_unstable=allow_unstable, time_step=time_step, fold=fold)
             self.tiles, self.dt, self.steps = tiles, self._single.dt, self._single.steps
             return
+        self._fold = fold
         self._build(tiles, form, courant, allow_unstable, time_step, threads)
 
     # ------------------------------------------------------------------ set-up
@@ -258,7 +260,7 @@ class TiledSimulation:
             stp = TileStepper(t, sides[k], None, self.dt, self.n_samples,
                               SourceOperator(srcs, sig) if srcs else None, tuple(st for _, st in rec[k]),
                               dtype=g.dtype, device=self.device, threads=self.workers if split else 1, form=form,
-                              pool=False, rows=cp.update_rows[k],
+                              pool=False, rows=cp.update_rows[k], fold=self._fold,
                               layers=layer_profiles(sc, t, self.dt, self.c_max),
                               medium=m, face_layers=layer_profiles(sc, t, self.dt, self.c_max, "faces"))
             kt = stp.kt.numpy()

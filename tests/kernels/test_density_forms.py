@@ -77,12 +77,12 @@ def test_cell_and_row_forms_are_bit_identical(order, dtype, mechanisms, rows):
         fz = wp.zeros((nz1 - 1 + 2 * M, nx1), dtype=a["p"].dtype, device="cpu")
         upd = [a["p"], a["q"], fx, fz, a["kt"], a["xi"], a["w"], a["decay"]]
         if form == "cell":
-            wp.launch(K.flux_cell, (r1 - r0, nx1), [a["p"], fx, fz, a["bx"], a["bz"], r0, nz1, nx1], device="cpu")
-            wp.launch(K.update_cell, (r1 - r0, nx1), upd + [r0, nz1, nx1], device="cpu")
+            wp.launch(K.flux_cell, (r1 - r0, nx1), [a["p"], fx, fz, a["bx"], a["bz"], r0, 0, nz1, nx1], device="cpu")
+            wp.launch(K.update_cell, (r1 - r0, nx1), upd + [r0, 0, nz1, nx1], device="cpu")
         else:
             bands = -(-(r1 - r0) // K.band)
-            wp.launch(K.flux_rows, bands, [a["p"], fx, fz, a["bx"], a["bz"], r0, r1, nz1, nx1], device="cpu")
-            wp.launch(K.update_rows, bands, upd + [r0, r1, nz1, nx1], device="cpu")
+            wp.launch(K.flux_rows, bands, [a["p"], fx, fz, a["bx"], a["bz"], r0, r1, 0, 0, nz1, nx1], device="cpu")
+            wp.launch(K.update_rows, bands, upd + [r0, r1, 0, 0, nz1, nx1], device="cpu")
         out[form] = [fx.numpy(), fz.numpy(), a["q"].numpy(), a["xi"].numpy()]
     for c, r in zip(out["cell"], out["rows"]):
         assert np.array_equal(c, r)
@@ -90,6 +90,53 @@ def test_cell_and_row_forms_are_bit_identical(order, dtype, mechanisms, rows):
     outside = np.r_[0:M + r0, M + r1:nz1 + 2 * M]
     assert np.array_equal(q[outside], data["q"].astype(npt)[outside])
     assert not np.array_equal(q[M + r0:M + r1], data["q"].astype(npt)[M + r0:M + r1])
+
+
+@pytest.mark.parametrize("dtype", ["float32", "float64"])
+@pytest.mark.parametrize("order", [2, 4, 8])
+@pytest.mark.parametrize("mechanisms", [0, 3])
+def test_the_folded_update_is_the_flux_form_where_b_is_constant(order, dtype, mechanisms):
+    """Where b is constant the folded one-pass stencil γ (D⁻D⁺ along each axis) replaces the two
+    passes: a tile's rows [4, 33) folded on the columns [c0, c1) (the fluxes' divergence outside,
+    in the same pass), the fluxes computed only outside [c0 + M, c1 − M), against both passes
+    over everything — to round-off, each form; the cell and row forms bit-identical."""
+    K = density_kernels(order, dtype, mechanisms)
+    M, nz1, nx1 = order // 2, 37, 41
+    r0, r1, c0, c1 = 4, 33, M + 3, nx1 - M - 5
+    npt = np.float32 if dtype == "float32" else np.float64
+    rng = np.random.default_rng(order + 7 * mechanisms)
+    L = max(mechanisms, 1)
+    b0 = 0.7
+    data = dict(p=rng.standard_normal((nz1 + 2 * M, nx1 + 2 * M)), q=rng.standard_normal((nz1 + 2 * M, nx1 + 2 * M)),
+                bx=np.full((nz1, nx1 - 1), b0), bz=np.full((nz1 - 1, nx1), 1.3 * b0), kt=rng.random((nz1, nx1)),
+                xi=rng.random((L, nz1, nx1)), w=rng.random((L, nz1, nx1)), decay=rng.random(L))
+    out = {}
+    for form in ("two passes", "cell", "rows"):
+        a = {k: wp.array(v.astype(npt), device="cpu") for k, v in data.items()}
+        fx = wp.zeros((nz1, nx1 - 1 + 2 * M), dtype=a["p"].dtype, device="cpu")
+        fz = wp.zeros((nz1 - 1 + 2 * M, nx1), dtype=a["p"].dtype, device="cpu")
+        upd = [a["p"], a["q"], fx, fz, a["kt"], a["xi"], a["w"], a["decay"]]
+        fold = upd + [wp.array(np.full(nz1, b0, npt), device="cpu"), wp.array(np.full(nz1, 1.3 * b0, npt), device="cpu")]
+        flux = [a["p"], fx, fz, a["bx"], a["bz"]]
+        bands, flux_bands = -(-(r1 - r0) // K.band), -(-(r1 - r0 + 2 * M) // K.band)
+        if form == "two passes":
+            wp.launch(K.flux_rows, flux_bands, flux + [r0 - M, r1 + M, 0, 0, nz1, nx1], device="cpu")
+            wp.launch(K.update_rows, bands, upd + [r0, r1, 0, 0, nz1, nx1], device="cpu")
+        elif form == "cell":
+            for lo, hi in ((0, c0 + M), (c1 - M, nx1)):
+                wp.launch(K.flux_cell, (r1 - r0 + 2 * M, hi - lo), flux + [r0 - M, lo, nz1, nx1], device="cpu")
+            wp.launch(K.fold_cell, (r1 - r0, nx1), fold + [r0, c0, c1, nz1, nx1], device="cpu")
+        else:
+            wp.launch(K.flux_rows, flux_bands, flux + [r0 - M, r1 + M, c0 + M, c1 - M, nz1, nx1], device="cpu")
+            wp.launch(K.fold_rows, bands, fold + [r0, r1, c0, c1, nz1, nx1], device="cpu")
+        out[form] = [a["q"].numpy(), a["xi"].numpy()]
+    for c, r in zip(out["cell"], out["rows"]):
+        assert np.array_equal(c, r)
+    eps = 1e-5 if dtype == "float32" else 1e-13
+    for c, r in zip(out["two passes"], out["rows"]):
+        assert np.abs(c - r).max() <= eps * np.abs(c).max()
+    q0 = data["q"].astype(npt)
+    assert not np.array_equal(out["rows"][0][M + r0:M + r1, M + c0:M + c1], q0[M + r0:M + r1, M + c0:M + c1])
 
 
 def _random_medium(tile, rng, contrast):

@@ -87,3 +87,60 @@ def test_a_captured_step_graph_equals_the_launches_one_by_one():
         a.close()
         b.close()
     assert np.array_equal(ra.receiver_pressure, rb.receiver_pressure)
+
+
+def seabed_scene(dtype="float64"):
+    """Water over a lossy sediment with a rigid cylinder in the water, absorbing sides and
+    bottom: the variable-density operator, folded in the open water."""
+    from warpsonar.scene import (Boundary, Circle, Domain, Fluid, GridSpec, OutputSpec, PointSource, Receiver,
+                                 Scene, SeabedSpec, TimeSpec, Water)
+    from warpsonar.seabed import FlatSeabed
+    from warpsonar.signals import Ricker
+
+    return Scene(domain=Domain((0.0, 0.08), (0.0, 0.07)), water=Water(1500.0),
+                 boundary=Boundary(top="pressure-release", bottom="absorbing", left="absorbing", right="absorbing"),
+                 seabed=SeabedSpec(FlatSeabed(0.052), kind="fluid", sediment=Fluid(1700.0, 1900.0, 0.5)),
+                 objects=(Circle((0.05, 0.03), 0.004, "rigid", name="cylinder"),),
+                 sources=(PointSource((0.03, 0.02), Ricker(60e3), "s"),),
+                 receivers=(Receiver((0.06, 0.045), "a"), Receiver((0.02, 0.06), "b"), Receiver((0.07, 0.01), "c")),
+                 grid=GridSpec(dx=5e-4, order=8, courant=0.5, dtype=dtype), time=TimeSpec(6e-5),
+                 output=OutputSpec("unused.h5"))
+
+
+def test_the_folded_update_is_the_two_passes():
+    """Folding the variable-density update where b is constant along a row's reach (the water's
+    and the sediment's rows, columns beyond the absorbing strips) changes the traces by round-off
+    only, in both forms; it folds no row next to the seabed or the cylinder."""
+    sc = seabed_scene()
+    sim = Simulation(sc, threads=1, fold=True)
+    fp = sim.stepper._fold
+    rows = np.nonzero(fp.rows)[0]
+    seabed_row = round(0.052 / 5e-4)
+    M = sim.stepper.tile.halo
+    assert (rows < seabed_row).sum() > 0.5 * seabed_row and (rows > seabed_row).any()   # water and sediment
+    assert not np.isin(np.arange(seabed_row - M, seabed_row + M), rows).any()
+    walls = np.unique(sim.stepper._walls["nodes"][:, 0])
+    assert not np.isin(walls, rows).any()
+    folded = sim.run(progress=False).receiver_pressure
+    sim.close()
+    two = traces(sc, threads=1, fold=False)
+    cell = traces(sc, form="cell", fold=True)
+    assert np.abs(two).max(axis=1).min() > 0
+    assert np.max(np.abs(folded - two)) <= 1e-12 * np.max(np.abs(two))
+    assert np.max(np.abs(cell - two)) <= 1e-12 * np.max(np.abs(two))
+
+
+def test_the_folded_update_on_two_threads_is_bit_identical_to_one():
+    sc = seabed_scene("float32")
+    assert np.array_equal(traces(sc, threads=1, fold=True), traces(sc, threads=2, fold=True))
+
+
+def test_by_default_only_orders_2_and_4_fold():
+    """The measured default (stepper.FOLD_ORDERS): order 8 keeps the two passes unless asked."""
+    import dataclasses
+
+    sc = seabed_scene("float32")
+    for order, folds in ((8, False), (4, True)):
+        sim = Simulation(dataclasses.replace(sc, grid=dataclasses.replace(sc.grid, order=order)), threads=1)
+        assert (sim.stepper._fold is not None) == folds
+        sim.close()

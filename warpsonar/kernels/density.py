@@ -35,6 +35,19 @@ every node whose divergence reads such a face is corrected by
 Σ_m (β_m^(reach) − β_m) (F_{f+} − …) — the divergence stays minus the transpose of the
 gradient, so the operator stays symmetric (stable) and no value inside the body is read.
 
+Folded rows (``fold_*``): where the buoyancy is constant over everything a node's divergence
+reads (B_x = bx0 on the row's x-faces, B_z = bz0 on its z-faces j ± (m − ½)), the two passes are
+one stencil, D⁻D⁺ along each axis:
+
+    δ[j, i] = bx0 (γ_0 p[j, i] + Σ_k γ_k (p[j, i+k] + p[j, i−k]))
+            + bz0 (γ_0 p[j, i] + Σ_k γ_k (p[j+k, i] + p[j−k, i])),   k = 1..2M−1,
+
+γ = β ∗ β (:func:`folded_coefficients`) — the same operator, so the same energy and stability,
+to round-off — with no fluxes stored. Such a pass takes the columns [c0, c1) folded and the
+rest of the row (next to absorbing strips, whose faces are corrected) from the stored fluxes,
+in one loop; those rows' flux pass computes only the columns outside [c0 + M, c1 − M)
+(``s0, s1``). The stepper chooses the rows (``TileStepper._fold_plan``).
+
 Forms: the interior passes and the strips have a per-cell Warp kernel (CUDA) and a kernel
 running a native C++ loop over rows (CPU); the ghost-face fill and the rigid-wall corrections
 are Warp kernels over their (few) faces and nodes, used by both devices.
@@ -43,6 +56,7 @@ are Warp kernels over their (few) faces and nodes, used by both devices.
 from dataclasses import dataclass
 from functools import lru_cache
 
+import numpy as np
 import warp as wp
 
 from ..stencils import staggered_coefficients
@@ -69,10 +83,14 @@ class DensityKernels:
     """Every kernel of one specialisation (order, precision, relaxation mechanisms).
 
     Interior passes, each over the node rows [row0, row1) it is given: ``flux_cell`` over
-    ``(row1 − row0, nx1)`` (args ``p, fx, fz, bx, bz, row0, nz1, nx1``); ``flux_rows`` over the
-    bands of ROW_BAND rows from row0 (args ``p, fx, fz, bx, bz, row0, row1, nz1, nx1``);
-    ``update_cell`` over ``(row1 − row0, nx1)`` (args ``p, q, fx, fz, kt, xi, w, decay, row0,
-    nz1, nx1``); ``update_rows`` over bands (args ``…, decay, row0, row1, nz1, nx1``).
+    ``(row1 − row0, columns)`` from column col0 (args ``p, fx, fz, bx, bz, row0, col0, nz1, nx1``); ``flux_rows`` over the
+    bands of ROW_BAND rows from row0 (args ``p, fx, fz, bx, bz, row0, row1, s0, s1, nz1, nx1``);
+    ``update_cell`` over ``(row1 − row0, nx1 − col0)`` (args ``p, q, fx, fz, kt, xi, w, decay,
+    row0, col0, nz1, nx1``); ``update_rows`` over bands (args ``…, decay, row0, row1, s0, s1, nz1, nx1``;
+    the columns outside [s0, s1)); ``flux_rows`` likewise skips [s0, s1). The folded pass:
+    ``fold_cell`` over ``(row1 − row0, nx1)`` (args ``p, q, fx, fz, kt, xi, w, decay, bxr, bzr,
+    row0, c0, c1, nz1, nx1``), ``fold_rows`` over bands (``…, bzr, row0, row1, c0, c1, nz1,
+    nx1``), with bxr, bzr the per-row constants.
     ``ghost_faces`` over ``(M, o1 - o0)`` for one side (args ``fx, fz, side, sign, nz1, nx1, o0``).
     Strips: ``psi_x``/``psi_z`` over the strip's faces, ``zeta_x``/``zeta_z`` over its nodes
     (CUDA form); ``*_rows``: the same as one native loop over the strip's rows [o0, o1) (x) or
@@ -86,6 +104,8 @@ class DensityKernels:
     flux_rows: wp.Kernel
     update_cell: wp.Kernel
     update_rows: wp.Kernel
+    fold_cell: wp.Kernel
+    fold_rows: wp.Kernel
     ghost_faces: wp.Kernel
     psi_x: wp.Kernel
     psi_z: wp.Kernel
@@ -100,7 +120,8 @@ class DensityKernels:
     band: int = ROW_BAND
 
     def all(self) -> tuple:
-        return (self.flux_cell, self.flux_rows, self.update_cell, self.update_rows, self.ghost_faces,
+        return (self.flux_cell, self.flux_rows, self.update_cell, self.update_rows, self.fold_cell, self.fold_rows,
+                self.ghost_faces,
                 self.psi_x, self.psi_z, self.zeta_x, self.zeta_z, self.wall_faces, self.wall_nodes,
                 self.psi_x_rows, self.psi_z_rows, self.zeta_x_rows, self.zeta_z_rows)
 
@@ -124,32 +145,70 @@ def _flux_snippet(order: int, ctype: str) -> str:
         const {T}* __restrict__ pc = (const {T}*)p.data + (long)(r + {M}) * s + {M};
         {T}* __restrict__ fr = ({T}*)fx.data + (long)r * sx + {M};
         const {T}* __restrict__ br = (const {T}*)bx.data + (long)r * bx.shape[1];
-        for (int i = 0; i < nx1 - 1; ++i) fr[i] = br[i] * ({dx});
+        for (int seg = 0; seg < 2; ++seg) {{          // the columns outside [s0, s1)
+            const int a = seg ? s1 : 0, b = seg ? nx1 - 1 : (s0 < nx1 - 1 ? s0 : nx1 - 1);
+            for (int i = a; i < b; ++i) fr[i] = br[i] * ({dx});
+        }}
         if (r < nz1 - 1) {{
             {T}* __restrict__ gr = ({T}*)fz.data + (long)(r + {M}) * sz;
             const {T}* __restrict__ cr = (const {T}*)bz.data + (long)r * bz.shape[1];
-            for (int i = 0; i < nx1; ++i) gr[i] = cr[i] * ({dz});
+            for (int seg = 0; seg < 2; ++seg) {{
+                const int a = seg ? s1 : 0, b = seg ? nx1 : s0;
+                for (int i = a; i < b; ++i) gr[i] = cr[i] * ({dz});
+            }}
         }}
     }}
 {_FTZ_OFF}
 """
 
 
-def _update_snippet(order: int, ctype: str, mechanisms: int) -> str:
+def folded_coefficients(order: int) -> np.ndarray:
+    """(γ_0, ..., γ_{2M−1}) of D⁻D⁺ as one stencil along an axis, for a constant b:
+    D⁻(b D⁺ p)_i = b (γ_0 p_i + Σ_k γ_k (p_{i+k} + p_{i−k})), the staggered derivative of order
+    2M convolved with itself (float64)."""
+    beta = staggered_coefficients(order)
+    g = np.zeros(order)
+    for m, bm in enumerate(beta, 1):
+        for n, bn in enumerate(beta, 1):
+            for off, sign in ((m - 1 + n, 1), (m - n, -1), (n - m, -1), (1 - m - n, 1)):
+                if off >= 0:
+                    g[off] += sign * bm * bn
+    return g
+
+
+def _update_snippet(order: int, ctype: str, mechanisms: int, folded: bool = False) -> str:
     beta = staggered_coefficients(order)
     M = order // 2
     lit = _lit(ctype)
     T = ctype
     div = " + ".join(f"{lit(b)} * (fr[i + {m - 1}] - fr[i - {m}] + gr[i + {m - 1} * sz] - gr[i - {m} * sz])"
                      for m, b in enumerate(beta, 1))
+    g = folded_coefficients(order)
+    ax = lambda step: f"{lit(g[0])} * pc[i] + " + " + ".join(
+        f"{lit(g[k])} * (pc[i + {k}{step}] + pc[i - {k}{step}])" for k in range(1, len(g)))
+    fold = f"bx0 * ({ax('')}) + bz0 * ({ax(' * s')})"
     lossy = ""
     if mechanisms:
         lossy = "\n".join(
-            f"""            {{ {T}* __restrict__ x = ({T}*)xi.data + {l}L * plane + (long)r * nx1;
-              const {T}* __restrict__ ww = (const {T}*)w.data + {l}L * plane + (long)r * nx1;
-              const {T} v = x[i] + ww[i] * d; acc -= v; x[i] = e{l} * x[i] + (({T})1 + e{l}) * ww[i] * d; }}"""
+            f"""                {{ {T}* __restrict__ x = ({T}*)xi.data + {l}L * plane + (long)r * nx1;
+                  const {T}* __restrict__ ww = (const {T}*)w.data + {l}L * plane + (long)r * nx1;
+                  const {T} v = x[i] + ww[i] * d; acc -= v; x[i] = e{l} * x[i] + (({T})1 + e{l}) * ww[i] * d; }}"""
             for l in range(mechanisms))
     decays = "".join(f"    const {T} e{l} = ((const {T}*)decay.data)[{l}];\n" for l in range(mechanisms))
+
+    def loop(lo: str, hi: str, d: str) -> str:
+        return f"""
+        for (int i = {lo}; i < {hi}; ++i) {{
+            const {T} d = {d};
+            {T} acc = kr[i] * d;
+{lossy}
+            out[i] = ({T})2 * pc[i] - out[i] + acc;
+        }}"""
+    if folded:       # one pass over the row: the fluxes' divergence outside [c0, c1), folded inside
+        body = (f"const {T} bx0 = ((const {T}*)bxr.data)[r], bz0 = ((const {T}*)bzr.data)[r];"
+                + loop("0", "c0", div) + loop("c0", "c1", fold) + loop("c1", "nx1", div))
+    else:            # the columns outside [s0, s1)
+        body = loop("0", "s0", div) + loop("s1", "nx1", div)
     return f"""
 {_FTZ_ON}
     const long s = p.shape[1];
@@ -163,12 +222,7 @@ def _update_snippet(order: int, ctype: str, mechanisms: int) -> str:
         const {T}* __restrict__ fr = (const {T}*)fx.data + (long)r * sx + {M};
         const {T}* __restrict__ gr = (const {T}*)fz.data + (long)(r + {M}) * sz;
         const {T}* __restrict__ kr = (const {T}*)kt.data + (long)r * nx1;
-        for (int i = 0; i < nx1; ++i) {{
-            const {T} d = {div};
-            {T} acc = kr[i] * d;
-{lossy}
-            out[i] = ({T})2 * pc[i] - out[i] + acc;
-        }}
+        {body}
     }}
 {_FTZ_OFF}
 """
@@ -293,9 +347,10 @@ def density_kernels(order: int, dtype: str = "float32", mechanisms: int = 0) -> 
 
     # ------------------------------------------------------------------ pass 1: fluxes
     def flux_cell(p: wp.array2d(dtype=T), fx: wp.array2d(dtype=T), fz: wp.array2d(dtype=T),
-                  bx: wp.array2d(dtype=T), bz: wp.array2d(dtype=T), row0: int, nz1: int, nx1: int):
-        jj, i = wp.tid()
+                  bx: wp.array2d(dtype=T), bz: wp.array2d(dtype=T), row0: int, col0: int, nz1: int, nx1: int):
+        jj, ii = wp.tid()
         j = jj + row0
+        i = ii + col0
         r = j + M
         c = i + M
         if i < nx1 - 1:
@@ -310,23 +365,26 @@ def density_kernels(order: int, dtype: str = "float32", mechanisms: int = 0) -> 
             fz[r, i] = bz[j, i] * d
 
     def flux_native(p: wp.array2d(dtype=T), fx: wp.array2d(dtype=T), fz: wp.array2d(dtype=T),
-                    bx: wp.array2d(dtype=T), bz: wp.array2d(dtype=T), r0: int, r1: int, nz1: int, nx1: int):
+                    bx: wp.array2d(dtype=T), bz: wp.array2d(dtype=T), r0: int, r1: int, s0: int, s1: int,
+                    nz1: int, nx1: int):
         ...
 
     fnative = wp.func_native(_flux_snippet(order, c_type(dtype)))(named(flux_native, "flux_rows_native"))
 
     def flux_rows(p: wp.array2d(dtype=T), fx: wp.array2d(dtype=T), fz: wp.array2d(dtype=T),
-                  bx: wp.array2d(dtype=T), bz: wp.array2d(dtype=T), row0: int, row1: int, nz1: int, nx1: int):
+                  bx: wp.array2d(dtype=T), bz: wp.array2d(dtype=T), row0: int, row1: int, s0: int, s1: int,
+                  nz1: int, nx1: int):
         r0 = row0 + wp.tid() * wp.static(ROW_BAND)
         r1 = wp.min(r0 + wp.static(ROW_BAND), row1)
-        fnative(p, fx, fz, bx, bz, r0, r1, nz1, nx1)
+        fnative(p, fx, fz, bx, bz, r0, r1, s0, s1, nz1, nx1)
 
     # ------------------------------------------------------------------ pass 2: nodes
     def update_cell(p: wp.array2d(dtype=T), q: wp.array2d(dtype=T), fx: wp.array2d(dtype=T),
                     fz: wp.array2d(dtype=T), kt: wp.array2d(dtype=T), xi: wp.array3d(dtype=T),
-                    w: wp.array3d(dtype=T), decay: wp.array(dtype=T), row0: int, nz1: int, nx1: int):
-        jj, i = wp.tid()
+                    w: wp.array3d(dtype=T), decay: wp.array(dtype=T), row0: int, col0: int, nz1: int, nx1: int):
+        jj, ii = wp.tid()
         j = jj + row0
+        i = ii + col0
         r = j + M
         c = i + M
         d = T(0.0)
@@ -341,17 +399,65 @@ def density_kernels(order: int, dtype: str = "float32", mechanisms: int = 0) -> 
 
     def update_native(p: wp.array2d(dtype=T), q: wp.array2d(dtype=T), fx: wp.array2d(dtype=T),
                       fz: wp.array2d(dtype=T), kt: wp.array2d(dtype=T), xi: wp.array3d(dtype=T),
-                      w: wp.array3d(dtype=T), decay: wp.array(dtype=T), r0: int, r1: int, nz1: int, nx1: int):
+                      w: wp.array3d(dtype=T), decay: wp.array(dtype=T), r0: int, r1: int, s0: int, s1: int,
+                      nz1: int, nx1: int):
         ...
 
     unative = wp.func_native(_update_snippet(order, c_type(dtype), L))(named(update_native, "update_rows_native"))
 
     def update_rows(p: wp.array2d(dtype=T), q: wp.array2d(dtype=T), fx: wp.array2d(dtype=T),
                     fz: wp.array2d(dtype=T), kt: wp.array2d(dtype=T), xi: wp.array3d(dtype=T),
-                    w: wp.array3d(dtype=T), decay: wp.array(dtype=T), row0: int, row1: int, nz1: int, nx1: int):
+                    w: wp.array3d(dtype=T), decay: wp.array(dtype=T), row0: int, row1: int, s0: int, s1: int,
+                    nz1: int, nx1: int):
         r0 = row0 + wp.tid() * wp.static(ROW_BAND)
         r1 = wp.min(r0 + wp.static(ROW_BAND), row1)
-        unative(p, q, fx, fz, kt, xi, w, decay, r0, r1, nz1, nx1)
+        unative(p, q, fx, fz, kt, xi, w, decay, r0, r1, s0, s1, nz1, nx1)
+
+    # ------------------------------------------------------------------ the folded update (constant b)
+    gamma = [float(g) for g in folded_coefficients(order)]
+
+    def fold_cell(p: wp.array2d(dtype=T), q: wp.array2d(dtype=T), fx: wp.array2d(dtype=T),
+                  fz: wp.array2d(dtype=T), kt: wp.array2d(dtype=T), xi: wp.array3d(dtype=T),
+                  w: wp.array3d(dtype=T), decay: wp.array(dtype=T), bxr: wp.array(dtype=T),
+                  bzr: wp.array(dtype=T), row0: int, c0: int, c1: int, nz1: int, nx1: int):
+        jj, i = wp.tid()
+        j = jj + row0
+        r = j + M
+        c = i + M
+        d = T(0.0)
+        if i >= c0 and i < c1:
+            dx = T(wp.static(gamma[0])) * p[r, c]
+            dz = T(wp.static(gamma[0])) * p[r, c]
+            for k in range(1, wp.static(order)):
+                dx += T(wp.static(gamma[k])) * (p[r, c + k] + p[r, c - k])
+                dz += T(wp.static(gamma[k])) * (p[r + k, c] + p[r - k, c])
+            d = bxr[j] * dx + bzr[j] * dz
+        else:
+            for m in range(1, wp.static(M + 1)):
+                d += T(wp.static(beta[m - 1])) * (fx[j, c + m - 1] - fx[j, c - m] + fz[r + m - 1, i] - fz[r - m, i])
+        acc = kt[j, i] * d
+        for l in range(wp.static(L)):
+            eta = xi[l, j, i]
+            acc -= eta + w[l, j, i] * d
+            xi[l, j, i] = decay[l] * eta + (T(1.0) + decay[l]) * w[l, j, i] * d
+        q[r, c] = T(2.0) * p[r, c] - q[r, c] + acc
+
+    def fold_native(p: wp.array2d(dtype=T), q: wp.array2d(dtype=T), fx: wp.array2d(dtype=T),
+                    fz: wp.array2d(dtype=T), kt: wp.array2d(dtype=T), xi: wp.array3d(dtype=T),
+                    w: wp.array3d(dtype=T), decay: wp.array(dtype=T), bxr: wp.array(dtype=T),
+                    bzr: wp.array(dtype=T), r0: int, r1: int, c0: int, c1: int, nz1: int, nx1: int):
+        ...
+
+    knative = wp.func_native(_update_snippet(order, c_type(dtype), L, folded=True))(named(fold_native,
+                                                                                        "fold_rows_native"))
+
+    def fold_rows(p: wp.array2d(dtype=T), q: wp.array2d(dtype=T), fx: wp.array2d(dtype=T),
+                  fz: wp.array2d(dtype=T), kt: wp.array2d(dtype=T), xi: wp.array3d(dtype=T),
+                  w: wp.array3d(dtype=T), decay: wp.array(dtype=T), bxr: wp.array(dtype=T),
+                  bzr: wp.array(dtype=T), row0: int, row1: int, c0: int, c1: int, nz1: int, nx1: int):
+        r0 = row0 + wp.tid() * wp.static(ROW_BAND)
+        r1 = wp.min(r0 + wp.static(ROW_BAND), row1)
+        knative(p, q, fx, fz, kt, xi, w, decay, bxr, bzr, r0, r1, c0, c1, nz1, nx1)
 
     # ------------------------------------------------------------------ ghost faces
     def ghost_faces(fx: wp.array2d(dtype=T), fz: wp.array2d(dtype=T), side: int, sign: T,
@@ -537,7 +643,8 @@ def density_kernels(order: int, dtype: str = "float32", mechanisms: int = 0) -> 
     for fn, name in ((psi_x_rows, "psi_x_rows"), (psi_z_rows, "psi_z_rows"), (zeta_x_rows, "zeta_x_rows"),
                      (zeta_z_rows, "zeta_z_rows"),
                      (flux_cell, "flux_cell"), (wall_faces, "wall_faces"), (wall_nodes, "wall_nodes"), (flux_rows, "flux_rows"), (update_cell, "update_cell"),
-                     (update_rows, "update_rows"), (ghost_faces, "ghost_faces"), (psi_x, "psi_x"),
+                     (update_rows, "update_rows"), (fold_cell, "fold_cell"), (fold_rows, "fold_rows"),
+                     (ghost_faces, "ghost_faces"), (psi_x, "psi_x"),
                      (psi_z, "psi_z"), (zeta_x, "zeta_x"), (zeta_z, "zeta_z")):
         k[name] = wp.kernel(named(fn, f"density_{name}"), **opts)
     return DensityKernels(order=order, dtype=dtype, mechanisms=L, **k)
