@@ -106,6 +106,13 @@ def _stepper_bytes(sim_like) -> int:
     return total
 
 
+def _folds(order: int) -> str:
+    """The folded pass, where the update takes it (stepper.FOLD_ORDERS)."""
+    from .stepper import FOLD_ORDERS
+
+    return "; folded where the buoyancy is constant" if order in FOLD_ORDERS else ""
+
+
 def _density_bytes(tile: Tile, it: int, medium) -> int:
     """Device bytes of a variable-density tile's own arrays (TileStepper._density_arrays and
     _wall_lists): fluxes with ghost faces, face buoyancies (and per row for the folded update),
@@ -184,7 +191,7 @@ def plan_scene(scene, device: str = "cpu", calibrate: bool = True, courant: floa
     if medium is not None:
         L = medium.mechanisms
         kernels = [f"variable-density update o{tile.order} {g.dtype}, {L} relaxation mechanisms (cell and row "
-                   f"forms)", f"ghost fill h{m}", f"sources and receivers {g.dtype}"]
+                   f"forms{_folds(tile.order)})", f"ghost fill h{m}", f"sources and receivers {g.dtype}"]
         if not L:
             left_out.append("relaxation memories: no material has attenuation > 0")
         if medium.x_reach is not None:
@@ -304,7 +311,8 @@ def plan_layout(scene, layout, device: str = "cpu", calibrate: bool = True) -> P
                   f"{cp.tiles[e.coarse].name} (h = {cp.tiles[e.coarse].dx:.4g} m, order {cp.tiles[e.coarse].order}) over "
                   f"{cp.tiles[e.fine].name} (ratio {e.ratio}, order {cp.tiles[e.fine].order}): a band of "
                   f"{len(e.closure.band)} fine rows" for e in cp.edges)
-    kernels = tuple(f"variable-density update o{o} {g.dtype} (cell and row forms)" for o in sorted({t.order for t in cp.tiles}))
+    kernels = tuple(f"variable-density update o{o} {g.dtype} (cell and row forms{_folds(o)})"
+                    for o in sorted({t.order for t in cp.tiles}))
     kernels += ("interface: band fill and scatter (separable row loops)" if separable else
                 "interface: band fill and scatter (gathers, one thread per node)",)
     left_out = ("the constant-density update: every tile of a stack uses the flux form",)
