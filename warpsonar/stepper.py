@@ -92,9 +92,11 @@ class SourceOperator:
 
 #: The orders whose variable-density update folds by default where b is constant. Measured
 #: (benchmarks/bench_fold.py, the seabed column on a 2-core VM): a whole step 1.4–1.6× faster
-#: at order 4 on one thread; at orders 6 and 8 0.7–1.3×, within this machine's noise or slower
-#: (the kernel alone is 1.2–1.8× faster, but the fluxes next to the absorbing strips and the
-#: extra launches take it back on tiles of 10⁴–10⁵ nodes). ``fold=True`` folds any order.
+#: at order 4 on one thread; at orders 6 and 8 0.7–1.3× there and 0.83–0.89× on a 1.2 M-node
+#: tile 283 nodes wide with absorbing sides: the kernel alone is 1.2–1.8× faster on wide rows
+#: without strips, but next to the strips the fluxes' short row segments cost half a full flux
+#: pass, and on narrow rows the folded loop runs at 2.8 ns a node against 1.4 on 1000-node
+#: rows. ``fold=True`` folds any order.
 FOLD_ORDERS = (2, 4)
 
 
