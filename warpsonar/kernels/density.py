@@ -82,15 +82,15 @@ _FTZ_OFF = """
 class DensityKernels:
     """Every kernel of one specialisation (order, precision, relaxation mechanisms).
 
-    Interior passes, each over the node rows [row0, row1) it is given: ``flux_cell`` over
-    ``(row1 − row0, columns)`` from column col0 (args ``p, fx, fz, bx, bz, row0, col0, nz1, nx1``); ``flux_rows`` over the
-    bands of ROW_BAND rows from row0 (args ``p, fx, fz, bx, bz, row0, row1, s0, s1, nz1, nx1``);
-    ``update_cell`` over ``(row1 − row0, nx1 − col0)`` (args ``p, q, fx, fz, kt, xi, w, decay,
-    row0, col0, nz1, nx1``); ``update_rows`` over bands (args ``…, decay, row0, row1, s0, s1, nz1, nx1``;
-    the columns outside [s0, s1)); ``flux_rows`` likewise skips [s0, s1). The folded pass:
-    ``fold_cell`` over ``(row1 − row0, nx1)`` (args ``p, q, fx, fz, kt, xi, w, decay, bxr, bzr,
-    row0, c0, c1, nz1, nx1``), ``fold_rows`` over bands (``…, bzr, row0, row1, c0, c1, nz1,
-    nx1``), with bxr, bzr the per-row constants.
+    Interior passes over the node rows [row0, row1) they are given. Cell forms, over
+    ``(rows, columns)`` from (row0, col0): ``flux_cell`` (args ``p, fx, fz, bx, bz, row0, col0,
+    nz1, nx1``), ``update_cell`` (``p, q, fx, fz, kt, xi, w, decay, row0, col0, nz1, nx1``).
+    Row forms, over the bands of ROW_BAND rows from row0, every column outside [s0, s1):
+    ``flux_rows`` (``p, fx, fz, bx, bz, row0, row1, s0, s1, nz1, nx1``), ``update_rows``
+    (``p, q, fx, fz, kt, xi, w, decay, row0, row1, s0, s1, nz1, nx1``). The folded pass, the
+    columns [c0, c1) folded and the others from the fluxes: ``fold_cell`` over ``(rows, nx1)``
+    (``p, q, fx, fz, kt, xi, w, decay, bxr, bzr, row0, c0, c1, nz1, nx1``), ``fold_rows`` over
+    bands (``…, bzr, row0, row1, c0, c1, nz1, nx1``); bxr, bzr: B_x, B_z per node row.
     ``ghost_faces`` over ``(M, o1 - o0)`` for one side (args ``fx, fz, side, sign, nz1, nx1, o0``).
     Strips: ``psi_x``/``psi_z`` over the strip's faces, ``zeta_x``/``zeta_z`` over its nodes
     (CUDA form); ``*_rows``: the same as one native loop over the strip's rows [o0, o1) (x) or
