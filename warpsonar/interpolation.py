@@ -67,8 +67,15 @@ def _fold(nodes: np.ndarray, n: int, sign_lo: float, sign_hi: float, what: str):
     return idx, sgn
 
 
-def point_stencil(tile, boundary, x: float, z: float, kind: str = "bilinear", what: str = "point") -> PointStencil:
-    """Interpolation stencil of the point (x, z) in ``tile`` for a scene's ``boundary``."""
+def point_stencil(tile, boundary, x: float, z: float, kind: str = "bilinear", what: str = "point",
+                  source: bool = False) -> PointStencil:
+    """Interpolation stencil of the point (x, z) in ``tile`` for a scene's ``boundary``.
+
+    ``source``: the stencil injects a source (the interpolation's adjoint) rather than reads
+    the field. A node on a rigid side stands for half a cell (the trapezoid of the energy,
+    the even mirror beyond it), so a source's weight there is doubled (×4 at a rigid corner):
+    the image source beyond the wall adds its share to that node, as the mirror folds it onto
+    the nodes inside. Without that a source on a rigid wall radiates half its field."""
     npts = POINTS_PER_AXIS[kind]
     xi = (x - tile.x[0]) / tile.dx
     zeta = (z - tile.z[0]) / tile.dz
@@ -97,4 +104,11 @@ def point_stencil(tile, boundary, x: float, z: float, kind: str = "bilinear", wh
         keep = [((int(np.clip(round(zeta), 0, tile.nz)), int(np.clip(round(xi), 0, tile.nx))), 0.0)]
     rows = np.array([k[0] for k, _ in keep], dtype=np.int32)
     cols = np.array([k[1] for k, _ in keep], dtype=np.int32)
-    return PointStencil(rows=rows, cols=cols, weights=np.array([w for _, w in keep]))
+    weights = np.array([w for _, w in keep])
+    if source:
+        rigid = lambda side: MIRROR_SIGN[side] > 0
+        weights = weights * np.where((rows == 0) & rigid(boundary.top), 2.0, 1.0)
+        weights = weights * np.where((rows == tile.nz) & rigid(boundary.bottom), 2.0, 1.0)
+        weights = weights * np.where((cols == 0) & rigid(boundary.left), 2.0, 1.0)
+        weights = weights * np.where((cols == tile.nx) & rigid(boundary.right), 2.0, 1.0)
+    return PointStencil(rows=rows, cols=cols, weights=weights)

@@ -209,7 +209,7 @@ class Simulation:
         self.growth_limit = growth_limit
         kind = g.interpolation
         b = scene.boundary
-        src_st = tuple(point_stencil(t, b, *s.position, kind, f"source '{s.name}'") for s in scene.sources)
+        src_st = tuple(point_stencil(t, b, *s.position, kind, f"source '{s.name}'", source=True) for s in scene.sources)
         rec_st = tuple(point_stencil(t, b, *r.position, kind, f"receiver '{r.name}'") for r in scene.receivers)
         self.source_signal = np.array([s.signal(self.times) for s in scene.sources]).reshape(
             len(scene.sources), self.n_samples)

@@ -123,7 +123,7 @@ def tile_sides(boundary, n: int) -> list:
                             left=b.left, right=b.right) for k in range(n)]
 
 
-def place(coupling, sides, position, kind: str, what: str):
+def place(coupling, sides, position, kind: str, what: str, source: bool = False):
     """(tile index, stencil) of the tile that owns a point: the finest whose own rows (band and
     edge rows excluded) hold the whole interpolation stencil (``kind``, else bilinear)."""
     x, z = position
@@ -136,7 +136,7 @@ def place(coupling, sides, position, kind: str, what: str):
     for interp in (kind, "bilinear"):
         for k in cands:
             own = coupling.own_rows[k]
-            st = point_stencil(coupling.tiles[k], sides[k], x, z, interp, what)
+            st = point_stencil(coupling.tiles[k], sides[k], x, z, interp, what, source=source)
             if st.rows.min() >= own.start and st.rows.max() < own.stop:
                 return k, st
     raise SceneError(f"{what} at ({x:g}, {z:g}) m lies in no tile's own nodes")
@@ -249,7 +249,7 @@ class TiledSimulation:
         rec = [[] for _ in range(n)]
         for owned, items in ((src, sc.sources), (rec, sc.receivers)):
             for i, item in enumerate(items):
-                k, st = place(cp, sides, item.position, g.interpolation, f"'{item.name}'")
+                k, st = place(cp, sides, item.position, g.interpolation, f"'{item.name}'", source=owned is src)
                 if owned is src:               # W ü = −A u + f: a source's weights over its nodes' W
                     st = replace(st, weights=st.weights / cp.factors[k].node[st.rows])
                 owned[k].append((i, st))
