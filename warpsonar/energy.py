@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .interpolation import MIRROR_SIGN
+from .interpolation import MIRROR_SIGN, trapezoid_weights
 from .stencils import d2_coefficients, staggered_coefficients
 
 
@@ -88,9 +88,7 @@ def _side_weights(shape, signs) -> tuple[np.ndarray, np.ndarray]:
     """(per row, per column) ½ on the node rows and columns of rigid sides (σ > 0), else 1:
     the trapezoid weights of the faces that lie along such a side."""
     nz1, nx1 = shape
-    wrow = np.where(np.array([signs[0] > 0] + [False] * (nz1 - 2) + [signs[1] > 0]), 0.5, 1.0)
-    wcol = np.where(np.array([signs[2] > 0] + [False] * (nx1 - 2) + [signs[3] > 0]), 0.5, 1.0)
-    return wrow, wcol
+    return trapezoid_weights(nz1, signs[0], signs[1]), trapezoid_weights(nx1, signs[2], signs[3])
 
 
 def discrete_energy(stepper) -> float:

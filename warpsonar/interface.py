@@ -433,15 +433,6 @@ def map_bytes(coupling: StackCoupling, itemsize: int, separable: bool) -> int:
     return n
 
 
-def _column_weights(nx: int, left: float, right: float) -> np.ndarray:
-    """The trapezoid's weights of a row's nx + 1 columns: ½ on a rigid side's column (mirror
-    sign +1), 1 elsewhere (a p = 0 side's column holds no unknown)."""
-    w = np.ones(nx + 1)
-    w[0] *= 0.5 if left > 0 else 1.0
-    w[-1] *= 0.5 if right > 0 else 1.0
-    return w
-
-
 def is_stack(tiles) -> bool:
     """Whether every tile spans the same x-range (a vertical stack of full-width tiles)."""
     x0 = {round(t.x[0], 12) for t in tiles}
@@ -473,7 +464,7 @@ def stack_coupling(tiles, side_kinds, nb: int = 4, q: int = 5, qt: int = 5,
     ``top_bottom`` the kinds of the scene's sides ("pressure-release", "absorbing"; the
     outer edge of an absorbing layer is p = 0): the interpolation mirrors at them as the p
     ghosts do, and nodes held at p = 0 never enter a map."""
-    from .interpolation import MIRROR_SIGN
+    from .interpolation import MIRROR_SIGN, trapezoid_weights
     from .tiling import Tile
 
     tiles = sorted(tiles, key=lambda t: t.z[0])
@@ -673,7 +664,7 @@ def stack_coupling(tiles, side_kinds, nb: int = 4, q: int = 5, qt: int = 5,
         # the scatter is the fill's adjoint in the energy's inner product: on a rigid side the
         # trapezoid gives the side's column ½ (discrete_energy), so the transpose carries the
         # column weights, w_f[i] / w_c[I] (2 where a fine column next to the side reaches it)
-        wf, wc = _column_weights(f.nx, left, right), _column_weights(nxc, left, right)
+        wf, wc = trapezoid_weights(f.nx + 1, left, right), trapezoid_weights(nxc + 1, left, right)
         PT = [dict() for _ in range(nxc + 1)]
         for i, taps in enumerate(P):
             for I, w in taps.items():

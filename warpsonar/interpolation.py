@@ -33,6 +33,16 @@ def held_at_zero(kind: str) -> bool:
     return MIRROR_SIGN[kind] < 0
 
 
+def trapezoid_weights(n: int, sign_lo: float, sign_hi: float) -> np.ndarray:
+    """The trapezoid's weights of ``n`` nodes along an axis whose ends mirror with these signs:
+    ½ on an end node of a rigid side (σ > 0: the even mirror, half its cell beyond the wall),
+    1 elsewhere. The weight of a node, and of the faces along a side, in the discrete energy."""
+    w = np.ones(n)
+    w[0] *= 0.5 if sign_lo > 0 else 1.0
+    w[-1] *= 0.5 if sign_hi > 0 else 1.0
+    return w
+
+
 @dataclass(frozen=True)
 class PointStencil:
     """Nodes (row = z index, column = x index, no halo) and weights representing one point."""
@@ -72,10 +82,11 @@ def point_stencil(tile, boundary, x: float, z: float, kind: str = "bilinear", wh
     """Interpolation stencil of the point (x, z) in ``tile`` for a scene's ``boundary``.
 
     ``source``: the stencil injects a source (the interpolation's adjoint) rather than reads
-    the field. A node on a rigid side stands for half a cell (the trapezoid of the energy,
-    the even mirror beyond it), so a source's weight there is doubled (×4 at a rigid corner):
-    the image source beyond the wall adds its share to that node, as the mirror folds it onto
-    the nodes inside. Without that a source on a rigid wall radiates half its field."""
+    the field, so each weight is divided by its node's mass: the trapezoid's (a node on a rigid
+    side stands for half a cell, :func:`trapezoid_weights`: the image source beyond the wall
+    adds its share to that node, as the mirror folds it onto the nodes inside; ×4 at a rigid
+    corner). Without that a source on a rigid wall radiates half its field. (A tiled run also
+    divides by its interface weights W: ``tiled.place``.)"""
     npts = POINTS_PER_AXIS[kind]
     xi = (x - tile.x[0]) / tile.dx
     zeta = (z - tile.z[0]) / tile.dz
@@ -106,9 +117,7 @@ def point_stencil(tile, boundary, x: float, z: float, kind: str = "bilinear", wh
     cols = np.array([k[1] for k, _ in keep], dtype=np.int32)
     weights = np.array([w for _, w in keep])
     if source:
-        rigid = lambda side: MIRROR_SIGN[side] > 0
-        weights = weights * np.where((rows == 0) & rigid(boundary.top), 2.0, 1.0)
-        weights = weights * np.where((rows == tile.nz) & rigid(boundary.bottom), 2.0, 1.0)
-        weights = weights * np.where((cols == 0) & rigid(boundary.left), 2.0, 1.0)
-        weights = weights * np.where((cols == tile.nx) & rigid(boundary.right), 2.0, 1.0)
+        sg = lambda side: MIRROR_SIGN[getattr(boundary, side)]
+        weights = weights / (trapezoid_weights(tile.nz + 1, sg("top"), sg("bottom"))[rows]
+                             * trapezoid_weights(tile.nx + 1, sg("left"), sg("right"))[cols])
     return PointStencil(rows=rows, cols=cols, weights=weights)

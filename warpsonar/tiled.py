@@ -125,7 +125,8 @@ def tile_sides(boundary, n: int) -> list:
 
 def place(coupling, sides, position, kind: str, what: str, source: bool = False):
     """(tile index, stencil) of the tile that owns a point: the finest whose own rows (band and
-    edge rows excluded) hold the whole interpolation stencil (``kind``, else bilinear)."""
+    edge rows excluded) hold the whole interpolation stencil (``kind``, else bilinear). A
+    ``source``'s weights are also divided by its nodes' interface weights W (W ü = −A u + f)."""
     x, z = position
     cands = []
     for k, (t, own) in enumerate(zip(coupling.tiles, coupling.own_rows)):
@@ -138,6 +139,8 @@ def place(coupling, sides, position, kind: str, what: str, source: bool = False)
             own = coupling.own_rows[k]
             st = point_stencil(coupling.tiles[k], sides[k], x, z, interp, what, source=source)
             if st.rows.min() >= own.start and st.rows.max() < own.stop:
+                if source:
+                    st = replace(st, weights=st.weights / coupling.factors[k].node[st.rows])
                 return k, st
     raise SceneError(f"{what} at ({x:g}, {z:g}) m lies in no tile's own nodes")
 
@@ -250,8 +253,6 @@ class TiledSimulation:
         for owned, items in ((src, sc.sources), (rec, sc.receivers)):
             for i, item in enumerate(items):
                 k, st = place(cp, sides, item.position, g.interpolation, f"'{item.name}'", source=owned is src)
-                if owned is src:               # W ü = −A u + f: a source's weights over its nodes' W
-                    st = replace(st, weights=st.weights / cp.factors[k].node[st.rows])
                 owned[k].append((i, st))
         self.steppers = []
         for k, (t, m) in enumerate(zip(self.tiles, media)):
