@@ -379,23 +379,36 @@ def density_kernels(order: int, dtype: str = "float32", mechanisms: int = 0) -> 
         fnative(p, fx, fz, bx, bz, r0, r1, s0, s1, nz1, nx1)
 
     # ------------------------------------------------------------------ pass 2: nodes
+    def divergence(fx: wp.array2d(dtype=T), fz: wp.array2d(dtype=T), j: int, i: int):
+        """δ at node (j, i) from the stored fluxes."""
+        r = j + M
+        c = i + M
+        d = T(0.0)
+        for m in range(1, wp.static(M + 1)):
+            d += T(wp.static(beta[m - 1])) * (fx[j, c + m - 1] - fx[j, c - m] + fz[r + m - 1, i] - fz[r - m, i])
+        return d
+
+    div_f = wp.func(named(divergence, "density_divergence"))
+
+    def advance(p: wp.array2d(dtype=T), q: wp.array2d(dtype=T), kt: wp.array2d(dtype=T),
+                xi: wp.array3d(dtype=T), w: wp.array3d(dtype=T), decay: wp.array(dtype=T), j: int, i: int, d: T):
+        """q ← 2p − q + Kt δ − Σ_l ξ_l at node (j, i), the memories η_l advanced."""
+        acc = kt[j, i] * d
+        for l in range(wp.static(L)):
+            eta = xi[l, j, i]
+            acc -= eta + w[l, j, i] * d
+            xi[l, j, i] = decay[l] * eta + (T(1.0) + decay[l]) * w[l, j, i] * d
+        q[j + M, i + M] = T(2.0) * p[j + M, i + M] - q[j + M, i + M] + acc
+
+    advance_f = wp.func(named(advance, "density_advance"))
+
     def update_cell(p: wp.array2d(dtype=T), q: wp.array2d(dtype=T), fx: wp.array2d(dtype=T),
                     fz: wp.array2d(dtype=T), kt: wp.array2d(dtype=T), xi: wp.array3d(dtype=T),
                     w: wp.array3d(dtype=T), decay: wp.array(dtype=T), row0: int, col0: int, nz1: int, nx1: int):
         jj, ii = wp.tid()
         j = jj + row0
         i = ii + col0
-        r = j + M
-        c = i + M
-        d = T(0.0)
-        for m in range(1, wp.static(M + 1)):
-            d += T(wp.static(beta[m - 1])) * (fx[j, c + m - 1] - fx[j, c - m] + fz[r + m - 1, i] - fz[r - m, i])
-        acc = kt[j, i] * d
-        for l in range(wp.static(L)):
-            eta = xi[l, j, i]
-            acc -= eta + w[l, j, i] * d
-            xi[l, j, i] = decay[l] * eta + (T(1.0) + decay[l]) * w[l, j, i] * d
-        q[r, c] = T(2.0) * p[r, c] - q[r, c] + acc
+        advance_f(p, q, kt, xi, w, decay, j, i, div_f(fx, fz, j, i))
 
     def update_native(p: wp.array2d(dtype=T), q: wp.array2d(dtype=T), fx: wp.array2d(dtype=T),
                       fz: wp.array2d(dtype=T), kt: wp.array2d(dtype=T), xi: wp.array3d(dtype=T),
@@ -433,14 +446,8 @@ def density_kernels(order: int, dtype: str = "float32", mechanisms: int = 0) -> 
                 dz += T(wp.static(gamma[k])) * (p[r + k, c] + p[r - k, c])
             d = bxr[j] * dx + bzr[j] * dz
         else:
-            for m in range(1, wp.static(M + 1)):
-                d += T(wp.static(beta[m - 1])) * (fx[j, c + m - 1] - fx[j, c - m] + fz[r + m - 1, i] - fz[r - m, i])
-        acc = kt[j, i] * d
-        for l in range(wp.static(L)):
-            eta = xi[l, j, i]
-            acc -= eta + w[l, j, i] * d
-            xi[l, j, i] = decay[l] * eta + (T(1.0) + decay[l]) * w[l, j, i] * d
-        q[r, c] = T(2.0) * p[r, c] - q[r, c] + acc
+            d = div_f(fx, fz, j, i)
+        advance_f(p, q, kt, xi, w, decay, j, i, d)
 
     def fold_native(p: wp.array2d(dtype=T), q: wp.array2d(dtype=T), fx: wp.array2d(dtype=T),
                     fz: wp.array2d(dtype=T), kt: wp.array2d(dtype=T), xi: wp.array3d(dtype=T),
