@@ -415,6 +415,7 @@ class TileStepper:
         lo, hi = self.rows
         M = tile.halo
         self._fold = self._fold_plan()
+        roles = self._row_roles()
         split = self._row_split(nz1, D.band, margin=1) if not cell else [lo, hi]
         nthreads = len(split) - 1
         # the fluxes' rows: the faces of the unknowns' divergences, j − M + ½ … j + M − ½
@@ -431,7 +432,7 @@ class TileStepper:
             for w in range(nthreads):
                 r0, r1 = split[w], split[w + 1]
                 f0, f1 = fsplit[w], fsplit[w + 1]
-                flux, upd = self._interior_launches(rec, cur, prev, (r0, r1), (f0, f1))
+                flux, upd = self._interior_launches(rec, cur, prev, (r0, r1), (f0, f1), roles)
                 faces, nodes = [], []
                 for st in self.strips:
                     fa, fb, fk, na, nb, nk = st.coef
@@ -508,22 +509,29 @@ class TileStepper:
         self.fold_bz.assign(bz0)
         return SimpleNamespace(rows=rows, c0=int(c0), c1=int(c1), bx0=self.fold_bx, bz0=self.fold_bz)
 
-    def _interior_launches(self, rec, cur, prev, nodes, faces) -> tuple[list, list]:
+    def _row_roles(self) -> tuple[np.ndarray, np.ndarray]:
+        """(node rows folded, face rows whose fluxes a two-pass node row reads across the whole
+        row: j ∈ [r − M + 1, r + M]) of the fold plan, per row of the tile."""
+        nz1, M = self.tile.shape[0], self.tile.halo
+        folded = self._fold.rows if self._fold is not None else np.zeros(nz1, dtype=bool)
+        lo, hi = self.rows
+        two_pass = np.zeros(nz1, dtype=bool)
+        two_pass[lo:hi] = ~folded[lo:hi]
+        whole = np.array([two_pass[max(0, r - M + 1):r + M + 1].any() for r in range(nz1)])
+        return folded, whole
+
+    def _interior_launches(self, rec, cur, prev, nodes, faces, roles) -> tuple[list, list]:
         """The fluxes of face rows [f0, f1) and the update of node rows [r0, r1): the two passes,
         or, on the rows and columns of the fold plan, the folded update, with the fluxes only
-        where a node of the two passes reads them (the strips' columns and rows next to them)."""
+        where a node of the two passes reads them (the strips' columns and rows next to them;
+        ``roles``: :meth:`_row_roles`)."""
         D, t = self._dk, self.tile
         nz1, nx1 = t.shape
         M = t.halo
         cell = self.form == "cell"
         fp = self._fold
         (r0, r1), (f0, f1) = nodes, faces
-        folded = fp.rows if fp is not None else np.zeros(nz1, dtype=bool)
-        lo, hi = self.rows
-        two_pass = np.zeros(nz1, dtype=bool)
-        two_pass[lo:hi] = ~folded[lo:hi]
-        # face row r is read whole by a two-pass node row j ∈ [r − M + 1, r + M]
-        whole = np.array([two_pass[max(0, r - M + 1):r + M + 1].any() for r in range(nz1)])
+        folded, whole = roles
         bands = lambda a, b: -(-(b - a) // D.band)
         A = [cur, self.fx, self.fz, self.bx, self.bz]
         U = [cur, prev, self.fx, self.fz, self.kt, self.xi, self.w_relax, self.decay]
