@@ -29,7 +29,7 @@ from warpsonar.scene import load_scene  # noqa: E402
 from warpsonar.simulation import Simulation  # noqa: E402
 from warpsonar.tiled import TiledSimulation  # noqa: E402
 
-from bench_workers import machine, seconds_per_step, write_results  # noqa: E402
+from bench_workers import publish, seconds_per_step  # noqa: E402
 
 
 def make(scene, tiles, threads: int, fold: bool):
@@ -80,12 +80,8 @@ def main(argv=None):
              "|---|---|---|---|---|---|"]
     lines += [f"| {r['layout']} | {r['threads']} | {100 * r['folded_rows']:.0f} % | {r['two_passes_ms']:.3f} | "
               f"{r['folded_ms']:.3f} | {r['ratio']:.2f} |" for r in rows]
-    lines += ["", f"examples/scenes/seabed_column.toml, float32; {a.steps} steps after 20, median of {a.repeat}, "
-              f"interleaved; machine: {machine()}"]
-    text = "\n".join(lines)
-    print(text)
-    if a.out:
-        write_results(a.out, text, dict(machine=machine(), rows=rows, args=vars(a)))
+    publish(lines, f"examples/scenes/seabed_column.toml, float32; {a.steps} steps after 20, median of {a.repeat}, "
+            "interleaved", rows, a)
 
 
 if __name__ == "__main__":

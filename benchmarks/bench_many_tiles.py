@@ -40,7 +40,7 @@ from warpsonar.signals import Ricker  # noqa: E402
 from warpsonar.simulation import Simulation  # noqa: E402
 from warpsonar.tiled import TiledSimulation  # noqa: E402
 
-from bench_workers import machine, seconds_per_step, write_results  # noqa: E402
+from bench_workers import publish, seconds_per_step  # noqa: E402
 
 H = 1e-3
 
@@ -104,12 +104,8 @@ def main(argv=None):
     lines = ["| order | threads | tiles | cells (with ghost rows) | ms/step | / one tile, flux form |", "|---|---|---|---|---|---|"]
     lines += [f"| {r['order']} | {r['threads']} | {name(r['tiles'])} | {r['cells']} | {r['ms']:.3f} | {r['ratio']:.3f} |"
               for r in rows]
-    lines += ["", f"domain {a.width:g} x {depth:g} m at 1 mm, float32; {a.steps} steps after 20, median of "
-              f"{a.repeat}, interleaved; machine: {machine()}"]
-    text = "\n".join(lines)
-    print(text)
-    if a.out:
-        write_results(a.out, text, dict(machine=machine(), rows=rows, args=vars(a)))
+    publish(lines, f"domain {a.width:g} x {depth:g} m at 1 mm, float32; {a.steps} steps after 20, median of "
+            f"{a.repeat}, interleaved", rows, a)
 
 
 if __name__ == "__main__":

@@ -32,7 +32,7 @@ from warpsonar.layout import load_layout  # noqa: E402
 from warpsonar.scene import load_scene  # noqa: E402
 from warpsonar.tiled import TiledSimulation, weighted_media  # noqa: E402
 
-from bench_workers import machine, write_results  # noqa: E402
+from bench_workers import publish  # noqa: E402
 
 
 def parts(ts, steps: int, repeat: int) -> dict:
@@ -83,11 +83,7 @@ def main(argv=None):
             rows.append(dict(layout=name, part=k, nodes=tile.cells, order=tile.order, ms=v * 1e3, share=v / total,
                              own_step_fraction=frac, run_left=left))
         ts.close()
-    lines += ["", f"one worker, float32, {a.steps} steps per part, minimum of {a.repeat}; machine: {machine()}"]
-    text = "\n".join(lines)
-    print(text)
-    if a.out:
-        write_results(a.out, text, dict(machine=machine(), rows=rows, args=vars(a)))
+    publish(lines, f"one worker, float32, {a.steps} steps per part, minimum of {a.repeat}", rows, a)
 
 
 if __name__ == "__main__":

@@ -81,6 +81,15 @@ def write_results(path, text: str, record: dict):
     out.with_suffix(".json").write_text(json.dumps(record, indent=1))
 
 
+def publish(lines: list[str], setting: str, rows: list, args) -> None:
+    """Close a benchmark's table with its setting and the machine, print it, and write it with
+    the rows and arguments to ``args.out`` (.md, .json) when given."""
+    text = "\n".join([*lines, "", f"{setting}; machine: {machine()}"])
+    print(text)
+    if args.out:
+        write_results(args.out, text, dict(machine=machine(), rows=rows, args=vars(args)))
+
+
 def barrier_costs(steps: int = 200, phases: int = 101) -> tuple[float, float]:
     """(µs per native barrier, µs per ``threading.Barrier`` wait) for two workers."""
     import threading

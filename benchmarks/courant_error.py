@@ -25,7 +25,7 @@ from warpsonar.scene import load_scene  # noqa: E402
 from warpsonar.simulation import Simulation  # noqa: E402
 from warpsonar.study import exact_traces  # noqa: E402
 
-from bench_workers import machine, write_results  # noqa: E402
+from bench_workers import publish  # noqa: E402
 
 
 def main(argv=None):
@@ -54,12 +54,8 @@ def main(argv=None):
             rows.append(dict(order=order, courant=courant, steps=sim.steps, errors=dict(zip(names, err))))
             lines.append(f"| {order} | {courant:g} | {sim.steps} | " + " | ".join(f"{100 * e:.3f} %" for e in err) + " |")
             print(lines[-1], flush=True)
-    lines += ["", f"examples/scenes/seabed_column.toml on its 1 mm tile, float64, worst error against the exact "
-              f"solution; machine: {machine()}"]
-    text = "\n".join(lines)
-    print(text)
-    if a.out:
-        write_results(a.out, text, dict(machine=machine(), rows=rows, args=vars(a)))
+    publish(lines, "examples/scenes/seabed_column.toml on its 1 mm tile, float64, worst error against the exact "
+            "solution", rows, a)
 
 
 if __name__ == "__main__":
