@@ -29,9 +29,12 @@ into the other's ghost rows per step (a *copy edge*), which makes the stack exac
 tile over the same domain.
 
 Geometry today: tiles stacked in z, each spanning the whole width, coupled across horizontal
-edges (the seed paper's scene class: a coarse water column over a fine seabed band); vertical
-edges, T-junctions and corners are refused with a sentence (the design for an L-corner is in
-the prototype, with a residual conservation defect at the corner).
+edges (the seed paper's scene class: a coarse water column over a fine seabed band). Tiles of
+one kind side by side reach here already joined into one array
+(:func:`warpsonar.tiling.join_side_by_side`: a T-junction of one kind is a straight edge);
+a vertical edge between tiles of two kinds, and so a corner, is refused with a sentence (the
+design for an L-corner is in the prototype, with a residual conservation defect at the
+corner).
 """
 
 from __future__ import annotations

@@ -264,13 +264,19 @@ def plan_layout(scene, layout, device: str = "cpu", calibrate: bool = True) -> P
     from . import device as _device
     from .interface import map_bytes
     from .layout import TileLayout, auto_layout, resolve_layout
+    from .tiling import join_side_by_side
+
     if isinstance(layout, str) and layout == "auto":
         layout = auto_layout(scene)
     tiles = tuple(resolve_layout(layout, scene)) if isinstance(layout, TileLayout) else tuple(layout)
+    tiles, members = join_side_by_side(tiles)
+    joined = tuple(f"tiles {', '.join(repr(n) for n in names)} (one spacing and order, side by side) run as one "
+                   f"array '{'+'.join(names)}'" for names in members if len(names) > 1)
     g = scene.grid
     if len(tiles) == 1:
         sc = scene.with_grid(dx=tiles[0].dx, order=tiles[0].order)
-        return plan_scene(sc, device=device, calibrate=calibrate)
+        plan = plan_scene(sc, device=device, calibrate=calibrate)
+        return dataclasses.replace(plan, notes=joined + plan.notes)
     from .tiled import couple, place, tile_sides, tiled_courant, weighted_media
 
     cp = couple(scene, tiles)
@@ -316,7 +322,7 @@ def plan_layout(scene, layout, device: str = "cpu", calibrate: bool = True) -> P
     kernels += ("interface: band fill and scatter (separable row loops)" if separable else
                 "interface: band fill and scatter (gathers, one thread per node)",)
     left_out = ("the constant-density update: every tile of a stack uses the flux form",)
-    notes = (f"interface maps: {maps / 2 ** 20:.2f} MiB",) + tuple(f"interface: {e}" for e in edges)
+    notes = joined + (f"interface maps: {maps / 2 ** 20:.2f} MiB",) + tuple(f"interface: {e}" for e in edges)
     rate, how = None, ""
     if calibrate:
         try:

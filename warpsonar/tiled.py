@@ -2,10 +2,11 @@
 
 A :class:`TiledSimulation` runs a scene on a tile layout (``tiles/*.toml``, docs/tiles.md).
 A layout of one tile is exactly a :class:`~warpsonar.simulation.Simulation` of that tile
-(bit-identical). Several tiles form a stack of full-width tiles coupled across their
-horizontal edges by the energy-conserving interface of :mod:`warpsonar.interface` (tiles of
-one spacing and order by a copy of their rows into each other's ghost rows); every tile of a
-stack uses the variable-density (flux) operator, the coupling's weights folded into its face
+(bit-identical). Tiles of one spacing and order side by side are first joined into one
+array (:func:`~warpsonar.tiling.join_side_by_side`). Several tiles form a stack of full-width
+tiles coupled across their horizontal edges by the energy-conserving interface of
+:mod:`warpsonar.interface` (tiles of one spacing and order by a copy of their rows into each
+other's ghost rows); every tile of a stack uses the variable-density (flux) operator, the coupling's weights folded into its face
 and node coefficients. One step, for both parities prepared once and captured as one graph
 per worker (:class:`~warpsonar.workers.StepPool`; no per-tile Python work per step):
 
@@ -37,6 +38,7 @@ from .progress import ProgressBar
 from .mosaic import Mosaic
 from .simulation import RunSummary, SimulationResult, Snapshots, chunk
 from .stepper import SourceOperator, TileStepper, default_threads
+from .tiling import join_side_by_side
 from .workers import StepPool
 
 log = logging.getLogger("warpsonar")
@@ -57,15 +59,20 @@ def tiled_courant(courant: float, allow_unstable: bool = False) -> float:
 
 
 def couple(scene, tiles):
-    """The :class:`~warpsonar.interface.StackCoupling` of resolved ``tiles`` for ``scene``, or a
+    """The :class:`~warpsonar.interface.StackCoupling` of resolved ``tiles`` for ``scene`` (tiles
+    of one kind side by side already joined: :func:`~warpsonar.tiling.join_side_by_side`), or a
     SceneError of one sentence for a layout the interface cannot couple."""
     from .interface import is_stack, stack_coupling
+    from .layout import interfaces
 
     b = scene.boundary
     if not is_stack(tiles):
-        raise SceneError("this tile layout has a vertical edge, a T-junction or a corner between tiles: "
-                         "today tiles couple across horizontal edges only (a stack of tiles that each "
-                         "span the whole width, e.g. a water column over a seabed band)")
+        f = next(e for e in interfaces(tiles) if e.axis == "z")
+        ta, tb = (next(t for t in tiles if t.name == n) for n in (f.a, f.b))
+        raise SceneError(f"tiles '{f.a}' (h = {ta.dx:.4g} m, order {ta.order}) and '{f.b}' (h = {tb.dx:.4g} m, "
+                         f"order {tb.order}) meet at a vertical edge x = {f.start[0]:.6g} m: today tiles side by "
+                         f"side must have one spacing and order and the same depths (they then run as one "
+                         f"array), and tiles of different spacings or orders couple across horizontal edges only")
     try:
         return stack_coupling(tiles, (b.left, b.right), top_bottom=(b.top, b.bottom))
     except ValueError as exc:
@@ -193,7 +200,8 @@ class TiledSimulation:
     ``threads``: CPU workers (default :func:`~warpsonar.stepper.default_threads` of all the
     cells); a single tile passes it to its :class:`~warpsonar.simulation.Simulation`, several
     tiles share each step among them (:meth:`_programs`). ``fold``: as for
-    :class:`~warpsonar.simulation.Simulation`."""
+    :class:`~warpsonar.simulation.Simulation`. ``tiles`` are the arrays it runs (tiles of one
+    kind side by side joined), ``members`` the layout's tile names of each."""
 
     def __init__(self, scene, layout, device: str = "cpu", form: str | None = None, courant: float | None = None,
                  check_interval: int = 25, growth_limit: float = 1e3, allow_unstable: bool = False,
@@ -203,6 +211,7 @@ class TiledSimulation:
 
         self.scene = scene
         tiles = tuple(resolve_layout(layout, scene)) if isinstance(layout, TileLayout) else tuple(layout)
+        tiles, self.members = join_side_by_side(tiles)
         self.device = _device.resolve(device)
         self.check_interval, self.growth_limit = check_interval, growth_limit
         self._single = None

@@ -6,8 +6,9 @@ finite-difference order and halo width. Nodes sit at ``x_i = x0 + i dx`` (``i = 
 pressure-release (p = 0) and rigid (∂p/∂n = 0) conditions are imposed. Device arrays carry
 ``halo = order / 2`` ghost nodes on every side.
 
-Today a scene runs on one tile (:func:`single_tile`); multi-tile layouts read from ``tiles/``
-are an addition to this module, not a change to it.
+A scene without a layout runs on one tile (:func:`single_tile`); a layout (``tiles/``,
+warpsonar/layout.py) resolves to several, and tiles of one kind side by side run as one array
+(:func:`join_side_by_side`).
 """
 
 from __future__ import annotations
@@ -133,3 +134,46 @@ def single_tile(scene, order: int | None = None) -> Tile:
     log.debug("tile %s: %d x %d nodes, dx = %.6g m, dz = %.6g m, order %d, CFL r_max = %.4f",
               tile.name, *tile.shape[::-1], tile.dx, tile.dz, tile.order, cfl_limit(tile.order))
     return tile
+
+
+def join_side_by_side(tiles) -> tuple[tuple[Tile, ...], tuple[tuple[str, ...], ...]]:
+    """Tiles of one spacing and order that sit side by side over the same depths are one array.
+
+    Two such tiles sharing a vertical edge discretise their union exactly as one tile does: the
+    same nodes, the same stencil, the same materials. So they are joined (left to right, into
+    a tile named ``'a+b'``, its absorbing layers those of the outer sides) before the tiles are
+    coupled, and the interface never sees the edge between them: a T-junction whose lower (or
+    upper) tiles are of one kind is a straight edge. Returns (the tiles, in the order of their
+    first member; the member names of each)."""
+    tiles = list(tiles)
+    groups = [[t] for t in tiles]
+    joined = True
+    while joined:
+        joined = False
+        for a in groups:
+            for b in groups:
+                if a is b:
+                    continue
+                left, right = a[-1], b[0]
+                tol = 1e-9 * max(left.dx, left.dz)
+                if (left.order == right.order and abs(left.dx - right.dx) <= tol and abs(left.dz - right.dz) <= tol
+                        and abs(left.z[0] - right.z[0]) <= tol and abs(left.z[1] - right.z[1]) <= tol
+                        and left.pml[:2] == right.pml[:2] and abs(left.x[1] - right.x[0]) <= tol):
+                    a.extend(b)
+                    groups = [g for g in groups if g is not b]
+                    joined = True
+                    break
+            if joined:
+                break
+    out = []
+    for g in groups:
+        if len(g) == 1:
+            out.append(g[0])
+            continue
+        first, last = g[0], g[-1]
+        out.append(Tile(x=(first.x[0], last.x[1]), z=first.z, nx=sum(t.nx for t in g), nz=first.nz,
+                        order=first.order, name="+".join(t.name for t in g),
+                        pml=(first.pml[0], first.pml[1], first.pml[2], last.pml[3])))
+    order = {t.name: k for k, t in enumerate(tiles)}
+    pairs = sorted(zip(out, groups), key=lambda p: min(order[t.name] for t in p[1]))
+    return tuple(t for t, _ in pairs), tuple(tuple(t.name for t in g) for _, g in pairs)

@@ -26,7 +26,7 @@ from warpsonar.layout import (
 from warpsonar.runner import builtin_scene
 from warpsonar.scene import SeabedSpec
 from warpsonar.seabed import FlatSeabed, ProfileSeabed
-from warpsonar.tiling import single_tile
+from warpsonar.tiling import join_side_by_side, single_tile
 
 ROOT = Path(__file__).resolve().parents[2]
 TONE = '{ type = "tone-burst", frequency = 75e3, cycles = 8 }'
@@ -239,6 +239,26 @@ def test_l_corner_validates():
     faces = {(f.a, f.b): (f.side_a, f.ratio) for f in interfaces(tiles)}
     assert faces == {("coarse", "east"): ("right", 3), ("coarse", "south"): ("bottom", 3),
                      ("east", "south"): ("left", 1)}
+
+
+def test_tiles_of_one_kind_side_by_side_join_into_one_array():
+    # three tiles across the width given out of order, an absorbing left and right side, a
+    # different tile below: the three become one array (left to right), the fourth stays
+    sc = scene(x=(0.0, 0.6), z=(0.0, 0.3), left="absorbing", right="absorbing", bottom="absorbing")
+    text = (tile("mid", (0.2, 0.4), (0.0, 0.15), order=8, dx=2e-3) + tile("west", (0.0, 0.2), (0.0, 0.15), order=8, dx=2e-3)
+            + tile("east", (0.4, 0.6), (0.0, 0.15), order=8, dx=2e-3) + tile("band", (0.0, 0.6), (0.15, 0.3), dx=1e-3))
+    tiles = resolve_layout(parse_layout(text), sc)
+    joined, members = join_side_by_side(tiles)
+    assert members == (("west", "mid", "east"), ("band",))
+    row, band = joined
+    west, mid, east = (next(t for t in tiles if t.name == n) for n in members[0])
+    assert row.name == "west+mid+east" and row.x == (west.x[0], east.x[1]) and row.z == west.z
+    assert row.nx == west.nx + mid.nx + east.nx and row.pml == (0, 0, west.pml[2], east.pml[3]) and west.pml[2] > 0
+    assert math.isclose(row.dx, 2e-3) and row.order == 8 and band is tiles[3]
+    # another order, spacing or depth beside them is not joined
+    other = (tile("a", (0.0, 0.3), (0.0, 0.15), order=8, dx=3e-3) + tile("b", (0.3, 0.6), (0.0, 0.15), order=4, dx=3e-3)
+             + tile("c", (0.0, 0.6), (0.15, 0.3), dx=1e-3))
+    assert join_side_by_side(resolve_layout(parse_layout(other), sc))[1] == (("a",), ("b",), ("c",))
 
 
 # --------------------------------------------------------------------------- spacings from ppw

@@ -97,3 +97,11 @@ def test_plan_of_a_tile_layout_counts_what_the_tiled_run_allocates():
         assert copied.device_bytes == ts.device_bytes() and copied.steps == ts.steps
     finally:
         ts.close()
+    # a T-junction of one kind: the fine tiles side by side run as one array, and the plan says so
+    tee = parse_layout("[[tile]]\nname = 'water'\nx = [0.0, 0.048]\nz = [0.0, 0.06]\ndx = 3e-3\norder = 8\n"
+                       "[[tile]]\nname = 'west'\nx = [0.0, 0.021]\nz = [0.06, 0.096]\ndx = 1e-3\norder = 4\n"
+                       "[[tile]]\nname = 'east'\nx = [0.021, 0.048]\nz = [0.06, 0.096]\ndx = 1e-3\norder = 4\n")
+    joined = plan_layout(scene, tee, calibrate=False)
+    assert joined.device_bytes == plan.device_bytes and joined.steps == plan.steps
+    assert "tiles 'west', 'east' (one spacing and order, side by side) run as one array 'west+east'" in joined.format()
+    assert [t.tile.name for t in joined.tiles] == ["water", "west+east"]

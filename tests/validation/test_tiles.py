@@ -144,6 +144,58 @@ def test_a_source_in_the_blend_is_the_fine_runs(sides):
     assert (np.abs(a.receiver_pressure - b.receiver_pressure).max(axis=1) / peak).max() <= 1e-3
 
 
+def test_a_t_junction_of_one_kind_is_the_straight_edge():
+    """A coarse tile (3 mm, order 4) over two fine tiles side by side (1 mm, order 4): the two
+    run as one array, so the T-junction is the straight 1:3 edge of the stack, bit for bit,
+    with rigid sides and a source in the fine tiles next to their shared edge."""
+    src = PointSource((0.023, 0.07), Ricker(40e3), "s")
+    recs = (Receiver((0.01, 0.03), "coarse"), Receiver((0.026, 0.065), "fine, right"), Receiver((0.012, 0.08), "fine, left"))
+    sc = box(sides="rigid", source=src, receivers=recs, duration=1e-4)
+    tee = parse_layout("[[tile]]\nname = 'coarse'\nx = [0.0, 0.048]\nz = [0.0, 0.06]\ndx = 3e-3\norder = 4\n"
+                       "[[tile]]\nname = 'left'\nx = [0.0, 0.024]\nz = [0.06, 0.096]\ndx = 1e-3\norder = 4\n"
+                       "[[tile]]\nname = 'right'\nx = [0.024, 0.048]\nz = [0.06, 0.096]\ndx = 1e-3\norder = 4\n")
+    runs = []
+    for lay in (tee, stack(3e-3, 4, 3, 4)):
+        ts = TiledSimulation(sc, lay, check_interval=0)
+        runs.append((ts.members, [t.name for t in ts.tiles], ts.run(progress=False)))
+        ts.close()
+    (members, names, a), (_, _, b) = runs
+    assert members == (("coarse",), ("left", "right")) and names == ["coarse", "left+right"]
+    assert np.abs(b.receiver_pressure).max() > 0
+    assert np.array_equal(a.receiver_pressure, b.receiver_pressure)
+
+
+def test_a_grid_of_tiles_of_one_kind_is_the_single_tile():
+    """Four 1 mm order-4 tiles in two rows and two columns, absorbing sides and bottom: each row
+    runs as one array, the rows meet at a copy edge, and the run is the one tile's, bit for bit."""
+    sc = Scene(domain=Domain((0.0, 0.048), (0.0, 0.06)), water=Water(1500.0),
+               boundary=Boundary(top="pressure-release", bottom="absorbing", left="absorbing", right="absorbing"),
+               sources=(PointSource((0.021, 0.03), Ricker(75e3), "s"),),
+               receivers=(Receiver((0.03, 0.02), "a"), Receiver((0.017, 0.045), "b")),
+               grid=GridSpec(dx=1e-3, order=4, courant=0.5, dtype="float32"), time=TimeSpec(4e-5),
+               output=OutputSpec("unused.h5"))
+    lay = parse_layout("".join(f"[[tile]]\nx = [{x0}, {x1}]\nz = [{z0}, {z1}]\ndx = 1e-3\norder = 4\n"
+                               for z0, z1 in [(0.0, 0.03), (0.03, 0.06)] for x0, x1 in [(0.0, 0.018), (0.018, 0.048)]))
+    ts = TiledSimulation(sc, lay)
+    assert ts.members == (("tile0", "tile1"), ("tile2", "tile3")) and all(e.copy for e in ts.coupling.edges)
+    a = ts.run(progress=False)
+    ts.close()
+    sim = Simulation(sc, variable_density=True, time_step=ts.dt)
+    b = sim.run(progress=False)
+    sim.close()
+    assert np.abs(b.receiver_pressure).max() > 0
+    assert np.array_equal(a.receiver_pressure, b.receiver_pressure)
+
+
+def test_tiles_of_two_kinds_side_by_side_are_refused_by_name():
+    lay = parse_layout("[[tile]]\nname = 'coarse'\nx = [0.0, 0.048]\nz = [0.0, 0.06]\ndx = 3e-3\norder = 4\n"
+                       "[[tile]]\nname = 'fine'\nx = [0.0, 0.024]\nz = [0.06, 0.096]\ndx = 1e-3\norder = 4\n"
+                       "[[tile]]\nname = 'side'\nx = [0.024, 0.048]\nz = [0.06, 0.096]\ndx = 3e-3\norder = 4\n")
+    with pytest.raises(SceneError, match=r"tiles 'fine' \(h = 0.001 m, order 4\) and 'side' \(h = 0.003 m, order 4\) "
+                                         r"meet at a vertical edge x = 0.024 m: .*horizontal edges only"):
+        TiledSimulation(box(), lay)
+
+
 def test_a_copy_edge_refuses_a_tile_thinner_than_its_rows():
     lay = parse_layout("[[tile]]\nname = 'top'\nx = [0.0, 0.048]\nz = [0.0, 0.05]\ndx = 1e-3\norder = 8\n"
                        "[[tile]]\nname = 'thin'\nx = [0.0, 0.048]\nz = [0.05, 0.056]\ndx = 1e-3\norder = 8\n"
