@@ -10,7 +10,7 @@ table (markdown), the log–log plot with the Pareto front, and the comparison a
 the fastest uniform and the fastest tiled configuration whose worst receiver is within
 ``--target`` of the exact solution, and their run-time ratio.
 
-usage: python benchmarks/accuracy_cost.py [--repeat 3] [--target 0.015] [--threads 1] [--out DIR]
+usage: python benchmarks/accuracy_cost.py [--repeat 3] [--target 0.01] [--threads 1] [--out DIR]
                                           [--name accuracy_cost] [--layouts tiles/seabed_column_*.toml]
 
 (about 2 minutes per repeat on a 2-core VM; the figures in docs/accuracy.md were made with
@@ -35,7 +35,7 @@ from warpsonar.study import configurations_from_files, run_study  # noqa: E402
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--repeat", type=int, default=3)
-    ap.add_argument("--target", type=float, default=0.015, help="max |error| / peak that counts as equal error")
+    ap.add_argument("--target", type=float, default=0.01, help="max |error| / peak that counts as equal error (the issue's 1 %%)")
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results"))
     ap.add_argument("--name", default="accuracy_cost", help="the result files' name: NAME.md, NAME.json")
     ap.add_argument("--png", default=str(ROOT / "docs" / "accuracy_cost.png"))

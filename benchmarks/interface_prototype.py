@@ -69,12 +69,17 @@ interpolation degree q = 5, tangential degree q_t = 5.
 2. The band — the only halo, coarse → fine. The fine tile's extended array continues
    n_band = r(n0 + nb) + 2M_F + 1 rows into the coarse tile (23 rows for r = 3, Oc = Of = 4),
    filled by interpolation:
-       ũ(x_i, −bh) = Σ_J ν_{b,J} R_J(x_i),   R_0 = p_fine(x_i, 0) (the fine edge row itself),
+       ũ(x_i, −bh) = Σ_J ν_{b,J} R_J(x_i),   R_J = p_fine(x_i, |J| H) for J ≤ 0 (the fine edge
+                                             row itself and the fine rows |J| r below it),
        R_J(x_i) = Σ_{k=−2..3} P_k(x_i) p_coarse(X_{I(i)+k}, −JH)  for J ≥ 1,
    P = 6-point Lagrange along the edge centred on the coarse cell of x_i (translation invariant:
    row sums 1, column sums r, zero first moments), ν_{b,·} = 6-point Lagrange across the edge on
-   the lattice rows J = 0..J_max nearest to z = −bh among those ≤ 0 (one-sided: never reads the
-   fine side except its edge row); J_max ≤ n0 + nb + q (10 for Oc = 4). r = 1: the band is a
+   the lattice rows J = −below..J_max nearest to z = −bh (``--below``, default 2 as in the
+   solver: centred wherever that reaches; 0 is the first design, one-sided: it never reads the
+   fine side except its edge row, and the 1-D and 2-D tables below were measured with it; the
+   centred band gains 9–16 dB at 10 coarse PPW in 1-D, e.g. ratio 3, orders 4/4: −39.6 →
+   −48.7 dB, ratio 2, orders 8/4: −41.3 → −52.7 dB, and in the solver in 2-D from a coarse
+   order-8 tile −47.6 → −58.3 dB); J_max ≤ n0 + nb + q (10 for Oc = 4). r = 1: the band is a
    copy of the neighbour's nodes. p = 0 walls: P reads odd-mirrored coarse columns.
    The coarse tile needs no halo from the fine tile at all.
 3. Faces and weights (every weight is (tangential spacing) × (a 1-D normal factor)):
@@ -201,7 +206,7 @@ import argparse
 import math
 import sys
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from fractions import Fraction
 from functools import lru_cache
 
@@ -217,7 +222,7 @@ import scipy.sparse.linalg as spl
 
 sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parents[1]))
 
-from warpsonar.interface import (Line, NormalClosure, bounded_minnorm, closure, lagrange,  # noqa: E402,F401
+from warpsonar.interface import (BELOW, Line, NormalClosure, bounded_minnorm, closure, lagrange,  # noqa: E402,F401
                                  lattice_stencil, smooth_step)
 from warpsonar.stencils import staggered_coefficients as staggered_beta  # noqa: E402
 
@@ -238,7 +243,7 @@ class Stack2D:
     walls), p = 0 on the top and bottom sides; every pair of neighbours is coupled by the
     closure above. Builds the sparse A (symmetric PSD), W, and the maps, and checks nothing."""
 
-    def __init__(self, Lx, tiles, periodic=True, nb=4, q=5, qt=5):
+    def __init__(self, Lx, tiles, periodic=True, nb=4, q=5, qt=5, below=BELOW):
         s = self
         s.Lx, s.tiles, s.periodic, s.nb, s.q, s.qt = Lx, tiles, periodic, nb, q, qt
         for t in tiles:
@@ -256,7 +261,7 @@ class Stack2D:
             else:
                 r = int(round(1 / ra)); coarse, fine = k + 1, k
             s.edges.append(dict(k=k, r=r, coarse=coarse, fine=fine,
-                                nc=closure(r, tiles[coarse].order, tiles[fine].order, nb, q)))
+                                nc=closure(r, tiles[coarse].order, tiles[fine].order, nb, q, below)))
         for i, t in enumerate(tiles):
             t.top = next((e for e in s.edges if e['k'] == i - 1), None)
             t.bot = next((e for e in s.edges if e['k'] == i), None)
@@ -330,8 +335,8 @@ class Stack2D:
         cache = {}
 
         def lattice(J, i):
-            if J == 0:
-                return s.ref(ti, i, own_edge)
+            if J <= 0:                      # the fine edge row, or a fine row |J| r from it
+                return s.ref(ti, i, own_edge + sgn * J * r)
             jc = edge_jc + sgn * J
             if r == 1:
                 return s.ref(ci, i, jc)
@@ -493,7 +498,7 @@ class Corner2D:
         s.xc, s.zc, s.mass_floor = xc, zc, mass_floor
         s.H, s.r, s.Oc, s.Of = H, r, Oc, Of
         h = H / r; s.h = h
-        s.nc = closure(r, Oc, Of, nb, q)
+        s.nc = closure(r, Oc, Of, nb, q, below=0)     # this corner's band is one-sided (_nu)
         s.Nx, s.Nz = int(round(Lx / h)), int(round(Lz / h))
         s.Ic, s.Jc = int(round(xc / H)), int(round(zc / H))
         s.ic, s.jc = s.Ic * r, s.Jc * r
@@ -776,7 +781,7 @@ def aligned_error(a, b, dt):
     return best / np.abs(b).max()
 
 
-def plane_wave(ppw, r, Oc, Of, alpha, direction, cycles=8, nb=4):
+def plane_wave(ppw, r, Oc, Of, alpha, direction, cycles=8, nb=4, below=BELOW):
     """A tone burst with tangential wavenumber kx = 2π sin α (periodic in x) crossing one edge.
 
     direction +1: source in the coarse tile (coarse → fine), −1: fine → coarse. Receivers: 'r' on
@@ -811,7 +816,7 @@ def plane_wave(ppw, r, Oc, Of, alpha, direction, cycles=8, nb=4):
     t0 = time.time()
     out = {}
     for name, tl in layouts.items():
-        S = Stack2D(Lx, tl, periodic=True, nb=nb)
+        S = Stack2D(Lx, tl, periodic=True, nb=nb, below=below)
         out[name] = run_rows(S, dt, nsteps, src, kx, rec, cycles)
         if name == 'tiled':
             n_tiled = S.n
@@ -874,7 +879,6 @@ def kernel_apply(S, u):
     weight factors; 4 scatter of the band residuals (νᵀ, then Pᵀ) and of the mirror ghosts."""
     c, f = S.tiles
     e = S.edges[0]; nc = e['nc']; r = e['r']
-    H, h = c.h, f.h
     # ---- unpack unknowns into tile arrays (rows j, columns i; periodic: i = 0..nx-1)
     pc = np.zeros((c.nz + 1, c.nx)); pf = np.zeros((f.nz + 1, f.nx))
     for arr, ti in ((pc, 0), (pf, 1)):
@@ -890,14 +894,16 @@ def kernel_apply(S, u):
     for s in range(r):
         pts = lattice_stencil(s / r, qt); taps.append((np.array(pts), lagrange(s / r, pts)))
     Jmax = max(J for row in nc.band for J, _ in row)
-    R = np.zeros((Jmax + 1, f.nx))
-    R[0] = pf[0]
+    Jmin = min(0, min(J for row in nc.band for J, _ in row))
+    R = {J: pf[-J * r] for J in range(Jmin, 1)}     # the fine edge row and the fine rows |J| r below it
+    for J in range(1, Jmax + 1):
+        R[J] = np.zeros(f.nx)
     I = np.arange(f.nx) // r; sres = np.arange(f.nx) % r
     for J in range(1, Jmax + 1):
         row = pc[c.nz - J]
         for s in range(r):
             pts, w = taps[s]; sel = sres == s
-            R[J, sel] = sum(wk * row[(I[sel] + p) % c.nx] for p, wk in zip(pts, w))
+            R[J][sel] = sum(wk * row[(I[sel] + p) % c.nx] for p, wk in zip(pts, w))
     band = np.array([sum(wJ * R[J] for J, wJ in rowb) for rowb in nc.band])     # band[b-1] = row z = -b h
     # ---- extended arrays: fine rows -nbr..nzf+M (ghosts below: odd mirror), coarse rows -M..nzc
     Mf, Mc = f.M, c.M
@@ -940,16 +946,17 @@ def kernel_apply(S, u):
         rc[off_c + m] -= rc[off_c - m]
     dF = rf[off_f:off_f + f.nz + 1].copy(); dC = rc[off_c:].copy()
     rb = rf[:nbr][::-1]                               # band residual, rb[b-1] for z = -b h
-    rho = np.zeros((Jmax + 1, f.nx))
+    rho = {J: np.zeros(f.nx) for J in range(Jmin, Jmax + 1)}
     for b, rowb in enumerate(nc.band):
         for J, wJ in rowb:
             rho[J] += wJ * rb[b]
-    dF[0] += rho[0]
+    for J in range(Jmin, 1):
+        dF[-J * r] += rho[J]
     for J in range(1, Jmax + 1):
         for s in range(r):
             pts, w = taps[s]; sel = sres == s
             for p, wk in zip(pts, w):
-                np.add.at(dC[c.nz - J], (I[sel] + p) % c.nx, wk * rho[J, sel])
+                np.add.at(dC[c.nz - J], (I[sel] + p) % c.nx, wk * rho[J][sel])
     dF[0, ::r] += dC[c.nz]                             # coarse edge row residual (zero: no weights reach it)
     out = np.zeros(S.n)
     for arr, ti in ((dC, 0), (dF, 1)):
@@ -1040,8 +1047,8 @@ class Sharp1D:
 class Blend1D:
     """The 1-D version of the method (the design Line itself, long enough for wave tests)."""
 
-    def __init__(self, H, r, Oc, Of, Lc, Lf):
-        L = Line(r, Oc, Of, 4, 5, Nc=int(round(Lc / H)), Nf=int(round(Lf / (H / r))), H=H)
+    def __init__(self, H, r, Oc, Of, Lc, Lf, below=BELOW):
+        L = Line(r, Oc, Of, 4, 5, Nc=int(round(Lc / H)), Nf=int(round(Lf / (H / r))), H=H, below=below)
         L.conserve()
         self.A, self.W = L.matrices(); self.xu = L.zu
 
@@ -1090,6 +1097,9 @@ def main(argv=None):
     ap.add_argument('--cases', default=None, help='explicit plane-wave cases "ppw:r:Oc:Of:angle:dir;..." (replaces the list)')
     ap.add_argument('--nb', type=int, default=4, help='blend width in coarse cells (default 4; 2 makes the band 26 %% '
                     'thinner for a few dB; use >= 3 for coarse order 8)')
+    ap.add_argument('--below', type=int, default=BELOW, help='lattice rows on the fine side that the band\'s normal '
+                    'interpolation reads (default %d, as the solver; 0: the one-sided band the tables below were '
+                    'first measured with)' % BELOW)
     a = ap.parse_args(argv)
     skip = set(a.skip.split(',')) if a.skip else set()
     quick = a.quick
@@ -1154,7 +1164,7 @@ def main(argv=None):
         for Of in ((4,) if quick else (4, 2)):
             for name, kw in variants:
                 if kw is None:
-                    mk = lambda H, r, Lc, Lf, Of=Of: Blend1D(H, r, 4, Of, Lc, Lf)
+                    mk = lambda H, r, Lc, Lf, Of=Of: Blend1D(H, r, 4, Of, Lc, Lf, below=a.below)
                 else:
                     mk = lambda H, r, Lc, Lf, kw=kw, Of=Of: Sharp1D(H, r, 4, Of, Lc, Lf, **kw)
                 v = [reflection_1d(mk, p, 3, Of, cache) for p in (10, 15, 20)]
@@ -1169,7 +1179,7 @@ def main(argv=None):
             cases += [(15, r, 4, 4, 0, 1) for r in (2, 4)] + [(15, 3, 8, 4, 0, 1), (15, 3, 8, 4, 30, 1)]
         if a.cases:
             cases = [tuple(float(v) if k in (0, 4) else int(v) for k, v in enumerate(c.split(':'))) for c in a.cases.split(';')]
-        cases = [c + (8, a.nb) for c in cases]
+        cases = [c + (8, a.nb, a.below) for c in cases]
         print('\n## 2-D plane waves across one straight edge (tone burst, 8 cycles; PPW of the coarse tile at the -6 dB upper edge)')
         print('R_fine: gated reflection vs the uniform fine run (acceptance); R_src: vs a uniform run on the source side\'s grid '
               '(removes the incident\'s own coarse/fine dispersion difference); T: max error / peak of the transmitted wave '

@@ -7,15 +7,18 @@ All tiles together are one system W ü = −A u for the unknowns u. The stiffnes
 sum of squared face differences over every tile's faces, a(u) = Σ_t Σ_f w_f (D⁺_f ũ_t)², where
 ũ_t is tile t's extended array: its own nodes plus, for the finer tile of an edge, a *band*
 of rows reaching into the coarser one, whose values are interpolated from the coarse tile's
-rows and the fine edge row (a degree-5 Lagrange in the normal direction, 6-point Lagrange
-along the edge). A = Σ Gᵀ diag(w) G is symmetric positive semi-definite for any interpolation
-and any w ≥ 0, so the leapfrog conserves E = ½‖Δu‖²_W/Δt² + ½ u^{n+1}ᵀ A uⁿ exactly. Across
-the edge the coarse and fine face sets are *blended* over ``nb`` coarse cells (a C∞ ramp), and
-the blend weights are then corrected by a bounded least-squares solve so that the discrete
-conservation Σ_f w_f ∂D⁺_f/∂u_i = 0 holds exactly near the edge; the node weights W and the
-tangential row thicknesses τ follow from the first moments (a linear flux gives the exact
-force). Measured: reflection −60 to −72 dB at 15 PPW for normal and 30° incidence (coarse
-order 4, fine order 2 or 4, ratio 3), fourth-order convergence in 1-D.
+rows, the fine edge row and the fine rows at one and two coarse spacings from the edge (a
+degree-5 Lagrange in the normal direction on that lattice, centred where it can be:
+:data:`BELOW`; 6-point Lagrange along the edge). A = Σ Gᵀ diag(w) G is symmetric positive
+semi-definite for any interpolation and any w ≥ 0, so the leapfrog conserves
+E = ½‖Δu‖²_W/Δt² + ½ u^{n+1}ᵀ A uⁿ exactly. Across the edge the coarse and fine face sets are
+*blended* over ``nb`` coarse cells (a C∞ ramp), and the blend weights are then corrected by a
+bounded least-squares solve so that the discrete conservation Σ_f w_f ∂D⁺_f/∂u_i = 0 holds
+exactly near the edge; the node weights W and the tangential row thicknesses τ follow from
+the first moments (a linear flux gives the exact force). Measured: reflection −60 to −72 dB at 15 PPW for normal and 30° incidence (coarse
+order 4, fine order 2 or 4, ratio 3, the one-sided band), fourth-order convergence in 1-D; with
+the centred band, a tone burst from a coarse order-8 tile at 10 PPW reflects at −58 dB
+(ratios 2 and 3; −46 to −48 dB one-sided) and is transmitted to 0.06–0.11 % (docs/tiles.md).
 
 On the grid everything but two gathers is static data folded into the tiles' own arrays:
 B ← B·(θ or τ) on the faces, Kt ← Δt² K / W on the unknowns, Kt = 1 on the band (so the
@@ -119,7 +122,8 @@ class NormalClosure:
 
     thC[l]  : coarse normal face at distance (l + ½)H from the edge, weight / H (1 beyond).
     thF[k]  : band face at distance (k + ½)h into the coarse tile, weight / h (0 beyond).
-    band[b-1]: band row z = −b h: list of (lattice row J >= 0, ν); J = 0 is the fine edge row.
+    band[b-1]: band row z = −b h: list of (lattice row J, ν); J = 0 is the fine edge row, J < 0
+               the fine row |J| r (J >= −below).
     WC[J-1], tauC[J-1]: node weight and tangential thickness of coarse row J, / H (1 beyond).
     WF[j], tauF[j]: of fine row j (edge row j = 0), / h (1 beyond).  tauB[b-1]: band row, / h.
     """
@@ -143,11 +147,13 @@ class NormalClosure:
 
 class Line:
     """The 1-D coupled problem used for the design: coarse nodes z = −J H (J = 1..Nc), fine
-    z = j h (j = 0..Nf), p = 0 walls at z = −(Nc+1)H and (Nf+1)h, fine band z = −b h."""
+    z = j h (j = 0..Nf), p = 0 walls at z = −(Nc+1)H and (Nf+1)h, fine band z = −b h. The
+    band's normal interpolation reads the lattice rows J ≥ −``below``: the coarse rows, the
+    fine edge row (J = 0) and the fine rows at z = |J| H (fine row |J| r)."""
 
-    def __init__(self, r, Oc, Of, nb, q, n0=None, Nc=None, Nf=None, H=1.0):
+    def __init__(self, r, Oc, Of, nb, q, n0=None, Nc=None, Nf=None, H=1.0, below=0):
         s = self
-        s.r, s.Oc, s.Of, s.nb, s.q = r, Oc, Of, nb, q
+        s.r, s.Oc, s.Of, s.nb, s.q, s.below = r, Oc, Of, nb, q, below
         s.MC, s.MF = Oc // 2, Of // 2
         s.n0 = n0 = s.MC if n0 is None else n0
         s.H = H; h = H / r; s.h = h
@@ -161,6 +167,8 @@ class Line:
         s.fid = fid = lambda j: Nc + j
 
         def lat(J):
+            if J < 0:
+                return {fid(-J * r): 1.0}
             if J == 0:
                 return {fid(0): 1.0}
             if J <= Nc:
@@ -172,7 +180,7 @@ class Line:
         s.band_rows = {}
         for b in range(1, nbf + s.MF + 1):
             x = b / r
-            pts = [-p for p in lattice_stencil(-x, q, top=0)]
+            pts = [-p for p in lattice_stencil(-x, q, top=below)]
             w = lagrange(-x, [-p for p in pts])
             s.band_rows[b] = list(zip(pts, w))
 
@@ -270,10 +278,19 @@ class Line:
         return A, -s.moment(1)
 
 
+#: Lattice rows on the fine side that the band's normal interpolation may read (fine rows at
+#: multiples of the coarse spacing from the edge), so that the degree-5 Lagrange is centred
+#: wherever it can be: the 1-D reflection at 10 coarse points per wavelength falls from
+#: −41.3 to −52.7 dB (ratio 2, orders 8 / 4), −39.6 to −48.7 (ratio 3, orders 4 / 4) and
+#: −38.1 to −53.8 (ratio 4, orders 4 / 2) against the one-sided stencil (``below = 0``;
+#: docs/tiles.md, benchmarks/interface_prototype.py ``--below``).
+BELOW = 2
+
+
 @lru_cache(maxsize=None)
-def closure(r, Oc, Of, nb=4, q=5):
+def closure(r, Oc, Of, nb=4, q=5, below=BELOW):
     """The tables of one edge (cached per process)."""
-    L = Line(r, Oc, Of, nb, q)
+    L = Line(r, Oc, Of, nb, q, below=below if r > 1 else 0)
     L.conserve()
     A, W = L.matrices()
     H, h, Nc = L.H, L.h, L.Nc
@@ -393,13 +410,14 @@ class EdgeMap:
     columns are padded indices of the tiles' arrays, buffer columns are fine columns. The fill:
 
         R[J, i] = s_J Σ_e w_e C[row_J, col_e]      (e over along_ptr[i]..; J = 1..jmax)
-        R[0, i] = m_i F[fine_row, M_f + i]
+        R[k_m, i] = m_i F[fine_rows[m], M_f + i]   (the fine lattice rows J = −m ≤ 0:
+                                                    k_0 = 0, k_m = jmax + m)
         F[band_b, M_f + i] = Σ_J ν_bJ R[J, i],      its other level twice that;
 
     the scatter, the transpose with the mass ratio (h/H)² in ``restrict_weights`` and the
     targets' own Kt:  S[J, i] = Σ_b ν_bJ F'[band_b, M_f + i];
     C'[row_J, M_c + I] += Kt s_J Σ_e w_e S[J, col_e] (e over restrict_ptr[I]..);
-    F'[fine_row, M_f + i] += Kt m_i S[0, i]."""
+    F'[fine_rows[m], M_f + i] += Kt m_i S[k_m, i]."""
 
     fine: int
     coarse: int
@@ -407,14 +425,14 @@ class EdgeMap:
     s_buffer: int
     coarse_rows: np.ndarray       # [jmax] padded coarse row of lattice row J = 1..jmax
     coarse_signs: np.ndarray      # [jmax] its mirror sign (0: a p = 0 row)
-    fine_row: int                 # padded fine edge row (J = 0)
+    fine_rows: np.ndarray         # [1 + below] padded fine row of lattice row J = 0, −1, ... (edge row first)
     along_ptr: np.ndarray         # [nx_f + 2]
     along_cols: np.ndarray        # padded coarse columns
     along_weights: np.ndarray
     restrict_ptr: np.ndarray      # [nx_c + 2]
     restrict_cols: np.ndarray     # fine columns
     restrict_weights: np.ndarray  # × (h/H)²
-    normal: np.ndarray            # [band rows, jmax + 1] ν
+    normal: np.ndarray            # [band rows, jmax + 1 + below] ν (columns: J = 0..jmax, then J = −1, −2, ...)
     band_rows: np.ndarray         # padded fine rows of the band
     fine_mask: np.ndarray         # [nx_f + 1] 0 on a p = 0 side's column
 
@@ -425,7 +443,7 @@ def map_bytes(coupling: StackCoupling, itemsize: int, separable: bool) -> int:
     n = itemsize * sum(int(np.prod(shape)) for shape in coupling.buffers)
     if separable:
         for em in coupling.edge_maps:
-            n += 4 * sum(len(a) for a in (em.coarse_rows, em.band_rows, em.along_ptr, em.along_cols,
+            n += 4 * sum(len(a) for a in (em.coarse_rows, em.fine_rows, em.band_rows, em.along_ptr, em.along_cols,
                                           em.restrict_ptr, em.restrict_cols))
             n += itemsize * (len(em.coarse_signs) + em.normal.size + len(em.fine_mask) + len(em.along_weights)
                              + len(em.restrict_weights))
@@ -508,11 +526,30 @@ def stack_coupling(tiles, side_kinds, nb: int = 4, q: int = 5, qt: int = 5,
             t = tiles[k]
             reach = max(int(np.nonzero(np.abs(np.asarray(a) - 1) > 1e-12)[0].max()) + 1
                         if np.any(np.abs(np.asarray(a) - 1) > 1e-12) else 0 for a in tabs)
+            if k == e.fine:                    # the fine rows the band's interpolation reads
+                reach = max(reach, e.ratio * max((-J for row in nc.band for J, w in row if abs(w) > 1e-15),
+                                                 default=0) + 1)
             need = reach + t.halo + 1
             if t.nz < need:
                 raise ValueError(f"tile '{t.name}' is {t.nz} cells thick: its edge with tile "
                                  f"'{tiles[e.fine if k == e.coarse else e.coarse].name}' needs at least {need} of "
                                  f"its cells ({need * t.dz:.4g} m) so that the interface's blend ends inside it")
+    # a tile between two blended edges: the rows each edge's maps read and write (the coarse
+    # rows J = 1..jmax of a coarse side, the fine rows up to below·r of a fine side) must not
+    # meet, so that the two edges' scatters never write one node (they may run on two workers)
+    for k, t in enumerate(tiles):
+        reach = []
+        for e in edges:
+            if e.copy or k not in (e.upper, e.lower):
+                continue
+            Js = [J for row in e.closure.band for J, w in row if abs(w) > 1e-15]
+            reach.append((max(Js) if k == e.coarse else e.ratio * max(0, -min(Js)),
+                          tiles[e.fine if k == e.coarse else e.coarse].name))
+        if len(reach) == 2 and reach[0][0] + reach[1][0] >= t.nz:
+            need = reach[0][0] + reach[1][0] + 1
+            raise ValueError(f"tile '{t.name}' is {t.nz} cells thick: its edges with tiles '{reach[0][1]}' and "
+                             f"'{reach[1][1]}' reach {reach[0][0]} and {reach[1][0]} of its rows, which must not "
+                             f"meet: it needs at least {need} cells ({need * t.dz:.4g} m)")
     # extend every fine tile by its bands
     ext_top = [0] * len(tiles)
     ext_bot = [0] * len(tiles)
@@ -643,12 +680,15 @@ def stack_coupling(tiles, side_kinds, nb: int = 4, q: int = 5, qt: int = 5,
             return out
 
         # the separable maps through two buffers per edge (the fill: R[J, i] = s_J Σ_I P_iI C[row_J, I]
-        # along the edge and R[0, i] = the fine edge row, then band[b, i] = Σ_J ν_bJ R[J, i]; the
+        # along the edge and R[J ≤ 0, i] = the fine rows it reads, then band[b, i] = Σ_J ν_bJ R[J, i]; the
         # scatter: the transposes in reverse order): 6 + 6 taps per band node instead of 36
         jmax = max(J for row in nc.band for J, w in row if abs(w) > 1e-15)
+        below = max(0, -min(J for row in nc.band for J, w in row if abs(w) > 1e-15))
+        kJ = lambda J: J if J >= 0 else jmax - J                  # buffer row of lattice row J
+        fine_rows = [(ef + m * r if top_edge else ef - m * r) + Mf for m in range(below + 1)]
         rbuf, sbuf = n_tiles + len(buffers), n_tiles + len(buffers) + 1
-        buffers.append((jmax + 1, f.nx + 1))
-        buffers.append((jmax + 1, f.nx + 1))
+        buffers.append((jmax + 1 + below, f.nx + 1))
+        buffers.append((jmax + 1 + below, f.nx + 1))
         mass = (f.dx / c.dx) ** 2
         crow, csign = [], []
         for J in range(1, jmax + 1):
@@ -657,11 +697,11 @@ def stack_coupling(tiles, side_kinds, nb: int = 4, q: int = 5, qt: int = 5,
             csign.append(sr)
         P = [along(i) for i in range(f.nx + 1)]
         mask = np.array([0.0 if held(i, f.nx) else 1.0 for i in range(f.nx + 1)])
-        nu = np.zeros((len(nc.band), jmax + 1))
+        nu = np.zeros((len(nc.band), jmax + 1 + below))
         for b, row in enumerate(nc.band):
             for J, wJ in row:
                 if abs(wJ) > 1e-15:
-                    nu[b, J] += wJ
+                    nu[b, kJ(J)] += wJ
         brow = np.array([(ef - b if top_edge else ef + b) + Mf for b in range(1, len(nc.band) + 1)])
         order = np.argsort(brow)                 # ascending rows: the gathers' summation order
         # the scatter is the fill's adjoint in the energy's inner product: on a rigid side the
@@ -677,19 +717,21 @@ def stack_coupling(tiles, side_kinds, nb: int = 4, q: int = 5, qt: int = 5,
         val = lambda rows: np.array([t[k] for t in rows for k in sorted(t)], dtype=float)
         edge_maps.append(EdgeMap(fine=e.fine, coarse=e.coarse, r_buffer=rbuf, s_buffer=sbuf,
                                  coarse_rows=np.array(crow, dtype=np.int32), coarse_signs=np.array(csign),
-                                 fine_row=ef + Mf, along_ptr=ptr(P), along_cols=idx(P, Mc), along_weights=val(P),
+                                 fine_rows=np.array(fine_rows, dtype=np.int32), along_ptr=ptr(P),
+                                 along_cols=idx(P, Mc), along_weights=val(P),
                                  restrict_ptr=ptr(PT), restrict_cols=idx(PT, 0), restrict_weights=val(PT),
                                  normal=nu[order], band_rows=brow[order].astype(np.int32), fine_mask=mask))
 
         # the same maps as general gathers (the CUDA form: one thread per target)
         a_c, a_f, bmap, bt, at_c, at_f = {}, {}, {}, {}, {}, {}
-        for J in range(0, jmax + 1):
+        for J in range(0, jmax + 1 + below):        # buffer rows: J = 0..jmax, then the fine rows J = −1, −2, ...
             for i in range(0, f.nx + 1):
                 tgt = (J, i)
-                if J == 0:
-                    a_f[tgt] = {} if mask[i] == 0 else {(ef + Mf, i + Mf): 1.0}
+                if J == 0 or J > jmax:
+                    fr = fine_rows[0 if J == 0 else J - jmax]
+                    a_f[tgt] = {} if mask[i] == 0 else {(fr, i + Mf): 1.0}
                     if mask[i]:
-                        at_f.setdefault((ef + Mf, i + Mf), {})[tgt] = 1.0
+                        at_f.setdefault((fr, i + Mf), {})[tgt] = 1.0
                     continue
                 a_c[tgt] = {}
                 if csign[J - 1] == 0.0:

@@ -191,12 +191,46 @@ class MediumGrid:
 
         return np.sqrt(along(self.bx, 1)), np.sqrt(along(self.bz, 0))
 
-    def max_time_step(self, order: int, spacings: tuple[float, float]) -> float:
-        """Largest stable Δt of the leapfrog with this medium (the bound of :meth:`speed_bound`)."""
+    def max_time_step(self, order: int, spacings: tuple[float, float], node_weights=None) -> float:
+        """Largest stable Δt of the leapfrog with this medium (the bound of :meth:`speed_bound`).
+
+        ``node_weights`` W (a tile of a tiled run, whose K here is K/W, warpsonar/tiled.py): the
+        Gershgorin bound of the similar matrix W^{1/2} L W^{−1/2} instead, whose row sums are
+        (K_i/√W_i) Σ_j |A_ij| / √W_j with A = D⁻(b D⁺) — so that one light row among unit ones
+        (the interface's W < 1 on a fine row that the band reads) does not set the bound as if
+        all its neighbours were as light. Equal to the bound above where W = 1; nodes that are
+        not unknowns (W = 0: K = 0 there) count with weight 1 as neighbours. Both are bounds, so
+        the larger of the two steps is returned."""
         cx, cz = self.speed_bound(order)
         B = float(np.abs(staggered_coefficients(order)).sum())
         lam = (2 * B) ** 2 * np.max(cx ** 2 / spacings[0] ** 2 + cz ** 2 / spacings[1] ** 2)
-        return 2.0 / math.sqrt(lam)
+        plain = 2.0 / math.sqrt(lam)
+        if node_weights is None:
+            return plain
+        W = np.broadcast_to(np.asarray(node_weights, dtype=float), self.k_unrelaxed.shape)
+        inv = np.where(W > 0, 1.0 / np.sqrt(np.where(W > 0, W, 1.0)), 1.0)
+        beta = np.abs(staggered_coefficients(order))
+        M = len(beta)
+
+        def row_sums(b, axis, h):
+            """Σ_f |G_fi| b_f Σ_j |G_fj| / √W_j along one axis, per node."""
+            pad = [(0, 0), (0, 0)]
+            pad[axis] = (M, M)
+            sp_ = np.pad(inv, pad, mode="symmetric")
+            nf = b.shape[axis]
+            g = np.zeros_like(b)
+            for m, w in enumerate(beta, 1):
+                g += w * (np.take(sp_, np.arange(nf) + M + m, axis=axis) + np.take(sp_, np.arange(nf) + M - m + 1,
+                                                                                   axis=axis))
+            gb = np.pad(b * g, pad, mode="symmetric")
+            n = inv.shape[axis]
+            acc = np.zeros_like(inv)
+            for m, w in enumerate(beta, 1):
+                acc += w * (np.take(gb, np.arange(n) + M + m - 1, axis=axis) + np.take(gb, np.arange(n) + M - m, axis=axis))
+            return acc / h ** 2
+
+        lam = np.max(self.k_unrelaxed * np.sqrt(W) * (row_sums(self.bx, 1, spacings[0]) + row_sums(self.bz, 0, spacings[1])))
+        return max(plain, 2.0 / math.sqrt(lam))
 
     def effective_speed(self, order: int) -> float:
         """The largest speed of the bound (m/s): what the CFL limit is computed with."""

@@ -201,7 +201,7 @@ CASES: tuple[StabilityCase, ...] = (
     StabilityCase("float32-1e6", "the same box in float32 over 10⁶ steps (round-off must not grow)",
                   _float_precision("float32"), 1_000_000, 100_000, True, "use [grid] dtype = \"float64\""),
     StabilityCase("tiles-ratio-8", "a coarse order-4 tile over a fine order-4 tile 8 times finer, closed, random data",
-                  lambda quick: _stack(8e-3, 4, 8, 4, 0.096, 0.112), 50_000, 5_000, True,
+                  lambda quick: _stack(8e-3, 4, 8, 4, 0.096, 0.12), 50_000, 5_000, True,
                   "use a smaller refinement ratio (2 to 4) between neighbouring tiles"),
     StabilityCase("tiles-thin-band", "a fine band as thin as the coarse halo it holds (12 mm: order 8 at 3 mm over order 2 at 1 mm)",
                   lambda quick: _stack(3e-3, 8, 3, 2, 0.06, 0.072), 50_000, 5_000, True,

@@ -15,10 +15,11 @@ per worker (:class:`~warpsonar.workers.StepPool`; no per-tile Python work per st
     3. scatter the bands' divergences back to the unknowns they were interpolated from
 
 The time step is ``courant`` × the smallest of the tiles' own limits (their weighted
-operators' bounds, media.py), and a tiled run takes ``courant`` ≤ :data:`COUPLING_MARGIN`:
-the coupled operator's own limit, measured by :func:`coupled_time_step_limit`, is 1.0006–1.0013×
-that smallest bound in every layout measured (docs/tiles.md), and the margin keeps it so for
-the layouts not measured.
+operators' bounds with the interface's node weights, media.py), and a tiled run takes
+``courant`` ≤ :data:`COUPLING_MARGIN`: the coupled operator's own limit, measured by
+:func:`coupled_time_step_limit`, is 1.039–1.058× that smallest bound at ratios 2–4 (1.0006 at
+a copy band) in every layout measured (docs/tiles.md), and the margin keeps it so for the
+layouts not measured.
 """
 
 from __future__ import annotations
@@ -44,7 +45,7 @@ from .workers import StepPool
 log = logging.getLogger("warpsonar")
 
 #: The largest ``courant`` a tiled run takes: Δt at most this fraction of the smallest of the
-#: tiles' own bounds. The coupled operator's measured limit lies above that bound (by 0.06–0.13 %,
+#: tiles' own bounds. The coupled operator's measured limit lies above that bound (by 0.06–5.8 %,
 #: :func:`coupled_time_step_limit`); the margin covers the layouts and media not measured.
 COUPLING_MARGIN = 0.9
 
@@ -82,7 +83,8 @@ def couple(scene, tiles):
 def weighted_media(scene, coupling):
     """Per tile of a coupling, its materials with the interface's weights folded in (B·θ or
     B·τ on the faces, K/W and the relaxed moduli /W on the unknowns, 0 on band and edge rows),
-    and the stable time step of each (before ``courant``)."""
+    and the stable time step of each (before ``courant``; the bound of W^{1/2} L W^{−1/2},
+    :meth:`~warpsonar.media.MediumGrid.max_time_step`)."""
     from .media import MediumGrid, medium_grid
 
     media, limits = [], []
@@ -96,7 +98,7 @@ def weighted_media(scene, coupling):
                        bz=m.bz * fa.z_face[:, None], weights=w, taus=m.taus, averaging=m.averaging,
                        x_reach=m.x_reach, z_reach=m.z_reach)
         media.append(m)
-        limits.append(m.max_time_step(t.order, t.spacing))
+        limits.append(m.max_time_step(t.order, t.spacing, node_weights=fa.node[:, None]))
     return media, limits
 
 
@@ -312,11 +314,11 @@ class TiledSimulation:
                 kern.module.load(dev, 1)
             for em in self.coupling.edge_maps:
                 f, c = self.steppers[em.fine], self.steppers[em.coarse]
-                common = [ia(em.coarse_rows), fa(em.coarse_signs), int(em.fine_row)]
+                common = [ia(em.coarse_rows), fa(em.coarse_signs), ia(em.fine_rows)]
                 normal = [fa(em.normal), ia(em.band_rows), fa(em.fine_mask)]
                 along = [ia(em.along_ptr), ia(em.along_cols), fa(em.along_weights)]
                 restrict = [ia(em.restrict_ptr), ia(em.restrict_cols), fa(em.restrict_weights)]
-                self._maps.append(common[:2] + normal + along + restrict)
+                self._maps.append(common + normal + along + restrict)
                 R, S = self._buffers[em.r_buffer - n], self._buffers[em.s_buffer - n]
                 for par in (0, 1):
                     pc, _ = arrays(em.coarse, "cur", par)

@@ -169,6 +169,42 @@ SIDES = dict(top="pressure-release", bottom="rigid", left="rigid", right="pressu
 
 
 @pytest.mark.parametrize("order", [2, 4, 8])
+def test_time_step_bound_with_node_weights_is_a_bound(order):
+    """The bound of a tiled run's tile (K here K/W): the Gershgorin bound of W^{1/2} L W^{−1/2}
+    is above the largest eigenvalue of L = diag(K/W) D⁻(b D⁺) (dense, p = 0 outside, random
+    K, b and W in [0.5, 1.5]), no more restrictive than the plain bound of K/W (the larger step
+    of the two is taken), and equal to it where W = 1."""
+    from warpsonar.stencils import staggered_coefficients
+
+    rng = np.random.default_rng(order)
+    nz1, nx1, h = 9, 11, (1e-3, 1.5e-3)
+    K = rng.uniform(1.0, 3.0, (nz1, nx1)) * 2.25e9
+    W = rng.uniform(0.5, 1.5, (nz1, 1)) * np.ones((1, nx1))
+    bx, bz = rng.uniform(0.5, 1.0, (nz1, nx1 - 1)) * 1e-3, rng.uniform(0.5, 1.0, (nz1 - 1, nx1)) * 1e-3
+    med = MediumGrid(k_unrelaxed=K / W, bx=bx, bz=bz, weights=None, taus=np.zeros(0), averaging="harmonic")
+    beta = staggered_coefficients(order)
+    n = nz1 * nx1
+    A = np.zeros((n, n))
+    idx = lambda j, i: j * nx1 + i
+    for (b, axis) in ((bx, 1), (bz, 0)):                 # faces between nodes k and k + 1 along the axis
+        for f in np.ndindex(b.shape):
+            g = np.zeros(n)
+            for m, bm in enumerate(beta, 1):
+                for off, sign in ((m, 1.0), (-m + 1, -1.0)):
+                    j, i = (f[0], f[1] + off) if axis == 1 else (f[0] + off, f[1])
+                    if 0 <= j < nz1 and 0 <= i < nx1:
+                        g[idx(j, i)] += sign * bm / h[1 - axis]
+            A += b[f] * np.outer(g, g)
+    lam = np.max(np.linalg.eigvals(np.diag((K / W).ravel()) @ A).real)
+    weighted = med.max_time_step(order, h, node_weights=W)
+    assert weighted <= 2.0 / np.sqrt(lam) * (1 + 1e-12)
+    assert weighted >= med.max_time_step(order, h) * (1 - 1e-12)
+    ones = MediumGrid(k_unrelaxed=K, bx=bx, bz=bz, weights=None, taus=np.zeros(0), averaging="harmonic")
+    assert ones.max_time_step(order, h, node_weights=np.ones((nz1, 1))) == pytest.approx(ones.max_time_step(order, h),
+                                                                                       rel=1e-13)
+
+
+@pytest.mark.parametrize("order", [2, 4, 8])
 @pytest.mark.parametrize("form", ["cell", "rows"])
 def test_one_step_matches_the_numpy_operator(order, form):
     st, med, tile, dt, p0, sg = _box(order, SIDES, form)

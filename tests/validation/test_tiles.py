@@ -13,7 +13,7 @@ from warpsonar.scene import (Boundary, Domain, Fluid, GridSpec, OutputSpec, Poin
 from warpsonar.seabed import FlatSeabed
 from warpsonar.signals import Ricker, ToneBurst
 from warpsonar.simulation import Simulation
-from warpsonar.tiled import COUPLING_MARGIN, TiledSimulation, coupled_time_step_limit, weighted_media
+from warpsonar.tiled import COUPLING_MARGIN, TiledSimulation, coupled_time_step_limit, place, tile_sides, weighted_media
 
 
 def box(L=0.048, D=0.096, sides="pressure-release", dx=1e-3, order=4, duration=1.0, source=None, receivers=None):
@@ -73,19 +73,59 @@ def test_coupled_energy_is_conserved(hc, oc, r, of, sides):
     ts.close()
 
 
+@pytest.mark.parametrize("hc, oc, r, of", [(3e-3, 4, 3, 4), (4e-3, 4, 4, 2)])
+def test_the_coupled_step_is_the_prototypes_operator(hc, oc, r, of):
+    """One step of the solver from pⁿ = pⁿ⁻¹ = x (random unknowns, p = 0 box, float64) gives
+    x − Δt² W⁻¹A x with the W⁻¹A that benchmarks/interface_prototype.py assembles as a sparse
+    matrix from the same tables (Stack2D, its own lattice maps): the fills, the scatters, the
+    folded weights and the band's fine rows all as designed (measured 3e-16–7e-16)."""
+    import importlib.util
+    import sys
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[2] / "benchmarks" / "interface_prototype.py"
+    spec = importlib.util.spec_from_file_location("interface_prototype", path)
+    P = sys.modules.setdefault("interface_prototype", importlib.util.module_from_spec(spec))
+    if not hasattr(P, "Stack2D"):
+        spec.loader.exec_module(P)
+    L, D, zi = 0.048, 0.096, 0.06
+    ts = TiledSimulation(box(L=L, D=D), stack(hc, oc, r, of, zi=zi, L=L, D=D), check_interval=0)
+    S = P.Stack2D(L, [P.Tile(hc, oc, 0.0, zi), P.Tile(hc / r, of, zi, D)], periodic=False)
+    u = np.random.default_rng(1).standard_normal(S.n)
+    fields = [np.zeros(st.tile.shape) for st in ts.steppers]
+    where = []
+    for k, (x, z, ti) in enumerate(S.pos):
+        t = ts.tiles[int(ti)]
+        i, j = int(round((x - t.x[0]) / t.dx)), int(round((z - t.z[0]) / t.dz))
+        fields[int(ti)][j, i] = u[k]
+        where.append((int(ti), j, i))
+    for st, f in zip(ts.steppers, fields):
+        st.clock.fill_(1 << 30)                  # the source silent
+        st.set_fields(f, f)
+    ts.step()
+    out = [st.pressure() for st in ts.steppers]
+    got = np.array([(u[k] - out[ti][j, i]) / ts.dt ** 2 for k, (ti, j, i) in enumerate(where)])
+    want = -(S.operator() @ u) * 1500.0 ** 2      # the prototype's operator is for c = 1
+    ts.close()
+    assert np.abs(got - want).max() <= 1e-13 * np.abs(want).max()
+
+
 @pytest.mark.parametrize("hc, oc, r, of, sides", [(3e-3, 4, 3, 4, "pressure-release"), (2e-3, 8, 2, 4, "pressure-release"),
                                                   (4e-3, 4, 4, 2, "pressure-release"), (3e-3, 6, 3, 8, "pressure-release"),
                                                   (1e-3, 8, 1, 8, "pressure-release"), (2e-3, 8, 2, 4, "rigid")])
 def test_the_coupled_limit_is_not_below_the_tiles_own(hc, oc, r, of, sides):
     """Power iteration on the coupled operator (3000 iterations, converged to 1e-6 here): the
     interface adds no mode above the tiles' own bounds, so Δt = courant × the smallest bound is
-    stable for courant ≤ COUPLING_MARGIN (measured 1.0006–1.0013 × the bound)."""
+    stable for courant ≤ COUPLING_MARGIN. Measured 1.039–1.058 × the bound at ratios 2–4 (the
+    fine row r cells from the edge, which the band's centred interpolation reads, has
+    W = 0.79–0.91 and sets the fine tile's bound; the one-sided band of before gave
+    1.0006–1.0013, with a coupled limit 0.2–5 % higher), 1.0006 for a copy band (ratio 1)."""
     sc = box(sides=sides)
     ts = TiledSimulation(sc, stack(hc, oc, r, of), check_interval=0)
     _, limits = weighted_media(sc, ts.coupling)
     ratio = coupled_time_step_limit(ts, iterations=3000) / min(limits)
     ts.close()
-    assert 1.0 <= ratio <= 1.01
+    assert 1.0 <= ratio <= (1.01 if r == 1 else 1.07)
     assert COUPLING_MARGIN < 1.0
 
 
@@ -126,14 +166,16 @@ def test_a_source_in_the_blend_is_the_fine_runs(sides):
     """A 12 kHz Ricker source one coarse cell above a 1:3 edge (3 mm order 4 over 1 mm order 4),
     where the coarse nodes' interface weights W differ most from 1, receivers in the fine tile
     by the side (pressure-release or rigid) and by the edge, 1980 steps: the traces of the
-    uniform 1 mm run to 0.1 % of their peak (measured 0.02–0.03 %). The source's weights are
-    divided by W (W ü = −A u + f); without that this source was 33 % too strong. (A receiver in
-    the coarse tile sees its 3 mm dispersion: 0.8 % 6 mm from the source.)"""
+    uniform 1 mm run to 0.1 % of their peak (measured 0.007–0.018 %). The source's weights are
+    divided by W (W ü = −A u + f; W = 1.05 on its row); without that this source was 33 % too
+    strong with the one-sided band, where W was 1.33 there. (A receiver in the coarse tile sees
+    its 3 mm dispersion: 0.8 % 6 mm from the source.)"""
     src = PointSource((0.006, 0.057), Ricker(12e3), "s")
     recs = (Receiver((0.003, 0.075), "fine, by the side"), Receiver((0.024, 0.062), "fine, by the edge"))
     sc = box(sides=sides, source=src, receivers=recs, duration=4e-4)
     ts = TiledSimulation(sc, stack(3e-3, 4, 3, 4), check_interval=0)
-    assert ts.coupling.factors[0].node[ts.coupling.own_rows[0]].min() < 0.9      # the source's W is not 1
+    k, st = place(ts.coupling, tile_sides(sc.boundary, 2), src.position, sc.grid.interpolation, "s", source=True)
+    assert k == 0 and abs(ts.coupling.factors[0].node[st.rows] - 1).max() > 0.04     # the source's W is not 1
     a = ts.run(progress=False)
     ts.close()
     sim = Simulation(sc, variable_density=True, time_step=ts.dt)
@@ -202,6 +244,19 @@ def test_a_copy_edge_refuses_a_tile_thinner_than_its_rows():
                        "[[tile]]\nname = 'bottom'\nx = [0.0, 0.048]\nz = [0.056, 0.096]\ndx = 1e-3\norder = 8\n")
     with pytest.raises(SceneError, match="tile 'thin' is 6 cells thick: .*a copy of 7 rows each way.* at least 8"):
         TiledSimulation(box(), lay)
+
+
+def test_a_tile_between_two_edges_refuses_to_let_their_maps_meet():
+    """A 2 mm tile between a 4 mm tile above (it is the fine side: the band reads its rows 2
+    and 4) and a 1 mm tile below (the coarse side: its rows 1–10 are read and written): 13
+    cells are too few, 15 are enough."""
+    lay = lambda z: parse_layout(f"[[tile]]\nname = 'c'\nx = [0.0, 0.048]\nz = [0.0, 0.08]\ndx = 4e-3\norder = 8\n"
+                                 f"[[tile]]\nname = 'm'\nx = [0.0, 0.048]\nz = [0.08, {z}]\ndx = 2e-3\norder = 4\n"
+                                 f"[[tile]]\nname = 'f'\nx = [0.0, 0.048]\nz = [{z}, 0.14]\ndx = 1e-3\norder = 2\n")
+    with pytest.raises(SceneError, match=r"tile 'm' is 13 cells thick: its edges with tiles 'c' and 'f' reach 4 and "
+                                         r"10 of its rows, which must not meet: it needs at least 15 cells"):
+        TiledSimulation(box(D=0.14), lay(0.106))
+    TiledSimulation(box(D=0.14), lay(0.11)).close()
 
 
 @pytest.mark.slow

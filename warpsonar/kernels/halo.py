@@ -21,10 +21,11 @@ The CPU form of one edge is separable (``edge_fill_rows`` / ``edge_scatter_rows`
 Lagrange, mirrored at the sides) shared by every lattice row, across it a dense ν of the band
 rows by the lattice rows, applied to whole rows so that the compiler vectorises it:
 
-    fill:    R[J, :] = s_J P C[row_J, :],  R[0, :] = m ∘ F[edge, :],
+    fill:    R[J, :] = s_J P C[row_J, :],  R[k_m, :] = m ∘ F[fine_m, :]  (the fine lattice rows:
+                                                the edge row, k_0 = 0, and the rows read below it),
              F[band_b, :] = Σ_J ν_bJ R[J, :],  F_other[band_b, :] = 2 F[band_b, :]
     scatter: S[J, :] = Σ_b ν_bJ F'[band_b, :],
-             C'[row_J, :] += Kt ∘ s_J (h/H)² Pᵀ S[J, :],  F'[edge, :] += Kt ∘ m ∘ S[0, :]
+             C'[row_J, :] += Kt ∘ s_J (h/H)² Pᵀ S[J, :],  F'[fine_m, :] += Kt ∘ m ∘ S[k_m, :]
 
 The same sums as the gathers, in the same order for the fill (bit-identical) and to round-off
 for the scatter (Kt is applied after the sum; tests/kernels/test_halo_forms.py).
@@ -49,17 +50,19 @@ class HaloKernels:
 _EDGE_FILL = """
     const long sc = p_c.shape[1], sf = p_f.shape[1], sr = R.shape[1];
     const int nf = (int)R.shape[1], nJ = (int)R.shape[0], nb = (int)nu.shape[0];
+    const int nC = (int)coarse_rows.shape[0], nF = (int)fine_rows.shape[0];
     const long Mf = (sf - nf) / 2;
     const int* __restrict__ AP = (const int*)along_ptr.data;
     const int* __restrict__ AC = (const int*)along_cols.data;
     const T* __restrict__ AW = (const T*)along_weights.data;
     const int* __restrict__ CR = (const int*)coarse_rows.data;
+    const int* __restrict__ FR = (const int*)fine_rows.data;
     const T* __restrict__ CS = (const T*)coarse_signs.data;
     const int* __restrict__ BR = (const int*)band_rows.data;
     const T* __restrict__ NU = (const T*)nu.data;
     const T* __restrict__ MK = (const T*)mask.data;
     T* __restrict__ Rd = (T*)R.data;
-    for (int J = 1; J < nJ; ++J) {
+    for (int J = 1; J <= nC; ++J) {
         T* __restrict__ dst = Rd + J * sr;
         const T s = CS[J - 1];
         if (s == (T)0) { for (int i = 0; i < nf; ++i) dst[i] = (T)0; continue; }
@@ -70,9 +73,10 @@ _EDGE_FILL = """
             dst[i] = acc;
         }
     }
-    {
-        const T* __restrict__ src = (const T*)p_f.data + (long)fine_row * sf + Mf;
-        for (int i = 0; i < nf; ++i) Rd[i] = MK[i] * src[i];
+    for (int m = 0; m < nF; ++m) {                 // the fine lattice rows: buffer row 0, then nC + m
+        const T* __restrict__ src = (const T*)p_f.data + (long)FR[m] * sf + Mf;
+        T* __restrict__ dst = Rd + (m == 0 ? 0 : nC + m) * sr;
+        for (int i = 0; i < nf; ++i) dst[i] = MK[i] * src[i];
     }
     for (int b = 0; b < nb; ++b) {
         T* __restrict__ dst = (T*)p_f.data + (long)BR[b] * sf + Mf;
@@ -94,11 +98,13 @@ _EDGE_SCATTER = """
     const long skc = kt_c.shape[1], skf = kt_f.shape[1];
     const int nf = (int)S.shape[1], nJ = (int)S.shape[0], nb = (int)nu.shape[0];
     const int nc = (int)kt_c.shape[1];
+    const int nC = (int)coarse_rows.shape[0], nF = (int)fine_rows.shape[0];
     const long Mf = (sf - nf) / 2, Mc = (sc - nc) / 2;
     const int* __restrict__ RP = (const int*)restrict_ptr.data;
     const int* __restrict__ RC = (const int*)restrict_cols.data;
     const T* __restrict__ RW = (const T*)restrict_weights.data;
     const int* __restrict__ CR = (const int*)coarse_rows.data;
+    const int* __restrict__ FR = (const int*)fine_rows.data;
     const T* __restrict__ CS = (const T*)coarse_signs.data;
     const int* __restrict__ BR = (const int*)band_rows.data;
     const T* __restrict__ NU = (const T*)nu.data;
@@ -114,7 +120,7 @@ _EDGE_SCATTER = """
             for (int i = 0; i < nf; ++i) dst[i] += wb * src[i];
         }
     }
-    for (int J = 1; J < nJ; ++J) {
+    for (int J = 1; J <= nC; ++J) {
         const T s = CS[J - 1];
         if (s == (T)0) continue;
         const T* __restrict__ src = Sd + J * sr;
@@ -126,10 +132,11 @@ _EDGE_SCATTER = """
             dst[I] += kt[I] * (s * acc);
         }
     }
-    {
-        T* __restrict__ dst = (T*)q_f.data + (long)fine_row * sf + Mf;
-        const T* __restrict__ kt = (const T*)kt_f.data + (long)(fine_row - Mf) * skf;
-        for (int i = 0; i < nf; ++i) dst[i] += kt[i] * (MK[i] * Sd[i]);
+    for (int m = 0; m < nF; ++m) {
+        T* __restrict__ dst = (T*)q_f.data + (long)FR[m] * sf + Mf;
+        const T* __restrict__ kt = (const T*)kt_f.data + (long)(FR[m] - Mf) * skf;
+        const T* __restrict__ src = Sd + (m == 0 ? 0 : nC + m) * sr;
+        for (int i = 0; i < nf; ++i) dst[i] += kt[i] * (MK[i] * src[i]);
     }
 """
 
@@ -161,12 +168,12 @@ def edge_kernels(dtype: str = "float32") -> EdgeKernels:
     V = wp.array(dtype=T)
     A2 = wp.array2d(dtype=T)
 
-    def fill_native(p_c: A2, p_f: A2, q_f: A2, R: A2, coarse_rows: I, coarse_signs: V, fine_row: int,
+    def fill_native(p_c: A2, p_f: A2, q_f: A2, R: A2, coarse_rows: I, coarse_signs: V, fine_rows: I,
                     along_ptr: I, along_cols: I, along_weights: V, nu: A2, band_rows: I, mask: V):
         ...
 
     def scatter_native(q_c: A2, q_f: A2, S: A2, kt_c: A2, kt_f: A2, coarse_rows: I, coarse_signs: V,
-                       fine_row: int, restrict_ptr: I, restrict_cols: I, restrict_weights: V, nu: A2,
+                       fine_rows: I, restrict_ptr: I, restrict_cols: I, restrict_weights: V, nu: A2,
                        band_rows: I, mask: V):
         ...
 
@@ -186,15 +193,15 @@ def edge_kernels(dtype: str = "float32") -> EdgeKernels:
     fn = wp.func_native(_EDGE_FILL.replace("T", ct))(fill_native)
     sn = wp.func_native(_EDGE_SCATTER.replace("T", ct))(scatter_native)
 
-    def edge_fill(p_c: A2, p_f: A2, q_f: A2, R: A2, coarse_rows: I, coarse_signs: V, fine_row: int,
+    def edge_fill(p_c: A2, p_f: A2, q_f: A2, R: A2, coarse_rows: I, coarse_signs: V, fine_rows: I,
                   along_ptr: I, along_cols: I, along_weights: V, nu: A2, band_rows: I, mask: V):
-        fn(p_c, p_f, q_f, R, coarse_rows, coarse_signs, fine_row, along_ptr, along_cols, along_weights, nu,
+        fn(p_c, p_f, q_f, R, coarse_rows, coarse_signs, fine_rows, along_ptr, along_cols, along_weights, nu,
            band_rows, mask)
 
     def edge_scatter(q_c: A2, q_f: A2, S: A2, kt_c: A2, kt_f: A2, coarse_rows: I, coarse_signs: V,
-                     fine_row: int, restrict_ptr: I, restrict_cols: I, restrict_weights: V, nu: A2,
+                     fine_rows: I, restrict_ptr: I, restrict_cols: I, restrict_weights: V, nu: A2,
                      band_rows: I, mask: V):
-        sn(q_c, q_f, S, kt_c, kt_f, coarse_rows, coarse_signs, fine_row, restrict_ptr, restrict_cols,
+        sn(q_c, q_f, S, kt_c, kt_f, coarse_rows, coarse_signs, fine_rows, restrict_ptr, restrict_cols,
            restrict_weights, nu, band_rows, mask)
 
     edge_fill.__name__ = edge_fill.__qualname__ = f"edge_fill_rows_{dtype}"
