@@ -3,10 +3,10 @@ peak at each receiver in windows of ``--window`` µs, so that the direct pulse, 
 echo and the seabed echo (whose arrival times at each receiver are printed) can be told apart,
 and a time step can be varied to separate the leapfrog's error from the grid's.
 
-Runs ``examples/scenes/seabed_column.toml`` on each ``--layouts`` entry — a tile layout file,
-optionally ``PATH@DT`` to run it at the time step DT (s) instead of its own — and compares
-with the exact solution (wavenumber integration, as ``warpsonar study`` does). Each run
-takes 5–20 s on a 2-core VM.
+Runs ``examples/scenes/seabed_column.toml`` on each ``--layouts`` entry — a tile layout file
+or ``uniform:DX:ORDER`` (one tile of spacing DX m and that order), optionally ``…@DT`` to run
+it at the time step DT (s) instead of its own — and compares with the exact solution
+(wavenumber integration, as ``warpsonar study`` does). Each run takes 5–40 s on a 2-core VM.
 
 usage:
     python benchmarks/error_windows.py [--layouts tiles/seabed_column_2mm.toml ...]
@@ -25,7 +25,7 @@ import numpy as np
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from warpsonar.layout import load_layout  # noqa: E402
+from warpsonar.layout import load_layout, parse_layout  # noqa: E402
 from warpsonar.scene import load_scene  # noqa: E402
 from warpsonar.study import exact_traces  # noqa: E402
 from warpsonar.tiled import TiledSimulation  # noqa: E402
@@ -34,7 +34,18 @@ from bench_workers import publish  # noqa: E402
 
 DEFAULT = ["tiles/seabed_column_uniform_1mm.toml", "tiles/seabed_column_uniform_2mm.toml",
            "tiles/seabed_column_uniform_2mm.toml@7.1022e-8", "tiles/seabed_column_uniform_2mm.toml@3.5511e-8",
-           "tiles/seabed_column_2mm.toml", "tiles/seabed_column_2mm.toml@3.5511e-8"]
+           "tiles/seabed_column_2mm.toml", "tiles/seabed_column_2mm.toml@3.5511e-8",
+           "uniform:1e-3:8", "uniform:1e-3:8@3.2085e-8", "uniform:1e-3:8@1.6043e-8"]
+
+
+def layout_of(spec: str, scene):
+    """(name, layout) of a ``--layouts`` entry without its ``@DT``."""
+    if spec.startswith("uniform:"):
+        _, dx, order = spec.split(":")
+        (x0, x1), (z0, z1) = scene.domain.x, scene.domain.z
+        text = f"[[tile]]\nx = [{x0!r}, {x1!r}]\nz = [{z0!r}, {z1!r}]\ndx = {float(dx)!r}\norder = {int(order)}\n"
+        return f"uniform {float(dx) * 1e3:g} mm order {int(order)}", parse_layout(text, spec)
+    return pathlib.Path(spec).stem, load_layout(ROOT / spec)
 
 
 def arrivals(scene) -> dict:
@@ -65,7 +76,8 @@ def main(argv=None):
     rows = []
     for entry in a.layouts:
         path, _, dt = entry.partition("@")
-        sim = TiledSimulation(scene, load_layout(ROOT / path), threads=a.threads, time_step=float(dt) if dt else None,
+        name, layout = layout_of(path, scene)
+        sim = TiledSimulation(scene, layout, threads=a.threads, time_step=float(dt) if dt else None,
                               check_interval=0)
         res = sim.run(progress=False)
         sim.close()
@@ -75,7 +87,7 @@ def main(argv=None):
             err = np.abs(res.receiver_pressure[k] - ref[k]) / np.abs(ref[k]).max()
             win = [float(err[(t >= lo) & (t < lo + a.window)].max(initial=0.0)) for lo in edges[:-1]]
             rows.append(dict(layout=path, dt=res.summary.dt, receiver=name, worst=float(err.max()), windows=win))
-            lines.append(f"| {pathlib.Path(path).stem} | {res.summary.dt:.4g} | {name} | {100 * err.max():.3f} % | "
+            lines.append(f"| {name} | {res.summary.dt:.4g} | {name} | {100 * err.max():.3f} % | "
                          + " | ".join(f"{100 * w:.2f}" if w >= 5e-4 else "·" for w in win) + " |")
     publish(lines, f"seabed column, float32, {a.threads} thread(s); windows of {a.window:g} µs after the onset "
             f"(%, · below 0.05 %)", rows, a)

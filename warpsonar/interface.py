@@ -454,6 +454,21 @@ def map_bytes(coupling: StackCoupling, itemsize: int, separable: bool) -> int:
     return n
 
 
+def edge_cells(ratio: int, coarse_order: int, fine_order: int, nb: int = 4, q: int = 5) -> tuple[int, int]:
+    """(coarse, fine): the fewest cells, each of its own spacing, that the coarse and the fine
+    tile of a blended edge need across it — the reach of the edge's tables (the blend, the node
+    weights, the row thicknesses), on the fine side also the rows the band reads, then the
+    tile's halo and one row. (At ratio 1 "coarse" is the higher order.)"""
+    nc = closure(ratio, coarse_order, fine_order, nb, q)
+
+    def reach(tabs):
+        return max(int(np.nonzero(np.abs(np.asarray(a) - 1) > 1e-12)[0].max()) + 1
+                   if np.any(np.abs(np.asarray(a) - 1) > 1e-12) else 0 for a in tabs)
+    read = ratio * max((-J for row in nc.band for J, w in row if abs(w) > 1e-15), default=0) + 1
+    return (reach((nc.thC, nc.WC, nc.tauC)) + coarse_order // 2 + 1,
+            max(reach((nc.WF, nc.tauF)), read) + fine_order // 2 + 1)
+
+
 def is_stack(tiles) -> bool:
     """Whether every tile spans the same x-range (a vertical stack of full-width tiles)."""
     x0 = {round(t.x[0], 12) for t in tiles}
@@ -521,15 +536,9 @@ def stack_coupling(tiles, side_kinds, nb: int = 4, q: int = 5, qt: int = 5,
                                      f"{e.ghost_rows} rows each way) needs at least {need} of its cells "
                                      f"({need * t.dz:.4g} m)")
             continue
-        nc = e.closure
-        for k, tabs in ((e.coarse, (nc.thC, nc.WC, nc.tauC)), (e.fine, (nc.WF, nc.tauF))):
+        needs = edge_cells(e.ratio, tiles[e.coarse].order, tiles[e.fine].order, nb, q)
+        for k, need in zip((e.coarse, e.fine), needs):
             t = tiles[k]
-            reach = max(int(np.nonzero(np.abs(np.asarray(a) - 1) > 1e-12)[0].max()) + 1
-                        if np.any(np.abs(np.asarray(a) - 1) > 1e-12) else 0 for a in tabs)
-            if k == e.fine:                    # the fine rows the band's interpolation reads
-                reach = max(reach, e.ratio * max((-J for row in nc.band for J, w in row if abs(w) > 1e-15),
-                                                 default=0) + 1)
-            need = reach + t.halo + 1
             if t.nz < need:
                 raise ValueError(f"tile '{t.name}' is {t.nz} cells thick: its edge with tile "
                                  f"'{tiles[e.fine if k == e.coarse else e.coarse].name}' needs at least {need} of "

@@ -811,7 +811,7 @@ def _coarse_grid(domain, h_target: float) -> tuple[int, int, float, float, bool]
     return nx, nz, domain.width / nx, domain.depth / nz, False
 
 
-def auto_layout(scene, *, water_ppw: float = 6.0, water_order: int = 8, fine_ppw: float | None = None,
+def auto_layout(scene, *, water_ppw: float = 9.0, water_order: int = 8, fine_ppw: float | None = None,
                 fine_order: int = 4, band: float | None = None,
                 band_wavelengths: float | None = None) -> TileLayout:
     """A layout chosen from the scene: coarse water, a fine band around the seabed.
@@ -880,6 +880,21 @@ def auto_layout(scene, *, water_ppw: float = 6.0, water_order: int = 8, fine_ppw
         return one_tile("the seabed lies below the domain: one coarse tile")
     need_coarse = max(water_order, fine_order) // 2               # coarse cells across an interface
     need_band = max(water_order // 2, math.ceil(fine_order // 2 / m))   # band thickness, coarse cells
+    # and what the coupling itself needs on each side of its edges (interface.edge_cells; a copy
+    # edge at ratio 1 and one order: 2·halo)
+    if m == 1 and water_order == fine_order:
+        need_coarse = max(need_coarse, water_order)
+        need_band = max(need_band, fine_order)
+    else:
+        from .interface import BELOW, edge_cells
+
+        hi, lo = (water_order, fine_order) if m > 1 or water_order > fine_order else (fine_order, water_order)
+        c_cells, f_cells = edge_cells(m, hi, lo)
+        water_cells, band_cells = (c_cells, f_cells) if m > 1 or water_order > fine_order else (f_cells, c_cells)
+        need_coarse = max(need_coarse, water_cells)
+        need_band = max(need_band, math.ceil(band_cells / m))
+        if m > 1:                           # water above and a tile below: both edges' reads apart
+            need_band = max(need_band, math.ceil((2 * m * BELOW + 1) / m))
     if k1 - k0 < need_band:
         k1 = min(nz, k0 + need_band)
         k0 = max(0, k1 - need_band)

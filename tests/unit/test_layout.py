@@ -26,6 +26,7 @@ from warpsonar.layout import (
 from warpsonar.runner import builtin_scene
 from warpsonar.scene import SeabedSpec
 from warpsonar.seabed import FlatSeabed, ProfileSeabed
+from warpsonar.tiled import couple
 from warpsonar.tiling import join_side_by_side, single_tile
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -323,17 +324,20 @@ def test_absorbing_side_extends_every_tile_on_it_by_the_same_thickness():
 # --------------------------------------------------------------------------- automatic layout
 
 def with_seabed(sc, shape):
-    return dataclasses.replace(sc, seabed=SeabedSpec(shape))
+    """``sc`` over a seabed ``shape``, its receivers moved up to 5 cm where the seabed is above them."""
+    recs = tuple(dataclasses.replace(r, position=(r.position[0], 0.05)) if r.position[1] >= 0.1 else r
+                 for r in sc.receivers)
+    return dataclasses.replace(sc, seabed=SeabedSpec(shape), receivers=recs)
 
 
 def test_auto_layout_puts_a_fine_band_around_a_flat_seabed():
-    ref = with_seabed(builtin_scene("reference"), FlatSeabed(0.17))
+    ref = with_seabed(builtin_scene("reference"), FlatSeabed(0.1))
     lam = ref.min_sound_speed() / ref.max_frequency()
     layout = auto_layout(ref, water_ppw=6, fine_ppw=20, band=0.01)
     assert layout.names == ("water", "band", "below") and layout.source == "auto"
     water, band, below = resolve_layout(layout, ref)
-    assert band.z[0] <= 0.17 - 0.01 and band.z[1] >= 0.17 + 0.01          # the band reaches 1 cm each way
-    assert band.z[0] > 0.16 - water.dz and band.z[1] < 0.18 + water.dz    # snapped to the next coarse node
+    assert band.z[0] <= 0.1 - 0.01 and band.z[1] >= 0.1 + 0.01            # the band reaches 1 cm each way
+    assert band.z[0] > 0.09 - water.dz and band.z[1] < 0.11 + water.dz    # snapped to the next coarse node
     assert (water.order, band.order, below.order) == (8, 4, 8)
     assert band.dx <= lam / 20 and water.dx <= lam / 6                     # never fewer points than asked
     assert [f.ratio for f in interfaces((water, band, below))] == [3, 3]  # floor(20 / 6)
@@ -360,10 +364,10 @@ def test_auto_layout_without_a_seabed_is_one_coarse_tile():
 
 
 def test_auto_layout_resolves_with_absorbing_sides():
-    sc = with_seabed(scene(left="absorbing", right="absorbing"), FlatSeabed(0.17))
+    sc = with_seabed(scene(left="absorbing", right="absorbing"), FlatSeabed(0.1))
     water, band, below = resolve_layout(auto_layout(sc), sc)
     n = water.pml[2]
-    assert band.pml == (0, 0, 3 * n, 3 * n) and below.pml == water.pml == (0, 0, n, n)
+    assert band.pml == (0, 0, 2 * n, 2 * n) and below.pml == water.pml == (0, 0, n, n)   # ratio floor(20 / 9)
     assert water.x == band.x == below.x
 
 
@@ -373,6 +377,13 @@ def test_auto_layout_absorbs_thin_coarse_remnants_into_the_band():
     layout = auto_layout(sc, band=0.002)
     assert layout.names == ("water", "band") and layout.tile("band").z[1] == 0.2
     resolve_layout(layout, sc)
+    # "too few" is what the coupling needs (interface.edge_cells), not just the stencil's halo:
+    # 2 cm below a 1:3 band is 7 coarse cells, fewer than the blend's 17; every auto layout couples
+    for depth, names in ((0.17, ("water", "band")), (0.1, ("water", "band", "below"))):
+        sc = with_seabed(builtin_scene("reference"), FlatSeabed(depth))
+        layout = auto_layout(sc, water_ppw=6, fine_ppw=20, band=0.01)
+        assert layout.names == names
+        couple(sc, resolve_layout(layout, sc))
 
 
 def test_auto_layout_refuses_bad_settings():
