@@ -76,7 +76,7 @@ def main(argv=None):
     rows = []
     for entry in a.layouts:
         path, _, dt = entry.partition("@")
-        name, layout = layout_of(path, scene)
+        label, layout = layout_of(path, scene)
         sim = TiledSimulation(scene, layout, threads=a.threads, time_step=float(dt) if dt else None,
                               check_interval=0)
         res = sim.run(progress=False)
@@ -86,8 +86,8 @@ def main(argv=None):
         for k, name in enumerate(res.receiver_names):
             err = np.abs(res.receiver_pressure[k] - ref[k]) / np.abs(ref[k]).max()
             win = [float(err[(t >= lo) & (t < lo + a.window)].max(initial=0.0)) for lo in edges[:-1]]
-            rows.append(dict(layout=path, dt=res.summary.dt, receiver=name, worst=float(err.max()), windows=win))
-            lines.append(f"| {name} | {res.summary.dt:.4g} | {name} | {100 * err.max():.3f} % | "
+            rows.append(dict(layout=label, dt=res.summary.dt, receiver=name, worst=float(err.max()), windows=win))
+            lines.append(f"| {label} | {res.summary.dt:.4g} | {name} | {100 * err.max():.3f} % | "
                          + " | ".join(f"{100 * w:.2f}" if w >= 5e-4 else "·" for w in win) + " |")
     publish(lines, f"seabed column, float32, {a.threads} thread(s); windows of {a.window:g} µs after the onset "
             f"(%, · below 0.05 %)", rows, a)

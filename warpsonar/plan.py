@@ -262,7 +262,7 @@ def plan_layout(scene, layout, device: str = "cpu", calibrate: bool = True) -> P
     maps (the time step depends on them); nothing is allocated on the device. A layout of one
     tile is :func:`plan_scene` of that tile."""
     from . import device as _device
-    from .interface import map_bytes
+    from .interface import edge_cells, map_bytes
     from .layout import TileLayout, auto_layout, resolve_layout
     from .tiling import join_side_by_side
 
@@ -316,7 +316,10 @@ def plan_layout(scene, layout, device: str = "cpu", calibrate: bool = True) -> P
                   f"and order {cp.tiles[e.upper].order}): a copy of {e.ghost_rows} rows each way" if e.copy else
                   f"{cp.tiles[e.coarse].name} (h = {cp.tiles[e.coarse].dx:.4g} m, order {cp.tiles[e.coarse].order}) over "
                   f"{cp.tiles[e.fine].name} (ratio {e.ratio}, order {cp.tiles[e.fine].order}): a band of "
-                  f"{len(e.closure.band)} fine rows" for e in cp.edges)
+                  f"{len(e.closure.band)} fine rows; it needs at least {need[0]} cells of the coarse tile and "
+                  f"{need[1]} of the fine one across the edge"
+                  for e in cp.edges for need in [(0, 0) if e.copy else edge_cells(e.ratio, cp.tiles[e.coarse].order,
+                                                                                  cp.tiles[e.fine].order)])
     kernels = tuple(f"variable-density update o{o} {g.dtype} (cell and row forms{_folds(o)})"
                     for o in sorted({t.order for t in cp.tiles}))
     kernels += ("interface: band fill and scatter (separable row loops)" if separable else

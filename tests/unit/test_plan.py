@@ -84,6 +84,7 @@ def test_plan_of_a_tile_layout_counts_what_the_tiled_run_allocates():
         ts.close()
     text = plan.format()
     assert "interface:" in text and "band of" in text and "tile 1" in text
+    assert "it needs at least 17 cells of the coarse tile and 10 of the fine one across the edge" in text
     timed = plan_layout(scene, layout)                   # calibrated on a miniature of the layout itself
     assert timed.calibrated_mcells_per_second > 0 and "of the layout" in timed.calibration
     assert timed.estimated_seconds == pytest.approx(timed.cell_updates / timed.calibrated_mcells_per_second / 1e6)
