@@ -15,10 +15,11 @@ E = ½‖Δu‖²_W/Δt² + ½ u^{n+1}ᵀ A uⁿ exactly. Across the edge the co
 *blended* over ``nb`` coarse cells (a C∞ ramp), and the blend weights are then corrected by a
 bounded least-squares solve so that the discrete conservation Σ_f w_f ∂D⁺_f/∂u_i = 0 holds
 exactly near the edge; the node weights W and the tangential row thicknesses τ follow from
-the first moments (a linear flux gives the exact force). Measured: reflection −60 to −72 dB at 15 PPW for normal and 30° incidence (coarse
-order 4, fine order 2 or 4, ratio 3, the one-sided band), fourth-order convergence in 1-D; with
-the centred band, a tone burst from a coarse order-8 tile at 10 PPW reflects at −58 dB
-(ratios 2 and 3; −46 to −48 dB one-sided) and is transmitted to 0.06–0.11 % (docs/tiles.md).
+the first moments (a linear flux gives the exact force). Measured: reflection −60 to −72 dB
+at 15 PPW for normal and 30° incidence (coarse order 4, fine order 2 or 4, ratio 3, the
+one-sided band), fourth-order convergence in 1-D; with the centred band, a tone burst from a
+coarse order-8 tile at 10 PPW reflects at −58 dB (ratios 2 and 3; −46 to −48 dB one-sided)
+and is transmitted to 0.06–0.11 % (docs/tiles.md).
 
 On the grid everything but two gathers is static data folded into the tiles' own arrays:
 B ← B·(θ or τ) on the faces, Kt ← Δt² K / W on the unknowns, Kt = 1 on the band (so the

@@ -226,10 +226,12 @@ class MediumGrid:
             n = inv.shape[axis]
             acc = np.zeros_like(inv)
             for m, w in enumerate(beta, 1):
-                acc += w * (np.take(gb, np.arange(n) + M + m - 1, axis=axis) + np.take(gb, np.arange(n) + M - m, axis=axis))
+                acc += w * (np.take(gb, np.arange(n) + M + m - 1, axis=axis)
+                            + np.take(gb, np.arange(n) + M - m, axis=axis))
             return acc / h ** 2
 
-        lam = np.max(self.k_unrelaxed * np.sqrt(W) * (row_sums(self.bx, 1, spacings[0]) + row_sums(self.bz, 0, spacings[1])))
+        rows = row_sums(self.bx, 1, spacings[0]) + row_sums(self.bz, 0, spacings[1])
+        lam = np.max(self.k_unrelaxed * np.sqrt(W) * rows)
         return max(plain, 2.0 / math.sqrt(lam))
 
     def effective_speed(self, order: int) -> float:

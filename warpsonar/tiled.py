@@ -6,9 +6,10 @@ A layout of one tile is exactly a :class:`~warpsonar.simulation.Simulation` of t
 array (:func:`~warpsonar.tiling.join_side_by_side`). Several tiles form a stack of full-width
 tiles coupled across their horizontal edges by the energy-conserving interface of
 :mod:`warpsonar.interface` (tiles of one spacing and order by a copy of their rows into each
-other's ghost rows); every tile of a stack uses the variable-density (flux) operator, the coupling's weights folded into its face
-and node coefficients. One step, for both parities prepared once and captured as one graph
-per worker (:class:`~warpsonar.workers.StepPool`; no per-tile Python work per step):
+other's ghost rows); every tile of a stack uses the variable-density (flux) operator, the
+coupling's weights folded into its face and node coefficients. One step, for both parities
+prepared once and captured as one graph per worker (:class:`~warpsonar.workers.StepPool`; no
+per-tile Python work per step):
 
     1. fill the fine tiles' bands from their coarse neighbours, copy the ghost rows (kernels/halo.py)
     2. each tile's own step: receivers, ghost nodes, fluxes, update, absorbing strips, sources

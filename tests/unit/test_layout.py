@@ -246,7 +246,8 @@ def test_tiles_of_one_kind_side_by_side_join_into_one_array():
     # three tiles across the width given out of order, an absorbing left and right side, a
     # different tile below: the three become one array (left to right), the fourth stays
     sc = scene(x=(0.0, 0.6), z=(0.0, 0.3), left="absorbing", right="absorbing", bottom="absorbing")
-    text = (tile("mid", (0.2, 0.4), (0.0, 0.15), order=8, dx=2e-3) + tile("west", (0.0, 0.2), (0.0, 0.15), order=8, dx=2e-3)
+    text = (tile("mid", (0.2, 0.4), (0.0, 0.15), order=8, dx=2e-3)
+            + tile("west", (0.0, 0.2), (0.0, 0.15), order=8, dx=2e-3)
             + tile("east", (0.4, 0.6), (0.0, 0.15), order=8, dx=2e-3) + tile("band", (0.0, 0.6), (0.15, 0.3), dx=1e-3))
     tiles = resolve_layout(parse_layout(text), sc)
     joined, members = join_side_by_side(tiles)

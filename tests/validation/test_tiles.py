@@ -191,7 +191,8 @@ def test_a_t_junction_of_one_kind_is_the_straight_edge():
     run as one array, so the T-junction is the straight 1:3 edge of the stack, bit for bit,
     with rigid sides and a source in the fine tiles next to their shared edge."""
     src = PointSource((0.023, 0.07), Ricker(40e3), "s")
-    recs = (Receiver((0.01, 0.03), "coarse"), Receiver((0.026, 0.065), "fine, right"), Receiver((0.012, 0.08), "fine, left"))
+    recs = (Receiver((0.01, 0.03), "coarse"), Receiver((0.026, 0.065), "fine, right"),
+            Receiver((0.012, 0.08), "fine, left"))
     sc = box(sides="rigid", source=src, receivers=recs, duration=1e-4)
     tee = parse_layout("[[tile]]\nname = 'coarse'\nx = [0.0, 0.048]\nz = [0.0, 0.06]\ndx = 3e-3\norder = 4\n"
                        "[[tile]]\nname = 'left'\nx = [0.0, 0.024]\nz = [0.06, 0.096]\ndx = 1e-3\norder = 4\n"
