@@ -117,10 +117,17 @@ interpolation degree q = 5, tangential degree q_t = 5.
    get W = (own spacing)² (otherwise the CFL limit drops 22 % for coarse 2 / fine 6, r = 4, and
    13 % for coarse 4 / fine 2, r = 2; with it ≥ 0.96 of the finest tile's limit). The energy is
    exact; μ is not zero at the corner (|μ| / (W/h) ≈ 4e-3 on a few nodes, and m₁ˣ ≠ m₁ᶻ there):
-   a local defect that a 2-D local solve for the corner weights would remove (not done). T-
-   junctions of tiles with equal spacing and order are trivial (copy); with different fine
-   orders under one coarse tile the two closures differ and the same kind of local solve would
-   be needed (not built).
+   a local defect that a 2-D local solve for the corner weights would remove (not done). The
+   other corner, a fine patch in a coarse L (``Patch2D``: the fine tile's corner, as around a
+   seabed feature), is the dual: with the centred band (``--below`` 2) every band value is the
+   lattice's tensor Lagrange — across each edge the centred stencil, along it the 6-point one,
+   and in the block diagonal to the corner the product of the two across-edge stencils —
+   and the fine weights are the product of the two edges' fine factors, the coarse ones their
+   union a + b − ab (so coarse + fine ≈ 1 as on a straight edge); W = −m₁ᶻ with the same floor
+   (not needed in the cases measured). Same energy argument, same kind of corner defect
+   (|μ| / (W/h) 4e-3–9e-3). T-junctions of tiles with equal spacing and order are trivial
+   (copy); with different fine orders under one coarse tile the two closures differ and the
+   same kind of local solve would be needed (not built).
 
 WHAT EACH TILE EXCHANGES PER STEP (the kernel form; ``kernel_apply`` reproduces A u this way
 from the tables alone, to 5e-16)
@@ -197,6 +204,12 @@ own dispersion (it differs from the uniform coarse order-4 run by 7.8–12.3 %),
 L-corner (point source, Gaussian-modulated sinusoid σ = 1 period, source in the coarse tile 4
 wavelengths from the corner, 3 receivers, gated vs uniform fine): −47.3 to −50.0 dB at 10 PPW,
 −54.3 to −56.6 dB at 15 PPW (Of = 4; Of = 2: −54.8 to −56.6).
+Fine-patch corner (``Patch2D``, the centred band; the same pulse 5 wavelengths above the patch's
+top edge and 2 left of its corner, receivers above the edge, past the corner and beside it, in
+a 24-wavelength box, gated vs uniform fine), 10 coarse PPW: −61.2 / −68.3 / −63.2 dB (r = 3,
+orders 4/4), −68.9 / −82.8 / −72.3 dB (r = 2, orders 8/4). Energy over 10⁴ steps (``--quick``)
+at 0.9 of the coupled limit: |E/E0 − 1| ≤ 3.3e-15, no growth (slopes within 1.3 σ of 0; r = 2,
+4/2; r = 3, 8/4; r = 2, 8/4); the coupled limit 0.96–1.00 of the uniform fine grid's.
 Not covered: an absorbing layer crossing an edge (no PML in this prototype), T-junctions with
 different fine orders, local time stepping, float32.
 """
@@ -681,6 +694,208 @@ class Corner2D:
         return -(sp.diags(1.0 / self.W) @ self.A).tocsr()
 
 
+class Patch2D:
+    """The other corner: a fine rectangle F = [0, xf] × [zf, Lz] (the bottom-left: a fine patch,
+    e.g. around a seabed feature) with the coarse region the L around it; p = 0 on the four
+    walls. Band values: the straight edges' formula above and right of F (across the edge the
+    centred lattice Lagrange, reading F's own rows at multiples of H; along it the 6-point
+    Lagrange), and in the block diagonal to the corner the tensor product of the two
+    across-edge stencils on the lattice (whose nodes there are all coarse ones or F's). Weights:
+    fine = product of the two edges' fine factors (F is their intersection), coarse = union
+    a + b − ab of their coarse factors, so that coarse + fine ≈ 1 as on a straight edge;
+    W = −m₁ᶻ, floored near the corner as in Corner2D."""
+    def __init__(self, H, r, Oc, Of, Lx, Lz, xf, zf, nb=4, q=5, qt=5, below=BELOW, mass_floor=True):
+        s = self
+        s.H, s.r, s.Oc, s.Of, s.q, s.qt, s.below, s.mass_floor = H, r, Oc, Of, q, qt, below, mass_floor
+        h = H / r; s.h = h
+        s.nc = closure(r, Oc, Of, nb, q, below)
+        s.NX, s.NZ = int(round(Lx / H)), int(round(Lz / H))
+        s.If, s.Jf = int(round(xf / H)), int(round(zf / H))
+        s.Nx, s.Nz = s.NX * r, s.NZ * r
+        s.i_f, s.j_f = s.If * r, s.Jf * r
+        ids_c = -np.ones((s.NZ + 1, s.NX + 1), int); ids_f = -np.ones((s.Nz + 1, s.Nx + 1), int)
+        pos = []; n = 0
+        for J in range(1, s.NZ):
+            for I in range(1, s.NX):
+                if not s.in_F_coarse(I, J):
+                    ids_c[J, I] = n; n += 1; pos.append((I * H, J * H, 0))
+        for j in range(s.j_f, s.Nz):
+            for i in range(1, s.i_f + 1):
+                ids_f[j, i] = n; n += 1; pos.append((i * h, j * h, 1))
+        s.ids_c, s.ids_f, s.n, s.pos = ids_c, ids_f, n, np.array(pos)
+        s._cache = {}
+        s._build()
+
+    def in_F_coarse(self, I, J):
+        return I <= self.If and J >= self.Jf
+
+    def L(self, I, J):
+        s = self; sg = 1.0
+        if I < 0: I, sg = -I, -sg
+        if J < 0: J, sg = -J, -sg
+        if I > s.NX: I, sg = 2 * s.NX - I, -sg
+        if J > s.NZ: J, sg = 2 * s.NZ - J, -sg
+        if I in (0, s.NX) or J in (0, s.NZ):
+            return {}
+        if s.in_F_coarse(I, J):
+            return {k: sg * v for k, v in s.F(I * s.r, J * s.r).items()}
+        return {s.ids_c[J, I]: sg}
+
+    def _nu(self, d):
+        """across-edge Lagrange at d (coarse units into the coarse side) on lattice offsets >= -below"""
+        pts = [-p for p in lattice_stencil(-d, self.q, top=self.below)]
+        return [(p, w) for p, w in zip(pts, lagrange(d, pts)) if abs(w) > 1e-15]
+
+    def _along(self, x):
+        pts = lattice_stencil(x, self.qt)
+        return [(p, w) for p, w in zip(pts, lagrange(x, pts)) if abs(w) > 1e-15]
+
+    def F(self, i, j):
+        s = self
+        if (i, j) in s._cache:
+            return s._cache[(i, j)]
+        sg = 1.0; ii, jj = i, j
+        if ii < 0: ii, sg = -ii, -sg
+        if jj > s.Nz: jj, sg = 2 * s.Nz - jj, -sg
+        if ii == 0 or jj == s.Nz:
+            out = {}
+        elif ii <= s.i_f and jj >= s.j_f:
+            out = {s.ids_f[jj, ii]: 1.0}
+        else:
+            out = s._band(ii, jj)
+        if sg != 1.0:
+            out = {k: sg * v for k, v in out.items()}
+        s._cache[(i, j)] = out
+        return out
+
+    def _band(self, i, j):
+        s = self; r = s.r
+        dx = i / r - s.If          # > 0: right of F
+        dz = s.Jf - j / r          # > 0: above F
+        out = {}
+
+        def add(d, c):
+            for k, v in d.items():
+                out[k] = out.get(k, 0.0) + c * v
+        if dx <= 0:                # above F: across z, along x (fine rows for J <= 0)
+            for J, wJ in s._nu(dz):
+                if J <= 0:
+                    add(s.F(i, (s.Jf - J) * r), wJ)
+                else:
+                    for I, wI in s._along(i / r):
+                        add(s.L(I, s.Jf - J), wJ * wI)
+        elif dz <= 0:              # right of F: across x, along z (fine columns for I <= 0)
+            for I, wI in s._nu(dx):
+                if I <= 0:
+                    add(s.F((s.If + I) * r, j), wI)
+                else:
+                    for J, wJ in s._along(j / r):
+                        add(s.L(s.If + I, J), wI * wJ)
+        else:                      # the corner block: tensor of the two across-edge stencils
+            for I, wI in s._nu(dx):
+                for J, wJ in s._nu(dz):
+                    add(s.L(s.If + I, s.Jf - J), wI * wJ)
+        return {k: v for k, v in out.items() if abs(v) > 1e-15}
+
+    @staticmethod
+    def _tab(t, k, beyond):
+        return t[k] if 0 <= k < len(t) else beyond
+
+    def _fine_factor(self, i2, j2, kind):
+        """fine face at half-index position (i2/2, j2/2) in fine units."""
+        s = self; nc = s.nc; X2, Z2 = 2 * s.i_f, 2 * s.j_f
+        if kind == 'z':    # normal to the top edge, tangential to the right edge
+            dn = Z2 - j2                       # > 0 above
+            a = s._tab(nc.thF, (dn - 1) // 2, 0.0) if dn > 0 else 1.0
+            dt = i2 - X2                       # column position; > 0 right
+            b = s._tab(nc.tauB, dt // 2 - 1, 0.0) if dt > 0 else s._tab(nc.tauF, -dt // 2, 1.0)
+        else:              # x-face: normal to the right edge, tangential to the top edge
+            dn = i2 - X2
+            a = s._tab(nc.thF, (dn - 1) // 2, 0.0) if dn > 0 else 1.0
+            dt = Z2 - j2                       # row position; > 0 above
+            b = s._tab(nc.tauB, dt // 2 - 1, 0.0) if dt > 0 else s._tab(nc.tauF, -dt // 2, 1.0)
+        return a * b
+
+    def _coarse_factor(self, I2, J2, kind):
+        s = self; nc = s.nc; X2, Z2 = 2 * s.If, 2 * s.Jf
+        if kind == 'z':
+            dn = Z2 - J2                       # > 0 above the top edge line
+            a = s._tab(nc.thC, (dn - 1) // 2, 1.0) if dn > 0 else 0.0
+            D = (I2 - X2) // 2                 # column offset right of the right edge line
+            b = s._tab(nc.tauC, D - 1, 1.0) if D >= 1 else 0.0
+        else:
+            dn = I2 - X2
+            a = s._tab(nc.thC, (dn - 1) // 2, 1.0) if dn > 0 else 0.0
+            D = (Z2 - J2) // 2
+            b = s._tab(nc.tauC, D - 1, 1.0) if D >= 1 else 0.0
+        return a + b - a * b
+
+    def _build(self):
+        s = self
+        G = {'x': ([], [], [], [], []), 'z': ([], [], [], [], [])}
+        nf = {'x': 0, 'z': 0}
+
+        def add_face(kind, w, xf, zf, stencil):
+            rows, cols, vals, ws, ps = G[kind]; e = nf[kind]; acc = {}
+            for c, d in stencil:
+                for k, v in d.items():
+                    acc[k] = acc.get(k, 0.0) + c * v
+            for k, v in acc.items():
+                if v != 0.0:
+                    rows.append(e); cols.append(k); vals.append(v)
+            ws.append(w); ps.append((xf, zf)); nf[kind] += 1
+        bc, bf = staggered_beta(s.Oc), staggered_beta(s.Of)
+        H, h = s.H, s.h
+        for J in range(1, s.NZ):
+            for I in range(0, s.NX):
+                w = s._coarse_factor(2 * I + 1, 2 * J, 'x')
+                if w > 0:
+                    add_face('x', H * H * w, (I + 0.5) * H, J * H,
+                             [(bm / H, s.L(I + m, J)) for m, bm in enumerate(bc, 1)] +
+                             [(-bm / H, s.L(I - m + 1, J)) for m, bm in enumerate(bc, 1)])
+        for J in range(0, s.NZ):
+            for I in range(1, s.NX):
+                w = s._coarse_factor(2 * I, 2 * J + 1, 'z')
+                if w > 0:
+                    add_face('z', H * H * w, I * H, (J + 0.5) * H,
+                             [(bm / H, s.L(I, J + m)) for m, bm in enumerate(bc, 1)] +
+                             [(-bm / H, s.L(I, J - m + 1)) for m, bm in enumerate(bc, 1)])
+        depth = len(s.nc.band) + 1
+        for j in range(max(1, s.j_f - depth), s.Nz):
+            for i in range(0, min(s.Nx, s.i_f + depth)):
+                w = s._fine_factor(2 * i + 1, 2 * j, 'x')
+                if w > 0:
+                    add_face('x', h * h * w, (i + 0.5) * h, j * h,
+                             [(bm / h, s.F(i + m, j)) for m, bm in enumerate(bf, 1)] +
+                             [(-bm / h, s.F(i - m + 1, j)) for m, bm in enumerate(bf, 1)])
+        for j in range(max(0, s.j_f - depth), s.Nz):
+            for i in range(1, min(s.Nx, s.i_f + depth)):
+                w = s._fine_factor(2 * i, 2 * j + 1, 'z')
+                if w > 0:
+                    add_face('z', h * h * w, i * h, (j + 0.5) * h,
+                             [(bm / h, s.F(i, j + m)) for m, bm in enumerate(bf, 1)] +
+                             [(-bm / h, s.F(i, j - m + 1)) for m, bm in enumerate(bf, 1)])
+        s.G = []
+        for kind in ('z', 'x'):
+            rows, cols, vals, ws, ps = G[kind]; ps = np.array(ps)
+            s.G.append((sp.csr_matrix((vals, (rows, cols)), shape=(nf[kind], s.n)), np.array(ws),
+                        ps[:, 0], ps[:, 1], kind))
+        A = sp.csr_matrix((s.n, s.n))
+        for Gm, w, *_ in s.G:
+            A = A + Gm.T @ sp.diags(w) @ Gm
+        s.A = A.tocsr()
+        s.W = -s.moments(1, 'z')
+        nat = np.where(s.pos[:, 2] == 0, H * H, h * h)
+        d = np.hypot(s.pos[:, 0] - s.If * H, s.pos[:, 1] - s.Jf * H)
+        low = (d < (s.Oc // 2 + 6) * H) & (s.W < 0.6 * nat) & bool(s.mass_floor)
+        s.floored = int(low.sum())
+        s.W = np.where(low, nat, s.W)
+
+    moments = Corner2D.moments
+    operator = Corner2D.operator
+
+
+
 # ====================================================================== signals
 
 def logistic(x):
@@ -870,6 +1085,49 @@ def corner(ppw, r, Oc, Of, sig=1.0, nb=4):
     inner = (x > 3) & (x < Lx - 3) & (z > 3) & (z < Lz - 3)
     mu = max(np.abs(C.moments(0, d)[inner]).max() / (C.W[inner] / C.h).max() for d in ('x', 'z'))
     return dict(ppw=ppw, r=r, Oc=Oc, Of=Of, R=res, n=C.n, mu_rel=mu, sec=time.time() - t0)
+
+
+def patch(ppw, r, Oc, Of, sig=1.0, nb=4):
+    """Point source (Gaussian-modulated sinusoid) 5 wavelengths above the top edge of a fine patch,
+    2 left of its corner; receivers above the edge and past the corner; gated difference to the
+    uniform fine run."""
+    fu = upper_edge('gauss')
+    H = 1.0 / (fu * ppw); h = H / r
+    snap = lambda v: round(v / H) * H
+    xf = snap(12.0); zf = snap(13.0); Lx = Lz = snap(24.0)
+    # F is the bottom-left patch, the coarse L above and right of it; the source 5 above the top
+    # edge, 2 left of the corner; receivers above the edge and past the corner (its diffraction)
+    src = (snap(xf - 2.0), snap(zf - 5.0))
+    recs = [(snap(xf - 2.0), snap(zf - 2.5)), (snap(xf + 1.5), snap(zf - 2.5)), (snap(xf - 4.0), snap(zf - 4.0))]
+    t0 = time.time()
+    C = Patch2D(H, r, Oc, Of, Lx, Lz, xf, zf, nb=nb)
+    R = Stack2D(Lx, [Tile(h, Of, 0.0, Lz)], periodic=False)
+    dt = 0.5 * h; T = 4 + 3 * sig + 8 + 4; nsteps = int(T / dt)
+
+    def go(S):
+        L = (S.operator() * dt * dt).tocsr(); x, z = S.pos[:, 0], S.pos[:, 1]
+        si = int(np.argmin(np.hypot(x - src[0], z - src[1])))
+        ri = [int(np.argmin(np.hypot(x - a, z - b))) for a, b in recs]
+        u0 = np.zeros(S.n); u1 = np.zeros(S.n); out = np.zeros((nsteps, len(ri)))
+        for n in range(nsteps):
+            u2 = 2 * u1 - u0 + L @ u1
+            u2[si] += dt * dt * gauss_pulse(n * dt, 1.0, sig) / S.W[si]
+            u0, u1 = u1, u2; out[n] = u1[ri]
+        return out
+    a, b = go(C), go(R)
+    t = dt * np.arange(nsteps)
+    res = []
+    imgs = [(-src[0], src[1]), (src[0], -src[1]), (2 * Lx - src[0], src[1]), (src[0], 2 * Lz - src[1])]
+    for k, rc in enumerate(recs):
+        t_on = math.hypot(rc[0] - src[0], rc[1] - src[1]) + 4 + 3.5 * sig
+        t_off = min(T, min(math.hypot(rc[0] - p, rc[1] - q) for p, q in imgs) + 4 - 3.5 * sig)
+        g = (t > t_on) & (t < t_off)
+        res.append(20 * math.log10(np.abs(a[g, k] - b[g, k]).max() / np.abs(b[:, k]).max()))
+    x, z = C.pos[:, 0], C.pos[:, 1]
+    inner = (x > 3) & (x < Lx - 3) & (z > 3) & (z < Lz - 3)
+    mu = max(np.abs(C.moments(0, d)[inner]).max() / (C.W[inner] / C.h).max() for d in ('x', 'z'))
+    return dict(ppw=ppw, r=r, Oc=Oc, Of=Of, R=res, n=C.n, mu_rel=mu, floored=C.floored, sec=time.time() - t0)
+
 
 
 def kernel_apply(S, u):
@@ -1149,6 +1407,11 @@ def main(argv=None):
             res = energy_test(C, ns)
             print('| L-corner: coarse H = 1 order %d, fine h = 1/%d order %d | %d | %.4f | %.1e | %+.3f ± %.3f | %.3f |' % (
                 oc, r, of, res['n'], res['dt'] * r, res['drift'], res['growth'], res['growth_err'], res['ratio']), flush=True)
+        for r, oc, of in ((2, 4, 2), (3, 8, 4), (2, 8, 4)):
+            C = Patch2D(1.0, r, oc, of, 20.0, 20.0, 8.0, 12.0)
+            res = energy_test(C, ns)
+            print('| fine patch: coarse H = 1 order %d, fine h = 1/%d order %d | %d | %.4f | %.1e | %+.3f ± %.3f | %.3f |' % (
+                oc, r, of, res['n'], res['dt'] * r, res['drift'], res['growth'], res['growth_err'], res['ratio']), flush=True)
 
     if 'study1d' not in skip:
         print('\n## 1-D reflection (dB, gated vs uniform fine), coarse order 4, r = 3, PPW 10 / 15 / 20')
@@ -1207,6 +1470,14 @@ def main(argv=None):
             res = corner(p, 3, 4, of, nb=a.nb)
             print('| %g | %d | %s | %.1e | %d | %.0f |' % (p, of, ' / '.join('%.1f' % v for v in res['R']),
                                                         res['mu_rel'], res['n'], res['sec']), flush=True)
+        print('\n## Fine-patch corner (the same pulse 5 wavelengths above a fine patch\'s top edge, 2 left of its '
+              'corner; coarse 10 PPW)')
+        print('| r | Oc | Of | R at the 3 receivers (dB) | max abs(mu) near the corner / (W/h) | unknowns | s |')
+        print('|---|---|---|---|---|---|---|')
+        for r, oc, of in ([(2, 8, 4)] if quick else [(3, 4, 4), (2, 8, 4)]):
+            res = patch(10, r, oc, of, nb=a.nb)
+            print('| %d | %d | %d | %s | %.1e | %d | %.0f |' % (r, oc, of, ' / '.join('%.1f' % v for v in res['R']),
+                                                             res['mu_rel'], res['n'], res['sec']), flush=True)
     return 0
 
 
