@@ -73,12 +73,8 @@ def test_coupled_energy_is_conserved(hc, oc, r, of, sides):
     ts.close()
 
 
-@pytest.mark.parametrize("hc, oc, r, of", [(3e-3, 4, 3, 4), (4e-3, 4, 4, 2)])
-def test_the_coupled_step_is_the_prototypes_operator(hc, oc, r, of):
-    """One step of the solver from pⁿ = pⁿ⁻¹ = x (random unknowns, p = 0 box, float64) gives
-    x − Δt² W⁻¹A x with the W⁻¹A that benchmarks/interface_prototype.py assembles as a sparse
-    matrix from the same tables (Stack2D, its own lattice maps): the fills, the scatters, the
-    folded weights and the band's fine rows all as designed (measured 3e-16–7e-16)."""
+def prototype():
+    """benchmarks/interface_prototype.py as a module (the interface's design and its 2-D tests)."""
     import importlib.util
     import sys
     from pathlib import Path
@@ -88,6 +84,33 @@ def test_the_coupled_step_is_the_prototypes_operator(hc, oc, r, of):
     P = sys.modules.setdefault("interface_prototype", importlib.util.module_from_spec(spec))
     if not hasattr(P, "Stack2D"):
         spec.loader.exec_module(P)
+    return P
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("kind", ["L-corner", "fine patch"])
+def test_the_corner_designs_reflect_below_35_db(kind):
+    """The two corners the solver does not couple yet, as the prototype builds them (Corner2D:
+    the L of fine tiles around a coarse corner, one-sided band; Patch2D: a fine patch's corner
+    in a coarse L, centred band): a pulse near the corner at 10 coarse points per wavelength,
+    gated against the uniform fine run, ≤ −35 dB at every receiver (measured −47.3 to −50.0 and
+    −68.9 to −82.8 dB), and the closed box's energy conserved over 2000 steps."""
+    P = prototype()
+    if kind == "L-corner":
+        res, box_ = P.corner(10, 3, 4, 4), P.Corner2D(1.0, 2, 4, 2, 20.0, 20.0, 12.0, 12.0)
+    else:
+        res, box_ = P.patch(10, 2, 8, 4), P.Patch2D(1.0, 2, 8, 4, 20.0, 20.0, 8.0, 12.0)
+    assert max(res["R"]) <= -35.0
+    assert P.energy_test(box_, 2000)["drift"] <= 1e-12
+
+
+@pytest.mark.parametrize("hc, oc, r, of", [(3e-3, 4, 3, 4), (4e-3, 4, 4, 2)])
+def test_the_coupled_step_is_the_prototypes_operator(hc, oc, r, of):
+    """One step of the solver from pⁿ = pⁿ⁻¹ = x (random unknowns, p = 0 box, float64) gives
+    x − Δt² W⁻¹A x with the W⁻¹A that benchmarks/interface_prototype.py assembles as a sparse
+    matrix from the same tables (Stack2D, its own lattice maps): the fills, the scatters, the
+    folded weights and the band's fine rows all as designed (measured 3e-16–7e-16)."""
+    P = prototype()
     L, D, zi = 0.048, 0.096, 0.06
     ts = TiledSimulation(box(L=L, D=D), stack(hc, oc, r, of, zi=zi, L=L, D=D), check_interval=0)
     S = P.Stack2D(L, [P.Tile(hc, oc, 0.0, zi), P.Tile(hc / r, of, zi, D)], periodic=False)
