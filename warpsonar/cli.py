@@ -78,7 +78,8 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--quiet", action="store_true", help="no progress bar, only warnings and errors")
     r.add_argument("--threads", type=int, help="CPU threads for the update (default: all cores)")
     r.add_argument("--tiles", metavar="LAYOUT", help="run on a tile layout (a tiles/*.toml file, or 'auto': a "
-                   "coarse water column over a fine band at the seabed)")
+                   "coarse water column over a fine band at the seabed, by the scene's [tiles] rule if it has "
+                   "one); a scene with a [tiles] rule runs on its automatic layout without it")
 
     pn = sub.add_parser("plan", help="what a run will cost, before anything is allocated",
                         epilog="examples:\n  warpsonar plan scene.toml\n  warpsonar plan scene.toml --no-calibrate",
@@ -198,11 +199,11 @@ def _cmd_plan(args) -> int:
     from .scene import load_scene
 
     scene = load_scene(args.scene) if args.scene else builtin_scene("reference")
-    if args.tiles:
+    if args.tiles or scene.tiles is not None:            # a [tiles] rule: its automatic layout
         from .layout import load_layout
         from .plan import plan_layout
 
-        layout = "auto" if args.tiles == "auto" else load_layout(args.tiles)
+        layout = "auto" if not args.tiles or args.tiles == "auto" else load_layout(args.tiles)
         print(plan_layout(scene, layout, device=args.device, calibrate=not args.no_calibrate).format())
         return 0
     print(plan_scene(scene, device=args.device, calibrate=not args.no_calibrate).format())

@@ -811,10 +811,20 @@ def _coarse_grid(domain, h_target: float) -> tuple[int, int, float, float, bool]
     return nx, nz, domain.width / nx, domain.depth / nz, False
 
 
-def auto_layout(scene, *, water_ppw: float = 9.0, water_order: int = 8, fine_ppw: float | None = None,
-                fine_order: int = 4, band: float | None = None,
+#: ``auto_layout``'s defaults where neither the call nor the scene's ``[tiles]`` rule gives a key.
+AUTO_DEFAULTS = {"water_ppw": 9.0, "water_order": 8, "fine_order": 4}
+
+
+def auto_layout(scene, *, water_ppw: float | None = None, water_order: int | None = None,
+                fine_ppw: float | None = None, fine_order: int | None = None, band: float | None = None,
                 band_wavelengths: float | None = None) -> TileLayout:
     """A layout chosen from the scene: coarse water, a fine band around the seabed.
+
+    Each setting comes from the call, else from the scene's ``[tiles]`` rule
+    (:class:`~warpsonar.scene.TilesRule`), else from :data:`AUTO_DEFAULTS` (water 9 points per
+    wavelength at order 8, the band at order 4 and the scene's own points per wavelength,
+    reaching one wavelength); a reach given in the call (``band`` or ``band_wavelengths``)
+    replaces the rule's.
 
     The rule (docs/tiles.md): λ = c_min / f_max; the ratio m = ⌊fine_ppw / water_ppw⌋ (1 to 8);
     the coarse spacing along each axis is the largest that is at most m·λ/fine_ppw and divides
@@ -831,6 +841,15 @@ def auto_layout(scene, *, water_ppw: float = 9.0, water_order: int = 8, fine_ppw
 
     if not isinstance(scene, Scene):
         raise SceneError(f"auto_layout needs a Scene, got {describe_value(scene)}")
+    rule = scene.tiles.options() if scene.tiles is not None else {}
+    if band is not None or band_wavelengths is not None:
+        rule = {k: v for k, v in rule.items() if k not in ("band", "band_wavelengths")}
+    given = {k: v for k, v in dict(water_ppw=water_ppw, water_order=water_order, fine_ppw=fine_ppw,
+                                   fine_order=fine_order, band=band, band_wavelengths=band_wavelengths).items()
+             if v is not None}
+    opts = {**AUTO_DEFAULTS, **rule, **given}
+    water_ppw, water_order, fine_order = opts["water_ppw"], opts["water_order"], opts["fine_order"]
+    fine_ppw, band, band_wavelengths = opts.get("fine_ppw"), opts.get("band"), opts.get("band_wavelengths")
     water_ppw = check_number(water_ppw, "auto_layout water_ppw", "points per wavelength", positive=True)
     fine_ppw = check_number(scene.points_per_wavelength() if fine_ppw is None else fine_ppw,
                             "auto_layout fine_ppw", "points per wavelength", positive=True)

@@ -61,7 +61,10 @@ def run_scene(scene, output=None, device: str = "cpu", progress: bool | None = N
     keywords (``courant``, ``allow_unstable``, ``check_interval``, ...) to :class:`Simulation`.
     ``layout``: a :class:`~warpsonar.layout.TileLayout` (or ``"auto"``) to run on tiles
     (:class:`~warpsonar.tiled.TiledSimulation`); its text goes into the file's attributes.
+    Without one, a scene with a ``[tiles]`` rule runs on its automatic layout.
     """
+    if layout is None and scene.tiles is not None:
+        layout = "auto"
     if quick and layout is not None and not (isinstance(layout, str) and layout == "auto"):
         raise SceneError("--quick halves the scene's [grid] resolution, but a tile layout file sets every "
                          "tile's spacing itself: run it without --quick, or with --tiles auto (which follows "

@@ -38,7 +38,7 @@ log = logging.getLogger(__name__)
 __all__ = [
     "Domain", "SoundSpeed", "UniformSoundSpeed", "ProfileSoundSpeed", "FieldSoundSpeed",
     "FunctionSoundSpeed", "DepthProfile", "MunkSoundSpeed", "ChannelSoundSpeed", "Water", "BOUNDARY_KINDS", "Boundary", "PointSource", "Receiver",
-    "SourceArray", "ReceiverArray", "GridSpec", "TimeSpec", "OutputSpec", "Scene", "SeabedSpec",
+    "SourceArray", "ReceiverArray", "GridSpec", "TimeSpec", "OutputSpec", "TilesRule", "Scene", "SeabedSpec",
     "SEABED_KINDS", "Fluid", "SedimentLayer", "SceneObject", "Circle", "Polygon", "OBJECT_MATERIALS",
     "OBJECT_SHAPES", "MAX_ATTENUATION",
     "parse_scene", "load_scene", "ORDERS", "CFL_LIMITS_2D", "DTYPES", "INTERPOLATIONS",
@@ -1308,6 +1308,47 @@ class TimeSpec:
 
 
 @dataclass(frozen=True)
+class TilesRule:
+    """The scene's ``[tiles]`` table: run it on an automatic tile layout
+    (:func:`warpsonar.layout.auto_layout`, docs/tiles.md) chosen by this rule — coarse water at
+    ``water_ppw`` points per wavelength and ``water_order``, a fine band of ``fine_order`` at
+    ``fine_ppw`` (default: the scene's own points per wavelength) reaching ``band`` m (or
+    ``band_wavelengths`` wavelengths; default one) around the seabed. A key left out takes
+    ``auto_layout``'s default. ``--tiles FILE`` on the command line overrides the rule."""
+
+    water_ppw: float | None = None
+    water_order: int | None = None
+    fine_ppw: float | None = None
+    fine_order: int | None = None
+    band: float | None = None
+    band_wavelengths: float | None = None
+
+    def __post_init__(self):
+        for name in ("water_ppw", "fine_ppw"):
+            _set(self, name, check_optional_number(getattr(self, name), key_name(self, name), "points per wavelength",
+                                                   positive=True))
+        for name in ("band", "band_wavelengths"):
+            _set(self, name, check_optional_number(getattr(self, name), key_name(self, name),
+                                                   "m" if name == "band" else "wavelengths", positive=True))
+        for name in ("water_order", "fine_order"):
+            v = getattr(self, name)
+            if v is None:
+                continue
+            if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, np.integer)) or v not in ORDERS:
+                shown = f"'{v}'" if isinstance(v, str) else str(v).lower()
+                raise SceneError(f"{key_name(self, name)} = {shown} is not a valid stencil order: choose one of "
+                                 f"{', '.join(str(o) for o in ORDERS)}")
+            _set(self, name, int(v))
+        if self.band is not None and self.band_wavelengths is not None:
+            raise SceneError(f"{key_name(self, 'band')} and {key_name(self, 'band_wavelengths')} cannot both be "
+                             f"given: choose the band's reach in m or in wavelengths")
+
+    def options(self) -> dict:
+        """The keys given, as :func:`~warpsonar.layout.auto_layout` arguments."""
+        return {k: v for k, v in dataclasses.asdict(self).items() if v is not None}
+
+
+@dataclass(frozen=True)
 class OutputSpec:
     """Where results go: ``file`` (HDF5), and field snapshots every ``snapshot_interval`` s
     (None = no snapshots)."""
@@ -1357,6 +1398,7 @@ class Scene:
     file's TOML (provenance), ``base_dir`` the folder relative file names refer to.
     ``seabed`` (a :class:`SeabedSpec`, or None) and ``objects`` (a tuple of :class:`Circle` and
     :class:`Polygon`; an object without a name is named ``object<k>`` by its position).
+    ``tiles`` (a :class:`TilesRule`, or None): run on an automatic tile layout by that rule.
     Validation: at least one source and one receiver, all inside the domain, unique names;
     sources and receivers above the seabed and outside every object; every object at least
     partly inside the domain, no two objects overlapping (touching is allowed), unique object
@@ -1375,6 +1417,7 @@ class Scene:
     base_dir: str = "."
     seabed: "SeabedSpec | None" = None
     objects: tuple = ()
+    tiles: "TilesRule | None" = None
 
     def __post_init__(self):
         for name, cls in (("domain", Domain), ("water", Water), ("boundary", Boundary),
@@ -1382,6 +1425,8 @@ class Scene:
             if not isinstance(getattr(self, name), cls):
                 raise SceneError(f"Scene.{name} must be a {cls.__name__}, got "
                                  f"{describe_value(getattr(self, name))}")
+        if self.tiles is not None and not isinstance(self.tiles, TilesRule):
+            raise SceneError(f"Scene.tiles must be a TilesRule or None, got {describe_value(self.tiles)}")
         _set(self, "sources", _expand(self.sources, PointSource, SourceArray, "sources"))
         _set(self, "receivers", _expand(self.receivers, Receiver, ReceiverArray, "receivers"))
         if not self.sources:

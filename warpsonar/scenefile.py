@@ -20,12 +20,12 @@ from .errors import SceneError, suggest
 from .scene import (OBJECT_MATERIALS, OBJECT_SHAPES, SEABED_KINDS, Boundary, ChannelSoundSpeed, Circle,
                     Domain, Fluid, MunkSoundSpeed, Polygon, SeabedSpec, SedimentLayer, GridSpec, OutputSpec,
                     PointSource, ProfileSoundSpeed, Receiver, ReceiverArray, Scene, SoundSpeed, SourceArray,
-                    TimeSpec, UniformSoundSpeed, Water, _outside, _pair)
+                    TilesRule, TimeSpec, UniformSoundSpeed, Water, _outside, _pair)
 from .signals import signal_from_table
 
 
 _SECTIONS = ("domain", "water", "boundary", "seabed", "object", "source", "source_array", "receiver",
-             "receiver_array", "grid", "time", "output")
+             "receiver_array", "grid", "time", "output", "tiles")
 _KEYS = {
     "domain": ("x", "z"),
     "water": ("sound_speed", "density"),
@@ -38,6 +38,7 @@ _KEYS = {
     "grid": ("ppw", "dx", "order", "courant", "dtype", "interpolation", "averaging"),
     "time": ("duration",),
     "output": ("file", "snapshot_interval"),
+    "tiles": ("water_ppw", "water_order", "fine_ppw", "fine_order", "band", "band_wavelengths"),
     "seabed": ("kind", "depth", "profile", "file", "fractal", "sound_speed", "density", "attenuation",
                "layer"),
     "seabed.layer": ("thickness", "sound_speed", "density", "attenuation"),
@@ -186,7 +187,7 @@ def parse_scene(text: str, base_dir: str | pathlib.Path = ".", name: str = "scen
     base = pathlib.Path(base_dir)
 
     tables = {s: _section(doc, s) for s in ("domain", "water", "boundary", "seabed", "grid", "time",
-                                            "output")}
+                                            "output", "tiles")}
     if tables["domain"] is None:
         raise SceneError(f"{name} has no [domain] section: add [domain] with x = [x_min, x_max] "
                          f"and z = [z_min, z_max] in m")
@@ -256,12 +257,16 @@ def parse_scene(text: str, base_dir: str | pathlib.Path = ".", name: str = "scen
         time = TimeSpec(**tables["time"])
     with key_context("output"):
         output = OutputSpec(**(tables["output"] or {}))
+    tiles = None
+    if tables["tiles"] is not None:
+        with key_context("tiles"):
+            tiles = TilesRule(**tables["tiles"])
     seabed = _seabed(tables["seabed"], domain, base) if tables["seabed"] is not None else None
     objects = tuple(_object(entry, f"object[{i}]") for i, entry in enumerate(_entries(doc, "object")))
     with key_context("", {"objects": "object"}):         # object errors name object[k]
         return Scene(domain=domain, water=water, boundary=boundary, sources=sources,
                      receivers=receivers, grid=grid, time=time, output=output, text=text,
-                     base_dir=str(base), seabed=seabed, objects=objects)
+                     base_dir=str(base), seabed=seabed, objects=objects, tiles=tiles)
 
 
 def _fluid(table: dict, key: str, what: str) -> Fluid:

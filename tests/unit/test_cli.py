@@ -132,3 +132,32 @@ def test_run_on_tiles(tmp_path):
     quick = cli("run", "s.toml", "--tiles", "t.toml", "--quick", "-o", "q.h5", cwd=tmp_path)
     assert quick.returncode == 2 and "--quick halves the scene's [grid] resolution" in quick.stderr
     assert "Traceback" not in quick.stderr and not (tmp_path / "q.h5").exists()
+
+
+def test_a_scene_with_a_tiles_rule_runs_on_its_automatic_layout(tmp_path):
+    """[tiles] in the scene: run and plan take the automatic layout by that rule (water at 6 points
+    per wavelength here: a 2 mm order-8 water tile over a 1 mm band), --tiles FILE overrides it,
+    and a bad key is one sentence naming it."""
+    scene = scene_text(x=(0.0, 0.048), z=(0.0, 0.096), top="pressure-release", bottom="absorbing",
+                       left="absorbing", right="absorbing", sources=[(0.024, 0.02, TONE)],
+                       receivers=[(0.03, 0.03), (0.02, 0.07)], grid="dx = 1e-3", duration=2e-5)
+    scene += "\n[seabed]\ndepth = 0.08\nsound_speed = 1700.0\ndensity = 1900.0\n"
+    (tmp_path / "s.toml").write_text(scene + "\n[tiles]\nwater_ppw = 6\nband = 0.008\n")
+    r = cli("run", "s.toml", "-o", "auto.h5", "--quiet", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    with h5py.File(tmp_path / "auto.h5") as f:
+        assert f.attrs["tiles"] == 2 and "water ppw 6 order 8" in f.attrs["tile_layout"]
+        assert np.abs(f["receivers/pressure"][...]).max() > 0
+    plan = cli("plan", "s.toml", "--no-calibrate", cwd=tmp_path)
+    assert plan.returncode == 0, plan.stderr
+    assert "water" in plan.stdout and "band" in plan.stdout and "interface:" in plan.stdout
+    (tmp_path / "t.toml").write_text("[[tile]]\nx = [0.0, 0.048]\nz = [0.0, 0.06]\ndx = 3e-3\norder = 4\n"
+                                     "[[tile]]\nx = [0.0, 0.048]\nz = [0.06, 0.096]\ndx = 1e-3\norder = 4\n")
+    r = cli("run", "s.toml", "--tiles", "t.toml", "-o", "file.h5", "--quiet", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    with h5py.File(tmp_path / "file.h5") as f:
+        assert "automatic layout" not in f.attrs["tile_layout"] and "dx = 3e-3" in f.attrs["tile_layout"]
+    (tmp_path / "bad.toml").write_text(scene + "\n[tiles]\nwater_ppm = 6\n")
+    bad = cli("run", "bad.toml", "-o", "bad.h5", cwd=tmp_path)
+    assert bad.returncode == 2 and "unknown key 'tiles.water_ppm' (did you mean 'tiles.water_ppw'?)" in bad.stderr
+    assert "Traceback" not in bad.stderr and not (tmp_path / "bad.h5").exists()

@@ -24,7 +24,7 @@ from warpsonar.layout import (
     resolve_layout,
 )
 from warpsonar.runner import builtin_scene
-from warpsonar.scene import SeabedSpec
+from warpsonar.scene import SeabedSpec, TilesRule
 from warpsonar.seabed import FlatSeabed, ProfileSeabed
 from warpsonar.tiled import couple
 from warpsonar.tiling import join_side_by_side, single_tile
@@ -370,6 +370,21 @@ def test_auto_layout_resolves_with_absorbing_sides():
     n = water.pml[2]
     assert band.pml == (0, 0, 2 * n, 2 * n) and below.pml == water.pml == (0, 0, n, n)   # ratio floor(20 / 9)
     assert water.x == band.x == below.x
+
+
+def test_auto_layout_follows_the_scenes_tiles_rule_and_the_call_overrides_it():
+    base = with_seabed(builtin_scene("reference"), FlatSeabed(0.1))
+    ruled = dataclasses.replace(base, tiles=TilesRule(water_ppw=6, fine_ppw=20, band=0.01))
+    water, band, below = resolve_layout(auto_layout(ruled), ruled)
+    assert interfaces((water, band, below))[0].ratio == 3                  # floor(20 / 6), as the rule says
+    assert band.z[0] <= 0.1 - 0.01 and band.z[0] > 0.09 - water.dz
+    assert "water ppw 6 order 8" in auto_layout(ruled).text
+    assert interfaces(resolve_layout(auto_layout(ruled, water_ppw=10), ruled))[0].ratio == 2   # the call wins
+    wide = resolve_layout(auto_layout(ruled, band_wavelengths=2.0), ruled)[1]      # a reach in the call replaces
+    assert wide.z[0] < band.z[0]                                                   # the rule's band
+    assert resolve_layout(auto_layout(base), base)[0].dx < water.dx                # no rule: the defaults (ratio 2)
+    with pytest.raises(SceneError, match=r"TilesRule.fine_order = 3 is not a valid stencil order"):
+        TilesRule(fine_order=3)
 
 
 def test_auto_layout_absorbs_thin_coarse_remnants_into_the_band():
