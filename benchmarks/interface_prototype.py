@@ -613,6 +613,19 @@ class Corner2D:
 
     def _build(self):
         s = self
+        depth = s.nbf + 1
+        near = lambda i, j: not (i < s.ic - depth and j < s.jc - depth)
+        s._assemble([(I, J) for J in range(1, s.Jc) for I in range(0, s.Ic)],
+                    [(I, J) for J in range(0, s.Jc) for I in range(1, s.Ic)],
+                    [(i, j) for j in range(1, s.Nz) for i in range(0, s.Nx) if near(i, j)],
+                    [(i, j) for j in range(0, s.Nz) for i in range(1, s.Nx) if near(i, j)],
+                    (s.Ic * s.H, s.Jc * s.H))
+
+    def _assemble(self, coarse_x, coarse_z, fine_x, fine_z, corner):
+        """The sparse A = Σ Gᵀ diag(w) G over the faces listed ((I, J) of the coarse x- and z-faces
+        to the right of / below node (I, J), likewise (i, j) for the fine ones; a face of zero
+        weight is left out), W = −m₁ᶻ and the mass floor near the ``corner`` point (x, z)."""
+        s = self
         G = {'x': ([], [], [], [], []), 'z': ([], [], [], [], [])}
         nf = {'x': 0, 'z': 0}
 
@@ -627,39 +640,23 @@ class Corner2D:
             ws.append(w); ps.append((xf, zf)); nf[kind] += 1
         bc, bf = staggered_beta(s.Oc), staggered_beta(s.Of)
         H, h = s.H, s.h
-        for J in range(1, s.Jc):
-            for I in range(0, s.Ic):
-                w = s._coarse_factor(2 * I + 1, 2 * J, 'x')
-                if w > 0:
-                    add_face('x', H * H * w, (I + 0.5) * H, J * H,
-                             [(bm / H, s.L(I + m, J)) for m, bm in enumerate(bc, 1)] +
-                             [(-bm / H, s.L(I - m + 1, J)) for m, bm in enumerate(bc, 1)])
-        for J in range(0, s.Jc):
-            for I in range(1, s.Ic):
-                w = s._coarse_factor(2 * I, 2 * J + 1, 'z')
-                if w > 0:
-                    add_face('z', H * H * w, I * H, (J + 0.5) * H,
-                             [(bm / H, s.L(I, J + m)) for m, bm in enumerate(bc, 1)] +
-                             [(-bm / H, s.L(I, J - m + 1)) for m, bm in enumerate(bc, 1)])
-        depth = s.nbf + 1
-        for j in range(1, s.Nz):
-            for i in range(0, s.Nx):
-                if i < s.ic - depth and j < s.jc - depth:
-                    continue
-                w = s._fine_factor(2 * i + 1, 2 * j, 'x')
-                if w > 0:
-                    add_face('x', h * h * w, (i + 0.5) * h, j * h,
-                             [(bm / h, s.F(i + m, j)) for m, bm in enumerate(bf, 1)] +
-                             [(-bm / h, s.F(i - m + 1, j)) for m, bm in enumerate(bf, 1)])
-        for j in range(0, s.Nz):
-            for i in range(1, s.Nx):
-                if i < s.ic - depth and j < s.jc - depth:
-                    continue
-                w = s._fine_factor(2 * i, 2 * j + 1, 'z')
-                if w > 0:
-                    add_face('z', h * h * w, i * h, (j + 0.5) * h,
-                             [(bm / h, s.F(i, j + m)) for m, bm in enumerate(bf, 1)] +
-                             [(-bm / h, s.F(i, j - m + 1)) for m, bm in enumerate(bf, 1)])
+        for faces, kind, val, sp_, factor, beta in ((coarse_x, 'x', s.L, H, s._coarse_factor, bc),
+                                                    (coarse_z, 'z', s.L, H, s._coarse_factor, bc),
+                                                    (fine_x, 'x', s.F, h, s._fine_factor, bf),
+                                                    (fine_z, 'z', s.F, h, s._fine_factor, bf)):
+            for I, J in faces:
+                if kind == 'x':
+                    w = factor(2 * I + 1, 2 * J, 'x')
+                    if w > 0:
+                        add_face('x', sp_ * sp_ * w, (I + 0.5) * sp_, J * sp_,
+                                 [(bm / sp_, val(I + m, J)) for m, bm in enumerate(beta, 1)] +
+                                 [(-bm / sp_, val(I - m + 1, J)) for m, bm in enumerate(beta, 1)])
+                else:
+                    w = factor(2 * I, 2 * J + 1, 'z')
+                    if w > 0:
+                        add_face('z', sp_ * sp_ * w, I * sp_, (J + 0.5) * sp_,
+                                 [(bm / sp_, val(I, J + m)) for m, bm in enumerate(beta, 1)] +
+                                 [(-bm / sp_, val(I, J - m + 1)) for m, bm in enumerate(beta, 1)])
         s.G = []
         for kind in ('z', 'x'):
             rows, cols, vals, ws, ps = G[kind]; ps = np.array(ps)
@@ -675,7 +672,7 @@ class Corner2D:
         # 2 / fine order 6, r = 4; 13 % for coarse 4 / fine 2, r = 2). Those nodes get W = (own
         # spacing)^2 (a local mass error; mass_floor=0 switches it off).
         nat = np.where(s.pos[:, 2] == 0, H * H, h * h)
-        d = np.hypot(s.pos[:, 0] - s.Ic * H, s.pos[:, 1] - s.Jc * H)
+        d = np.hypot(s.pos[:, 0] - corner[0], s.pos[:, 1] - corner[1])
         low = (d < (s.Oc // 2 + 6) * H) & (s.W < 0.6 * nat) & bool(s.mass_floor)
         s.floored = int(low.sum())
         s.W = np.where(low, nat, s.W)
@@ -694,7 +691,7 @@ class Corner2D:
         return -(sp.diags(1.0 / self.W) @ self.A).tocsr()
 
 
-class Patch2D:
+class Patch2D(Corner2D):
     """The other corner: a fine rectangle F = [0, xf] × [zf, Lz] (the bottom-left: a fine patch,
     e.g. around a seabed feature) with the coarse region the L around it; p = 0 on the four
     walls. Band values: the straight edges' formula above and right of F (across the edge the
@@ -832,67 +829,13 @@ class Patch2D:
 
     def _build(self):
         s = self
-        G = {'x': ([], [], [], [], []), 'z': ([], [], [], [], [])}
-        nf = {'x': 0, 'z': 0}
-
-        def add_face(kind, w, xf, zf, stencil):
-            rows, cols, vals, ws, ps = G[kind]; e = nf[kind]; acc = {}
-            for c, d in stencil:
-                for k, v in d.items():
-                    acc[k] = acc.get(k, 0.0) + c * v
-            for k, v in acc.items():
-                if v != 0.0:
-                    rows.append(e); cols.append(k); vals.append(v)
-            ws.append(w); ps.append((xf, zf)); nf[kind] += 1
-        bc, bf = staggered_beta(s.Oc), staggered_beta(s.Of)
-        H, h = s.H, s.h
-        for J in range(1, s.NZ):
-            for I in range(0, s.NX):
-                w = s._coarse_factor(2 * I + 1, 2 * J, 'x')
-                if w > 0:
-                    add_face('x', H * H * w, (I + 0.5) * H, J * H,
-                             [(bm / H, s.L(I + m, J)) for m, bm in enumerate(bc, 1)] +
-                             [(-bm / H, s.L(I - m + 1, J)) for m, bm in enumerate(bc, 1)])
-        for J in range(0, s.NZ):
-            for I in range(1, s.NX):
-                w = s._coarse_factor(2 * I, 2 * J + 1, 'z')
-                if w > 0:
-                    add_face('z', H * H * w, I * H, (J + 0.5) * H,
-                             [(bm / H, s.L(I, J + m)) for m, bm in enumerate(bc, 1)] +
-                             [(-bm / H, s.L(I, J - m + 1)) for m, bm in enumerate(bc, 1)])
         depth = len(s.nc.band) + 1
-        for j in range(max(1, s.j_f - depth), s.Nz):
-            for i in range(0, min(s.Nx, s.i_f + depth)):
-                w = s._fine_factor(2 * i + 1, 2 * j, 'x')
-                if w > 0:
-                    add_face('x', h * h * w, (i + 0.5) * h, j * h,
-                             [(bm / h, s.F(i + m, j)) for m, bm in enumerate(bf, 1)] +
-                             [(-bm / h, s.F(i - m + 1, j)) for m, bm in enumerate(bf, 1)])
-        for j in range(max(0, s.j_f - depth), s.Nz):
-            for i in range(1, min(s.Nx, s.i_f + depth)):
-                w = s._fine_factor(2 * i, 2 * j + 1, 'z')
-                if w > 0:
-                    add_face('z', h * h * w, i * h, (j + 0.5) * h,
-                             [(bm / h, s.F(i, j + m)) for m, bm in enumerate(bf, 1)] +
-                             [(-bm / h, s.F(i, j - m + 1)) for m, bm in enumerate(bf, 1)])
-        s.G = []
-        for kind in ('z', 'x'):
-            rows, cols, vals, ws, ps = G[kind]; ps = np.array(ps)
-            s.G.append((sp.csr_matrix((vals, (rows, cols)), shape=(nf[kind], s.n)), np.array(ws),
-                        ps[:, 0], ps[:, 1], kind))
-        A = sp.csr_matrix((s.n, s.n))
-        for Gm, w, *_ in s.G:
-            A = A + Gm.T @ sp.diags(w) @ Gm
-        s.A = A.tocsr()
-        s.W = -s.moments(1, 'z')
-        nat = np.where(s.pos[:, 2] == 0, H * H, h * h)
-        d = np.hypot(s.pos[:, 0] - s.If * H, s.pos[:, 1] - s.Jf * H)
-        low = (d < (s.Oc // 2 + 6) * H) & (s.W < 0.6 * nat) & bool(s.mass_floor)
-        s.floored = int(low.sum())
-        s.W = np.where(low, nat, s.W)
-
-    moments = Corner2D.moments
-    operator = Corner2D.operator
+        fi = range(0, min(s.Nx, s.i_f + depth))
+        s._assemble([(I, J) for J in range(1, s.NZ) for I in range(0, s.NX)],
+                    [(I, J) for J in range(0, s.NZ) for I in range(1, s.NX)],
+                    [(i, j) for j in range(max(1, s.j_f - depth), s.Nz) for i in fi],
+                    [(i, j) for j in range(max(0, s.j_f - depth), s.Nz) for i in fi if i >= 1],
+                    (s.If * s.H, s.Jf * s.H))
 
 
 
