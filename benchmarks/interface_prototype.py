@@ -794,10 +794,6 @@ class Patch2D(Corner2D):
                     add(s.L(s.If + I, s.Jf - J), wI * wJ)
         return {k: v for k, v in out.items() if abs(v) > 1e-15}
 
-    @staticmethod
-    def _tab(t, k, beyond):
-        return t[k] if 0 <= k < len(t) else beyond
-
     def _fine_factor(self, i2, j2, kind):
         """fine face at half-index position (i2/2, j2/2) in fine units."""
         s = self; nc = s.nc; X2, Z2 = 2 * s.i_f, 2 * s.j_f
@@ -990,18 +986,10 @@ def plane_wave(ppw, r, Oc, Of, alpha, direction, cycles=8, nb=4, below=BELOW):
                 n=n_tiled, steps=nsteps, sec=time.time() - t0)
 
 
-def corner(ppw, r, Oc, Of, sig=1.0, nb=4):
-    """Point source (Gaussian-modulated sinusoid) in the coarse tile near its corner with an L of
-    fine tiles; three receivers in the coarse tile; gated difference to the uniform fine run."""
-    fu = upper_edge('gauss')
-    H = 1.0 / (fu * ppw); h = H / r
-    snap = lambda v: round(v / H) * H
-    xc = zc = snap(11.0); Lx = Lz = snap(16.0)
-    src = (snap(xc - 4 / math.sqrt(2)), snap(zc - 4 / math.sqrt(2)))
-    recs = [(snap(xc - 3 / math.sqrt(2)), snap(zc - 3 / math.sqrt(2))), (snap(xc - 3.0), snap(zc - 1.5)),
-            (snap(xc - 1.5), snap(zc - 5.0))]
-    t0 = time.time()
-    C = Corner2D(H, r, Oc, Of, Lx, Lz, xc, zc, nb=nb)
+def _gated_against_fine(C, h, Of, Lx, Lz, src, recs, sig):
+    """A corner layout ``C`` and the uniform fine run (spacing h, order Of) in the same p = 0 box:
+    the point source at ``src``, the gated max |difference| / peak at each of ``recs`` in dB
+    (after the direct pulse, before the first wall image), and the corner's conservation defect."""
     R = Stack2D(Lx, [Tile(h, Of, 0.0, Lz)], periodic=False)
     dt = 0.5 * h; T = 4 + 3 * sig + 8 + 4; nsteps = int(T / dt)
 
@@ -1027,6 +1015,22 @@ def corner(ppw, r, Oc, Of, sig=1.0, nb=4):
     x, z = C.pos[:, 0], C.pos[:, 1]
     inner = (x > 3) & (x < Lx - 3) & (z > 3) & (z < Lz - 3)
     mu = max(np.abs(C.moments(0, d)[inner]).max() / (C.W[inner] / C.h).max() for d in ('x', 'z'))
+    return res, mu
+
+
+def corner(ppw, r, Oc, Of, sig=1.0, nb=4):
+    """Point source (Gaussian-modulated sinusoid) in the coarse tile near its corner with an L of
+    fine tiles; three receivers in the coarse tile; gated difference to the uniform fine run."""
+    fu = upper_edge('gauss')
+    H = 1.0 / (fu * ppw); h = H / r
+    snap = lambda v: round(v / H) * H
+    xc = zc = snap(11.0); Lx = Lz = snap(16.0)
+    src = (snap(xc - 4 / math.sqrt(2)), snap(zc - 4 / math.sqrt(2)))
+    recs = [(snap(xc - 3 / math.sqrt(2)), snap(zc - 3 / math.sqrt(2))), (snap(xc - 3.0), snap(zc - 1.5)),
+            (snap(xc - 1.5), snap(zc - 5.0))]
+    t0 = time.time()
+    C = Corner2D(H, r, Oc, Of, Lx, Lz, xc, zc, nb=nb)
+    res, mu = _gated_against_fine(C, h, Of, Lx, Lz, src, recs, sig)
     return dict(ppw=ppw, r=r, Oc=Oc, Of=Of, R=res, n=C.n, mu_rel=mu, sec=time.time() - t0)
 
 
@@ -1044,33 +1048,8 @@ def patch(ppw, r, Oc, Of, sig=1.0, nb=4):
     recs = [(snap(xf - 2.0), snap(zf - 2.5)), (snap(xf + 1.5), snap(zf - 2.5)), (snap(xf - 4.0), snap(zf - 4.0))]
     t0 = time.time()
     C = Patch2D(H, r, Oc, Of, Lx, Lz, xf, zf, nb=nb)
-    R = Stack2D(Lx, [Tile(h, Of, 0.0, Lz)], periodic=False)
-    dt = 0.5 * h; T = 4 + 3 * sig + 8 + 4; nsteps = int(T / dt)
-
-    def go(S):
-        L = (S.operator() * dt * dt).tocsr(); x, z = S.pos[:, 0], S.pos[:, 1]
-        si = int(np.argmin(np.hypot(x - src[0], z - src[1])))
-        ri = [int(np.argmin(np.hypot(x - a, z - b))) for a, b in recs]
-        u0 = np.zeros(S.n); u1 = np.zeros(S.n); out = np.zeros((nsteps, len(ri)))
-        for n in range(nsteps):
-            u2 = 2 * u1 - u0 + L @ u1
-            u2[si] += dt * dt * gauss_pulse(n * dt, 1.0, sig) / S.W[si]
-            u0, u1 = u1, u2; out[n] = u1[ri]
-        return out
-    a, b = go(C), go(R)
-    t = dt * np.arange(nsteps)
-    res = []
-    imgs = [(-src[0], src[1]), (src[0], -src[1]), (2 * Lx - src[0], src[1]), (src[0], 2 * Lz - src[1])]
-    for k, rc in enumerate(recs):
-        t_on = math.hypot(rc[0] - src[0], rc[1] - src[1]) + 4 + 3.5 * sig
-        t_off = min(T, min(math.hypot(rc[0] - p, rc[1] - q) for p, q in imgs) + 4 - 3.5 * sig)
-        g = (t > t_on) & (t < t_off)
-        res.append(20 * math.log10(np.abs(a[g, k] - b[g, k]).max() / np.abs(b[:, k]).max()))
-    x, z = C.pos[:, 0], C.pos[:, 1]
-    inner = (x > 3) & (x < Lx - 3) & (z > 3) & (z < Lz - 3)
-    mu = max(np.abs(C.moments(0, d)[inner]).max() / (C.W[inner] / C.h).max() for d in ('x', 'z'))
+    res, mu = _gated_against_fine(C, h, Of, Lx, Lz, src, recs, sig)
     return dict(ppw=ppw, r=r, Oc=Oc, Of=Of, R=res, n=C.n, mu_rel=mu, floored=C.floored, sec=time.time() - t0)
-
 
 
 def kernel_apply(S, u):
