@@ -122,6 +122,18 @@ def check_string(value: Any, key: str, choices: tuple[str, ...] | None = None) -
 
 
 
+def check_order(value: Any, key: str) -> int:
+    """A stencil order: 2, 4, 6 or 8 (an integer, not a bool)."""
+    from .stencils import ORDERS
+
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) or value not in ORDERS:
+        shown = f"'{value}'" if isinstance(value, str) else (
+            str(value).lower() if isinstance(value, (bool, np.bool_, int, float)) else describe_value(value))
+        raise SceneError(f"{key} = {shown} is not a valid stencil order: choose one of "
+                         f"{', '.join(str(o) for o in ORDERS)}")
+    return int(value)
+
+
 def set_field(obj: Any, name: str, value: Any) -> None:
     """Set a field of a frozen dataclass during its own validation."""
     object.__setattr__(obj, name, value)

@@ -36,13 +36,13 @@ import numpy as np
 from .checks import (
     check_number,
     check_optional_number,
+    check_order,
     describe_value,
     key_context,
     key_name,
 )
 from .checks import set_field as _set
 from .errors import SceneError
-from .stencils import ORDERS
 from .tiling import Tile, absorbing_cells, cells_along
 
 log = logging.getLogger("warpsonar")
@@ -178,15 +178,7 @@ class TileSpec:
                              f"got {describe_value(self.name)}")
         _set(self, "x", _pair(self.x, self._key("x")))
         _set(self, "z", _pair(self.z, self._key("z")))
-        ok = self._key("order")
-        valid = ", ".join(str(o) for o in ORDERS)
-        if isinstance(self.order, (bool, np.bool_)) or not isinstance(self.order, (int, np.integer)) \
-                or self.order not in ORDERS:
-            shown = f"'{self.order}'" if isinstance(self.order, str) else (
-                str(self.order).lower() if isinstance(self.order, (bool, np.bool_, int, float))
-                else describe_value(self.order))
-            raise SceneError(f"{ok} = {shown} is not a valid stencil order: choose one of {valid}")
-        _set(self, "order", int(self.order))
+        _set(self, "order", check_order(self.order, self._key("order")))
         dk, pk, zk = self._key("dx"), self._key("ppw"), self._key("dz")
         if self.dx is not None and self.ppw is not None:
             raise SceneError(f"{dk} and {pk} cannot both be given: choose a node spacing in m ({dk}) "
@@ -853,10 +845,8 @@ def auto_layout(scene, *, water_ppw: float | None = None, water_order: int | Non
     water_ppw = check_number(water_ppw, "auto_layout water_ppw", "points per wavelength", positive=True)
     fine_ppw = check_number(scene.points_per_wavelength() if fine_ppw is None else fine_ppw,
                             "auto_layout fine_ppw", "points per wavelength", positive=True)
-    for key, order in (("water_order", water_order), ("fine_order", fine_order)):
-        if isinstance(order, bool) or order not in ORDERS:
-            raise SceneError(f"auto_layout {key} = {order!r} is not a valid stencil order: choose one of "
-                             f"{', '.join(str(o) for o in ORDERS)}")
+    water_order = check_order(water_order, "auto_layout water_order")
+    fine_order = check_order(fine_order, "auto_layout fine_order")
     if band is not None and band_wavelengths is not None:
         raise SceneError("auto_layout band and band_wavelengths cannot both be given: choose the band's "
                          "reach in m (band) or in wavelengths (band_wavelengths)")

@@ -28,8 +28,8 @@ from typing import Any, Callable
 import numpy as np
 
 from .errors import SceneError, suggest
-from .checks import (check_integer, check_number, check_optional_number, check_string, describe_value,
-                     key_context, key_name)
+from .checks import (check_integer, check_number, check_optional_number, check_order, check_string,
+                     describe_value, key_context, key_name)
 from .checks import set_field as _set
 from .signals import Scaled, Signal
 
@@ -753,14 +753,7 @@ class GridSpec:
         if ppw is not None and ppw < _PPW_WARN:
             log.warning("%s = %g points per wavelength is below %g: dispersion error will dominate "
                         "the result (10 to 20 is usual for order 4)", pk, ppw, _PPW_WARN)
-        ok = key_name(self, "order")
-        valid = ", ".join(str(o) for o in ORDERS)
-        if isinstance(self.order, (bool, np.bool_)) or self.order not in ORDERS or \
-                not isinstance(self.order, (int, np.integer)):
-            shown = f"'{self.order}'" if isinstance(self.order, str) else (
-                str(self.order).lower() if isinstance(self.order, bool) else f"{self.order}")
-            raise SceneError(f"{ok} = {shown} is not a valid stencil order: choose one of {valid}")
-        _set(self, "order", int(self.order))
+        _set(self, "order", check_order(self.order, key_name(self, "order")))
         ck = key_name(self, "courant")
         courant = check_number(self.courant, ck)
         limit = CFL_LIMITS_2D[self.order]
@@ -1331,14 +1324,8 @@ class TilesRule:
             _set(self, name, check_optional_number(getattr(self, name), key_name(self, name),
                                                    "m" if name == "band" else "wavelengths", positive=True))
         for name in ("water_order", "fine_order"):
-            v = getattr(self, name)
-            if v is None:
-                continue
-            if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, np.integer)) or v not in ORDERS:
-                shown = f"'{v}'" if isinstance(v, str) else str(v).lower()
-                raise SceneError(f"{key_name(self, name)} = {shown} is not a valid stencil order: choose one of "
-                                 f"{', '.join(str(o) for o in ORDERS)}")
-            _set(self, name, int(v))
+            if getattr(self, name) is not None:
+                _set(self, name, check_order(getattr(self, name), key_name(self, name)))
         if self.band is not None and self.band_wavelengths is not None:
             raise SceneError(f"{key_name(self, 'band')} and {key_name(self, 'band_wavelengths')} cannot both be "
                              f"given: choose the band's reach in m or in wavelengths")
