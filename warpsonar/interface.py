@@ -145,6 +145,23 @@ class NormalClosure:
     mu_max: float = 0.0
     info: dict = field(default_factory=dict)
 
+    @property
+    def jmax(self) -> int:
+        """The farthest coarse lattice row the band reads (J = 1..jmax)."""
+        return max(J for row in self.band for J, w in row if abs(w) > 1e-15)
+
+    @property
+    def jmin(self) -> int:
+        """The nearest lattice row the band reads: −below on the fine side, 0 for the fine edge
+        row, 1 for a copy band at ratio 1 that reads no fine row."""
+        return min(J for row in self.band for J, w in row if abs(w) > 1e-15)
+
+    @property
+    def below(self) -> int:
+        """How many lattice rows beyond the edge row the band reads on the fine side (fine rows
+        r, 2r, …; 0 for the one-sided band)."""
+        return max(0, -self.jmin)
+
 
 class Line:
     """The 1-D coupled problem used for the design: coarse nodes z = −J H (J = 1..Nc), fine
@@ -465,7 +482,7 @@ def edge_cells(ratio: int, coarse_order: int, fine_order: int, nb: int = 4, q: i
     def reach(tabs):
         return max(int(np.nonzero(np.abs(np.asarray(a) - 1) > 1e-12)[0].max()) + 1
                    if np.any(np.abs(np.asarray(a) - 1) > 1e-12) else 0 for a in tabs)
-    read = ratio * max((-J for row in nc.band for J, w in row if abs(w) > 1e-15), default=0) + 1
+    read = ratio * -nc.jmin + 1                   # the fine rows it reads, edge row included
     return (reach((nc.thC, nc.WC, nc.tauC)) + coarse_order // 2 + 1,
             max(reach((nc.WF, nc.tauF)), read) + fine_order // 2 + 1)
 
@@ -552,8 +569,7 @@ def stack_coupling(tiles, side_kinds, nb: int = 4, q: int = 5, qt: int = 5,
         for e in edges:
             if e.copy or k not in (e.upper, e.lower):
                 continue
-            Js = [J for row in e.closure.band for J, w in row if abs(w) > 1e-15]
-            reach.append((max(Js) if k == e.coarse else e.ratio * max(0, -min(Js)),
+            reach.append((e.closure.jmax if k == e.coarse else e.ratio * e.closure.below,
                           tiles[e.fine if k == e.coarse else e.coarse].name))
         if len(reach) == 2 and reach[0][0] + reach[1][0] >= t.nz:
             need = reach[0][0] + reach[1][0] + 1
@@ -692,8 +708,7 @@ def stack_coupling(tiles, side_kinds, nb: int = 4, q: int = 5, qt: int = 5,
         # the separable maps through two buffers per edge (the fill: R[J, i] = s_J Σ_I P_iI C[row_J, I]
         # along the edge and R[J ≤ 0, i] = the fine rows it reads, then band[b, i] = Σ_J ν_bJ R[J, i]; the
         # scatter: the transposes in reverse order): 6 + 6 taps per band node instead of 36
-        jmax = max(J for row in nc.band for J, w in row if abs(w) > 1e-15)
-        below = max(0, -min(J for row in nc.band for J, w in row if abs(w) > 1e-15))
+        jmax, below = nc.jmax, nc.below
         kJ = lambda J: J if J >= 0 else jmax - J                  # buffer row of lattice row J
         fine_rows = [(ef + m * r if top_edge else ef - m * r) + Mf for m in range(below + 1)]
         rbuf, sbuf = n_tiles + len(buffers), n_tiles + len(buffers) + 1
