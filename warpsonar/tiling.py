@@ -146,25 +146,20 @@ def join_side_by_side(tiles) -> tuple[tuple[Tile, ...], tuple[tuple[str, ...], .
     upper) tiles are of one kind is a straight edge. Returns (the tiles, in the order of their
     first member; the member names of each)."""
     tiles = list(tiles)
-    groups = [[t] for t in tiles]
-    joined = True
-    while joined:
-        joined = False
-        for a in groups:
-            for b in groups:
-                if a is b:
-                    continue
-                left, right = a[-1], b[0]
-                tol = 1e-9 * max(left.dx, left.dz)
-                if (left.order == right.order and abs(left.dx - right.dx) <= tol and abs(left.dz - right.dz) <= tol
-                        and abs(left.z[0] - right.z[0]) <= tol and abs(left.z[1] - right.z[1]) <= tol
-                        and left.pml[:2] == right.pml[:2] and abs(left.x[1] - right.x[0]) <= tol):
-                    a.extend(b)
-                    groups = [g for g in groups if g is not b]
-                    joined = True
-                    break
-            if joined:
-                break
+
+    def continues(left: Tile, right: Tile) -> bool:
+        tol = 1e-9 * max(left.dx, left.dz)
+        return (left.order == right.order and abs(left.dx - right.dx) <= tol and abs(left.dz - right.dz) <= tol
+                and abs(left.z[0] - right.z[0]) <= tol and abs(left.z[1] - right.z[1]) <= tol
+                and left.pml[:2] == right.pml[:2] and abs(left.x[1] - right.x[0]) <= tol)
+
+    groups: list[list[Tile]] = []
+    for t in sorted(tiles, key=lambda t: t.x[0]):       # a tile's left neighbour comes before it
+        g = next((g for g in groups if continues(g[-1], t)), None)
+        if g is None:
+            groups.append([t])
+        else:
+            g.append(t)
     out = []
     for g in groups:
         if len(g) == 1:
