@@ -539,6 +539,8 @@ class Corner2D:
         return {k: sg * v for k, v in s.F(I * s.r, J * s.r).items()}
 
     def F(self, i, j):
+        """Fine position (i, j) as {unknown: coefficient}: odd mirrors beyond the p = 0 walls,
+        nothing on them, else :meth:`_fine_node` (cached)."""
         s = self
         if (i, j) in s._cache:
             return s._cache[(i, j)]
@@ -547,16 +549,16 @@ class Corner2D:
         if jj < 0: jj, sg = -jj, -sg
         if ii > s.Nx: ii, sg = 2 * s.Nx - ii, -sg
         if jj > s.Nz: jj, sg = 2 * s.Nz - jj, -sg
-        if ii in (0, s.Nx) or jj in (0, s.Nz):
-            out = {}
-        elif ii < s.ic and jj < s.jc:
-            out = s._band(ii, jj)
-        else:
-            out = {s.ids_f[jj, ii]: 1.0}
+        out = {} if ii in (0, s.Nx) or jj in (0, s.Nz) else s._fine_node(ii, jj)
         if sg != 1.0:
             out = {k: sg * v for k, v in out.items()}
         s._cache[(i, j)] = out
         return out
+
+    def _fine_node(self, i, j):
+        """An inner fine position: a band value inside the coarse tile, else the fine unknown."""
+        s = self
+        return s._band(i, j) if i < s.ic and j < s.jc else {s.ids_f[j, i]: 1.0}
 
     def _nu(self, d):
         pts = [-p for p in lattice_stencil(-d, self.nc.q, top=0)]
@@ -747,23 +749,10 @@ class Patch2D(Corner2D):
         pts = lattice_stencil(x, self.qt)
         return [(p, w) for p, w in zip(pts, lagrange(x, pts)) if abs(w) > 1e-15]
 
-    def F(self, i, j):
+    def _fine_node(self, i, j):
+        """An inner fine position: the fine unknown inside F, else a band value."""
         s = self
-        if (i, j) in s._cache:
-            return s._cache[(i, j)]
-        sg = 1.0; ii, jj = i, j
-        if ii < 0: ii, sg = -ii, -sg
-        if jj > s.Nz: jj, sg = 2 * s.Nz - jj, -sg
-        if ii == 0 or jj == s.Nz:
-            out = {}
-        elif ii <= s.i_f and jj >= s.j_f:
-            out = {s.ids_f[jj, ii]: 1.0}
-        else:
-            out = s._band(ii, jj)
-        if sg != 1.0:
-            out = {k: sg * v for k, v in out.items()}
-        s._cache[(i, j)] = out
-        return out
+        return {s.ids_f[j, i]: 1.0} if i <= s.i_f and j >= s.j_f else s._band(i, j)
 
     def _band(self, i, j):
         s = self; r = s.r
