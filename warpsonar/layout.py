@@ -897,9 +897,11 @@ def auto_layout(scene, *, water_ppw: float | None = None, water_order: int | Non
     else:
         from .interface import BELOW, edge_cells
 
-        hi, lo = (water_order, fine_order) if m > 1 or water_order > fine_order else (fine_order, water_order)
-        c_cells, f_cells = edge_cells(m, hi, lo)
-        water_cells, band_cells = (c_cells, f_cells) if m > 1 or water_order > fine_order else (f_cells, c_cells)
+        water_coarse = m > 1 or water_order > fine_order     # at ratio 1 the higher order plays coarse
+        if water_coarse:
+            water_cells, band_cells = edge_cells(m, water_order, fine_order)
+        else:
+            band_cells, water_cells = edge_cells(m, fine_order, water_order)
         need_coarse = max(need_coarse, water_cells)
         need_band = max(need_band, math.ceil(band_cells / m))
         if m > 1:                           # water above and a tile below: both edges' reads apart

@@ -262,7 +262,7 @@ def plan_layout(scene, layout, device: str = "cpu", calibrate: bool = True) -> P
     maps (the time step depends on them); nothing is allocated on the device. A layout of one
     tile is :func:`plan_scene` of that tile."""
     from . import device as _device
-    from .interface import edge_cells, map_bytes
+    from .interface import map_bytes
     from .layout import TileLayout, auto_layout, resolve_layout
     from .tiling import join_side_by_side
 
@@ -312,14 +312,7 @@ def plan_layout(scene, layout, device: str = "cpu", calibrate: bool = True) -> P
     maps = map_bytes(cp, it, separable=separable)
     total += maps
     cells = sum(t.cells for t in cp.tiles)
-    edges = tuple(f"{cp.tiles[e.upper].name} over {cp.tiles[e.lower].name} (the same h = {cp.tiles[e.upper].dx:.4g} m "
-                  f"and order {cp.tiles[e.upper].order}): a copy of {e.ghost_rows} rows each way" if e.copy else
-                  f"{cp.tiles[e.coarse].name} (h = {cp.tiles[e.coarse].dx:.4g} m, order {cp.tiles[e.coarse].order}) over "
-                  f"{cp.tiles[e.fine].name} (ratio {e.ratio}, order {cp.tiles[e.fine].order}): a band of "
-                  f"{len(e.closure.band)} fine rows; it needs at least {need[0]} cells of the coarse tile and "
-                  f"{need[1]} of the fine one across the edge"
-                  for e in cp.edges for need in [(0, 0) if e.copy else edge_cells(e.ratio, cp.tiles[e.coarse].order,
-                                                                                  cp.tiles[e.fine].order)])
+    edges = tuple(_edge_note(cp, e) for e in cp.edges)
     kernels = tuple(f"variable-density update o{o} {g.dtype} (cell and row forms{_folds(o)})"
                     for o in sorted({t.order for t in cp.tiles}))
     kernels += ("interface: band fill and scatter (separable row loops)" if separable else
@@ -335,6 +328,21 @@ def plan_layout(scene, layout, device: str = "cpu", calibrate: bool = True) -> P
     return Plan(tiles=tuple(tplans), dt=dt, steps=steps, dtype=g.dtype, kernels=kernels, left_out=left_out,
                 device_bytes=total, cell_updates=cells * steps, cell_updates_per_simulated_second=cells / dt,
                 calibrated_mcells_per_second=rate, calibration=how, notes=notes)
+
+
+def _edge_note(cp, e) -> str:
+    """One edge of a coupling as the plan names it: a copy edge's rows, or a blended edge's band
+    and the cells each of its tiles needs across it (interface.edge_cells)."""
+    from .interface import edge_cells
+
+    up, lo, c, f = (cp.tiles[k] for k in (e.upper, e.lower, e.coarse, e.fine))
+    if e.copy:
+        return (f"{up.name} over {lo.name} (the same h = {up.dx:.4g} m and order {up.order}): a copy of "
+                f"{e.ghost_rows} rows each way")
+    need_c, need_f = edge_cells(e.ratio, c.order, f.order)
+    return (f"{c.name} (h = {c.dx:.4g} m, order {c.order}) over {f.name} (ratio {e.ratio}, order {f.order}): a band "
+            f"of {len(e.closure.band)} fine rows; it needs at least {need_c} cells of the coarse tile and {need_f} of "
+            f"the fine one across the edge")
 
 
 def _calibrate_layout(scene, tiles, dt: float, device: str, cells: int, columns: int = 96,
