@@ -159,7 +159,8 @@ def tiled_energy(ts) -> float:
         # on the faces along them, as discrete_energy
         wrow, wcol = _side_weights(t.shape, sg)
         wn = wrow[:, None] * wcol[None, :]
-        kin = np.sum((wn * (b - a) ** 2 / np.where(kt > 0, kt, 1.0))[fa.node > 0])
+        live = np.broadcast_to(np.asarray(fa.node)[:, None] if np.ndim(fa.node) == 1 else fa.node, kt.shape) > 0
+        kin = np.sum((wn * (b - a) ** 2 / np.where(kt > 0, kt, 1.0))[live])
         signs = [s if s != 0 else 1.0 for s in sg]      # interface sides: read only by faces not counted
         ga, gb = staggered_gradient(a, t.order, signs), staggered_gradient(b, t.order, signs)
         zc = fa.z_count[:, None] if fa.z_count is not None else 1.0    # a copy edge's faces: counted once

@@ -32,13 +32,12 @@ Two tiles of one spacing and one order need none of this: each copies 2·halo �
 into the other's ghost rows per step (a *copy edge*), which makes the stack exactly the one
 tile over the same domain.
 
-Geometry today: tiles stacked in z, each spanning the whole width, coupled across horizontal
+Geometry: here, tiles stacked in z, each spanning the whole width, coupled across horizontal
 edges (the seed paper's scene class: a coarse water column over a fine seabed band). Tiles of
 one kind side by side reach here already joined into one array
-(:func:`warpsonar.tiling.join_side_by_side`: a T-junction of one kind is a straight edge);
-a vertical edge between tiles of two kinds, and so a corner, is refused with a sentence (the
-design for an L-corner is in the prototype, with a residual conservation defect at the
-corner).
+(:func:`warpsonar.tiling.join_side_by_side`: a T-junction of one kind is a straight edge).
+Other layouts of two kinds — fine rectangles in a coarse array, with vertical edges and
+corners — are coupled by :mod:`warpsonar.patches` from the same 1-D tables.
 """
 
 from __future__ import annotations
@@ -408,6 +407,20 @@ class StackCoupling:
     buffers: tuple = ()           # shapes of the intermediate arrays; index len(tiles) + k
     edge_maps: tuple = ()         # the same maps per edge in separable form (the CPU form)
     copy_maps: tuple = ()         # the copy edges' row copies (the CPU form; their gathers are in fills)
+    own_masks: tuple = ()         # per tile, [nz1, nx1] bool of the nodes it owns (a patch layout; else own_rows)
+    side_kinds: tuple = ()        # per tile, {side: kind} (a patch layout; a stack's are tiled.tile_sides)
+    separable: bool = True        # False: no edge_maps; the gathers serve the CPU too (warpsonar/patches.py)
+    patches: tuple = ()           # the fine rectangles of a patch layout (patches.Patch)
+    gather_owners: dict = None    # {"fills": [...], "scatters": [...]}: the tile each gather works for
+
+    def owned(self, k: int) -> np.ndarray:
+        """[nz1, nx1] bool: the nodes tile k owns (its band and dead nodes excluded)."""
+        if self.own_masks:
+            return self.own_masks[k]
+        t, own = self.tiles[k], self.own_rows[k]
+        m = np.zeros(t.shape, dtype=bool)
+        m[own] = True
+        return m
 
 
 @dataclass(frozen=True)

@@ -8,6 +8,10 @@ absorbing layers, interpolates each row linearly along x onto the finest columns
 finest row linearly in z between the nearest owned rows above and below (from whichever
 tiles hold them). A node of any tile is thus reproduced exactly, and between a coarse tile's
 last own row and the fine tile's first the composite is the straight line between them.
+
+A layout of fine patches in a coarse array (warpsonar/patches.py) gives ``masks``, each tile's
+own nodes: each tile's own bounding rows and columns are interpolated bilinearly onto the
+finest nodes they span, the coarse array first, then the patches over it.
 """
 
 from __future__ import annotations
@@ -49,13 +53,28 @@ class TilePart:
 class Mosaic:
     """Per tile, its own nodes of the domain; together, the composite on the finest grid."""
 
-    def __init__(self, tiles, own_rows, domain):
+    def __init__(self, tiles, own_rows, domain, masks=()):
         (x0, x1), (z0, z1) = domain.x, domain.z
         hx = min(t.dx for t in tiles)
         hz = min(t.dz for t in tiles)
         self.x = x0 + hx * np.arange(int(round((x1 - x0) / hx)) + 1)
         self.z = z0 + hz * np.arange(int(round((z1 - z0) / hz)) + 1)
         self.parts = []
+        self._boxes = None
+        if masks:
+            self._boxes = []
+            for t, own in zip(tiles, masks):
+                rows, cols = t.core
+                r = np.nonzero(own.any(axis=1))[0]
+                c = np.nonzero(own.any(axis=0))[0]
+                keep_r = np.arange(max(r[0], rows.start), min(r[-1] + 1, rows.stop))
+                keep_c = slice(max(c[0], cols.start), min(c[-1] + 1, cols.stop))
+                zn, xn = t.z_nodes()[keep_r], t.x_nodes()[keep_c]
+                self.parts.append(TilePart(t.name, keep_r, keep_c, xn, zn))
+                zs = (self.z >= zn[0] - 1e-12) & (self.z <= zn[-1] + 1e-12)
+                xs = (self.x >= xn[0] - 1e-12) & (self.x <= xn[-1] + 1e-12)
+                self._boxes.append((t.dx, zs, xs, _linear(zn, self.z[zs]), _linear(xn, self.x[xs])))
+            return
         for t, own in zip(tiles, own_rows):
             rows, cols = t.core
             zn, xn = t.z_nodes(), t.x_nodes()
@@ -74,6 +93,14 @@ class Mosaic:
 
     def composite(self, fields) -> np.ndarray:
         """The fields of all tiles on the finest grid, [len(z), len(x)]."""
+        if self._boxes is not None:
+            out = np.zeros((len(self.z), len(self.x)))
+            order = sorted(range(len(self._boxes)), key=lambda k: -self._boxes[k][0])     # the coarsest first
+            parts = self.tile_fields(fields)
+            for k in order:
+                _, zs, xs, az, ax = self._boxes[k]
+                out[np.ix_(zs, xs)] = np.asarray(az @ (ax @ parts[k].T).T)
+            return out
         rows = np.concatenate([(ax @ part.T).T for ax, part in zip(self._ax, self.tile_fields(fields))])
         return np.asarray(self._az @ rows[self._order])
 

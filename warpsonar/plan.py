@@ -284,7 +284,7 @@ def plan_layout(scene, layout, device: str = "cpu", calibrate: bool = True) -> P
     media, limits = weighted_media(scene, cp)
     dt = tiled_courant(g.courant) * min(limits)
     steps = max(1, int(np.ceil(scene.time.duration / dt * (1 - 1e-12))))
-    sides = tile_sides(scene.boundary, len(cp.tiles))     # sources and receivers: as the run places them
+    sides = tile_sides(scene.boundary, len(cp.tiles), cp)     # sources and receivers: as the run places them
     owners_s = [place(cp, sides, s.position, g.interpolation, s.name) for s in scene.sources]
     owners_r = [place(cp, sides, r.position, g.interpolation, r.name) for r in scene.receivers]
     tplans, total = [], 0
@@ -308,21 +308,23 @@ def plan_layout(scene, layout, device: str = "cpu", calibrate: bool = True) -> P
         ppw = scene.min_sound_speed() / (f_max * max(t.dx, t.dz))
         tplans.append(TilePlan(tile=t, ppw=ppw, courant=dt / limits[k], device_bytes=nbytes, layer_bytes=layer,
                                sound_speed_array=True))
-    separable = _device.resolve(device).is_cpu            # the interface's CPU form (kernels/halo.py)
+    cpu = _device.resolve(device).is_cpu
+    separable = cpu and cp.separable                      # the interface's CPU form (kernels/halo.py)
     maps = map_bytes(cp, it, separable=separable)
     total += maps
     cells = sum(t.cells for t in cp.tiles)
-    edges = tuple(_edge_note(cp, e) for e in cp.edges)
+    edges = tuple(_edge_note(cp, e) for e in cp.edges) + tuple(_patch_note(cp, p) for p in cp.patches)
     kernels = tuple(f"variable-density update o{o} {g.dtype} (cell and row forms{_folds(o)})"
                     for o in sorted({t.order for t in cp.tiles}))
     kernels += ("interface: band fill and scatter (separable row loops)" if separable else
+                "interface: band fill and scatter (gathers, one loop each)" if cpu else
                 "interface: band fill and scatter (gathers, one thread per node)",)
-    left_out = ("the constant-density update: every tile of a stack uses the flux form",)
+    left_out = ("the constant-density update: every tile of a tiled layout uses the flux form",)
     notes = joined + (f"interface maps: {maps / 2 ** 20:.2f} MiB",) + tuple(f"interface: {e}" for e in edges)
     rate, how = None, ""
     if calibrate:
         try:
-            rate, how = _calibrate_layout(scene, tiles, dt, device, cells)
+            rate, how = _calibrate_layout(scene, tiles, dt, device, cells, whole=not cp.separable)
         except SceneError as exc:          # a scene whose miniature cannot be built: say so, plan on
             notes += (f"no run-time estimate: the layout's miniature could not be built ({exc})",)
     return Plan(tiles=tuple(tplans), dt=dt, steps=steps, dtype=g.dtype, kernels=kernels, left_out=left_out,
@@ -345,13 +347,27 @@ def _edge_note(cp, e) -> str:
             f"the fine one across the edge")
 
 
+def _patch_note(cp, p) -> str:
+    """A fine rectangle of a patch layout as the plan names it: its coupled sides and corners."""
+    from .patches import corners
+
+    c, f = cp.tiles[0], p.tile
+    sides = ", ".join(p.coupled)
+    cs = corners(p)
+    corner = f"; corners {', '.join(cs)} (the tensor band)" if cs else ""
+    return (f"fine tile {p.own.name} (h = {f.dx:.4g} m, order {f.order}) in {c.name} (h = {c.dx:.4g} m, order "
+            f"{c.order}, ratio {int(round(c.dx / f.dx))}): coupled on its {sides} side{'s' if len(p.coupled) > 1 else ''}"
+            f"{corner}, a band of {max(p.ext.values())} fine cells")
+
+
 def _calibrate_layout(scene, tiles, dt: float, device: str, cells: int, columns: int = 96,
-                      steps: int = 200) -> tuple[float, str]:
+                      steps: int = 200, whole: bool = False) -> tuple[float, str]:
     """Mcells/s of a *miniature* of the layout on this device: the same tiles (orders, spacings,
     depths, absorbing layers), edges and interface, ``columns`` cells of the coarsest tile wide,
     run by a :class:`~warpsonar.tiled.TiledSimulation` with the workers the full run would take
     (a stack's work per step grows with its width; a one-tile calibration would leave out the
-    interface's fills and scatters)."""
+    interface's fills and scatters). ``whole``: the layout itself, 50 steps (fine patches in a
+    coarse array: a narrower copy would cut the patches)."""
     from .scene import Domain, OutputSpec, PointSource, Receiver, TimeSpec
     from .stepper import default_threads
     from .tiled import TiledSimulation
@@ -359,7 +375,9 @@ def _calibrate_layout(scene, tiles, dt: float, device: str, cells: int, columns:
     x0, x1 = scene.domain.x
     coarse = max(t.dx for t in tiles)
     width = min(columns, int(round((x1 - x0) / coarse))) * coarse
-    mini = tuple(dataclasses.replace(t, x=(t.x[0], t.x[0] + (t.pml[2] + round(width / t.dx) + t.pml[3]) * t.dx),
+    if whole:
+        width, steps = x1 - x0, 50
+    mini = tiles if whole else tuple(dataclasses.replace(t, x=(t.x[0], t.x[0] + (t.pml[2] + round(width / t.dx) + t.pml[3]) * t.dx),
                                      nx=t.pml[2] + round(width / t.dx) + t.pml[3]) for t in tiles)
     z0, z1 = scene.domain.z
     centre = (x0 + 0.5 * width, 0.5 * (z0 + z1))

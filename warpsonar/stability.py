@@ -30,6 +30,7 @@ from typing import Callable
 import numpy as np
 
 from .energy import discrete_energy
+from .tiled import per_node
 from .scene import (Boundary, Circle, Domain, FieldSoundSpeed, Fluid, GridSpec, OutputSpec, PointSource, Receiver,
                     Scene, SeabedSpec, TimeSpec, Water)
 from .seabed import FractalSeabed
@@ -261,7 +262,7 @@ def run_case(case: StabilityCase, quick: bool = False, device: str = "cpu") -> S
         rng = np.random.default_rng(len(case.name))
         if case.closed and layout is not None:
             for s_, fa in zip(sim.steppers, sim.coupling.factors):
-                p0 = rng.standard_normal(s_.tile.shape) * (fa.node > 0)[:, None]
+                p0 = rng.standard_normal(s_.tile.shape) * (per_node(fa.node) > 0)
                 p0[0] = p0[-1] = p0[:, 0] = p0[:, -1] = 0.0
                 s_.set_fields(p0, p0)
         elif case.closed:

@@ -6,7 +6,8 @@ A layout of one tile is exactly a :class:`~warpsonar.simulation.Simulation` of t
 array (:func:`~warpsonar.tiling.join_side_by_side`). Several tiles form a stack of full-width
 tiles coupled across their horizontal edges by the energy-conserving interface of
 :mod:`warpsonar.interface` (tiles of one spacing and order by a copy of their rows into each
-other's ghost rows); every tile of a stack uses the variable-density (flux) operator, the
+other's ghost rows), or fine rectangles in a coarse array coupled on their sides and corners
+(:mod:`warpsonar.patches`); every tile uses the variable-density (flux) operator, the
 coupling's weights folded into its face and node coefficients. One step, for both parities
 prepared once and captured as one graph per worker (:class:`~warpsonar.workers.StepPool`; no
 per-tile Python work per step):
@@ -62,23 +63,25 @@ def tiled_courant(courant: float, allow_unstable: bool = False) -> float:
 
 def couple(scene, tiles):
     """The :class:`~warpsonar.interface.StackCoupling` of resolved ``tiles`` for ``scene`` (tiles
-    of one kind side by side already joined: :func:`~warpsonar.tiling.join_side_by_side`), or a
-    SceneError of one sentence for a layout the interface cannot couple."""
+    of one kind side by side already joined: :func:`~warpsonar.tiling.join_side_by_side`): a
+    stack of full-width tiles, else fine rectangles in a coarse array (:mod:`warpsonar.patches`);
+    or a SceneError of one sentence for a layout the interface cannot couple."""
     from .interface import is_stack, stack_coupling
-    from .layout import interfaces
+    from .patches import patch_coupling
 
     b = scene.boundary
-    if not is_stack(tiles):
-        f = next(e for e in interfaces(tiles) if e.axis == "z")
-        ta, tb = (next(t for t in tiles if t.name == n) for n in (f.a, f.b))
-        raise SceneError(f"tiles '{f.a}' (h = {ta.dx:.4g} m, order {ta.order}) and '{f.b}' (h = {tb.dx:.4g} m, "
-                         f"order {tb.order}) meet at a vertical edge x = {f.start[0]:.6g} m: today tiles side by "
-                         f"side must have one spacing and order and the same depths (they then run as one "
-                         f"array), and tiles of different spacings or orders couple across horizontal edges only")
     try:
+        if not is_stack(tiles):
+            return patch_coupling(tiles, b)
         return stack_coupling(tiles, (b.left, b.right), top_bottom=(b.top, b.bottom))
     except ValueError as exc:
         raise SceneError(str(exc)) from None
+
+
+def per_node(a) -> np.ndarray:
+    """A factor of :class:`~warpsonar.interface.TileFactors` as a 2-D array (a stack's are per row)."""
+    a = np.asarray(a)
+    return a[:, None] if a.ndim == 1 else a
 
 
 def weighted_media(scene, coupling):
@@ -91,15 +94,16 @@ def weighted_media(scene, coupling):
     media, limits = [], []
     for t, fa in zip(coupling.tiles, coupling.factors):
         m = medium_grid(scene, t, averaging=scene.grid.averaging)
-        live = fa.node > 0
-        node = np.where(live, fa.node, 1.0)
-        K = np.where(live[:, None], m.k_unrelaxed / node[:, None], 0.0)
-        w = None if m.weights is None else np.where(live[None, :, None], m.weights / node[None, :, None], 0.0)
-        m = MediumGrid(k_unrelaxed=K, bx=m.bx * fa.x_face[:, None],
-                       bz=m.bz * fa.z_face[:, None], weights=w, taus=m.taus, averaging=m.averaging,
+        fn = per_node(fa.node)
+        live = fn > 0
+        node = np.where(live, fn, 1.0)
+        K = np.where(live, m.k_unrelaxed / node, 0.0)
+        w = None if m.weights is None else np.where(live[None], m.weights / node[None], 0.0)
+        m = MediumGrid(k_unrelaxed=K, bx=m.bx * per_node(fa.x_face),
+                       bz=m.bz * per_node(fa.z_face), weights=w, taus=m.taus, averaging=m.averaging,
                        x_reach=m.x_reach, z_reach=m.z_reach)
         media.append(m)
-        limits.append(m.max_time_step(t.order, t.spacing, node_weights=fa.node[:, None]))
+        limits.append(m.max_time_step(t.order, t.spacing, node_weights=fn))
     return media, limits
 
 
@@ -125,9 +129,11 @@ def balance(tiles, workers: int) -> tuple[list[int], bool]:
     return [k % workers for k in range(len(tiles))], True
 
 
-def tile_sides(boundary, n: int) -> list:
+def tile_sides(boundary, n: int, coupling=None) -> list:
     """Each tile's side kinds in a stack of ``n``: the scene's own at the top, bottom, left and
-    right of the domain, "interface" between tiles."""
+    right of the domain, "interface" between tiles (a patch layout's from its coupling)."""
+    if coupling is not None and coupling.side_kinds:
+        return [SimpleNamespace(**kinds) for kinds in coupling.side_kinds]
     b = boundary
     return [SimpleNamespace(top=b.top if k == 0 else "interface", bottom=b.bottom if k == n - 1 else "interface",
                             left=b.left, right=b.right) for k in range(n)]
@@ -139,18 +145,22 @@ def place(coupling, sides, position, kind: str, what: str, source: bool = False)
     ``source``'s weights are also divided by its nodes' interface weights W (W ü = −A u + f)."""
     x, z = position
     cands = []
-    for k, (t, own) in enumerate(zip(coupling.tiles, coupling.own_rows)):
-        z0, z1 = t.z[0] + own.start * t.dz, t.z[0] + (own.stop - 1) * t.dz
-        if t.x[0] <= x <= t.x[1] and z0 - 1e-12 <= z <= z1 + 1e-12:
+    for k, t in enumerate(coupling.tiles):
+        own = coupling.owned(k)
+        rows, cols = np.nonzero(own.any(axis=1))[0], np.nonzero(own.any(axis=0))[0]
+        z0, z1 = t.z[0] + rows[0] * t.dz, t.z[0] + rows[-1] * t.dz
+        x0, x1 = t.x[0] + cols[0] * t.dx, t.x[0] + cols[-1] * t.dx
+        if x0 - 1e-12 <= x <= x1 + 1e-12 and z0 - 1e-12 <= z <= z1 + 1e-12:
             cands.append(k)
     cands.sort(key=lambda k: coupling.tiles[k].dx)              # the finest first
     for interp in (kind, "bilinear"):
         for k in cands:
-            own = coupling.own_rows[k]
+            own = coupling.owned(k)
             st = point_stencil(coupling.tiles[k], sides[k], x, z, interp, what, source=source)
-            if st.rows.min() >= own.start and st.rows.max() < own.stop:
+            if own[st.rows, st.cols].all():
                 if source:
-                    st = replace(st, weights=st.weights / coupling.factors[k].node[st.rows])
+                    node = np.broadcast_to(per_node(coupling.factors[k].node), own.shape)
+                    st = replace(st, weights=st.weights / node[st.rows, st.cols])
                 return k, st
     raise SceneError(f"{what} at ({x:g}, {z:g}) m lies in no tile's own nodes")
 
@@ -170,7 +180,7 @@ def coupled_time_step_limit(ts, iterations: int = 400, seed: int = 0) -> float:
     for st, fa in zip(ts.steppers, ts.coupling.factors):
         st.clock.fill_(1 << 30)
         m = np.zeros(st.tile.shape)
-        m[1:-1, 1:-1] = (fa.node > 0)[1:-1, None]
+        m[1:-1, 1:-1] = np.broadcast_to(per_node(fa.node) > 0, m.shape)[1:-1, 1:-1]
         masks.append(m)
     rng = np.random.default_rng(seed)
     x = [rng.standard_normal(m.shape) * m for m in masks]
@@ -259,7 +269,7 @@ class TiledSimulation:
         self.times = self.dt * np.arange(self.n_samples)
         self.c_max = float(sc.max_sound_speed())
         self.source_signal = np.array([s.signal(self.times) for s in sc.sources]).reshape(len(sc.sources), -1)
-        sides = tile_sides(sc.boundary, n)
+        sides = tile_sides(sc.boundary, n, cp)
         src = [[] for _ in range(n)]
         rec = [[] for _ in range(n)]
         for owned, items in ((src, sc.sources), (rec, sc.receivers)):
@@ -277,7 +287,7 @@ class TiledSimulation:
                               layers=layer_profiles(sc, t, self.dt, self.c_max),
                               medium=m, face_layers=layer_profiles(sc, t, self.dt, self.c_max, "faces"))
             kt = stp.kt.numpy()
-            kt[cp.factors[k].band, :] = 1.0      # the update leaves the band's divergence there
+            kt[np.broadcast_to(per_node(cp.factors[k].band), kt.shape)] = 1.0   # the update leaves the band's divergence there
             stp.kt.assign(kt)
             self.steppers.append(stp)
         self._rec_index = [[i for i, _ in r] for r in rec]
@@ -309,7 +319,8 @@ class TiledSimulation:
             return (cur, prev) if level == "cur" else (prev, cur)
 
         fills, scatters = [[], []], [[], []]
-        if cpu:                                 # the separable row form, one launch per edge and pass
+        separable = cpu and self.coupling.separable
+        if separable:                           # the separable row form, one launch per edge and pass
             ek = edge_kernels(self.scene.grid.dtype)
             for kern in (ek.fill, ek.scatter, ek.copy_rows):
                 kern.module.load(dev, 1)
@@ -340,13 +351,20 @@ class TiledSimulation:
                                                                            cm.rows, M], device=dev, record_cmd=True))
             self._fill_targets = [em.fine for em in self.coupling.edge_maps] + [cm.target for cm in
                                                                                 self.coupling.copy_maps]
-        else:                                   # the cell form: one thread per target node
-            for kern in (hk.fill, hk.scatter):
+        else:                                   # the gathers: one thread per target node, or on the CPU one loop
+            for kern in ((hk.fill_rows, hk.scatter_rows) if cpu else (hk.fill, hk.scatter)):
                 kern.module.load(dev, 1 if dev.is_cpu else 256)
-        for gathers, out in (() if cpu else ((self.coupling.fills, fills), (self.coupling.scatters, scatters))):
-            for gth in gathers:
+        owners = self.coupling.gather_owners or {"fills": [g.target for g in self.coupling.fills],
+                                                 "scatters": [g.target for g in self.coupling.scatters]}
+        self._scatter_owners = []
+        if not separable:
+            self._fill_targets = []
+        for name, gathers, out in (() if separable else (("fills", self.coupling.fills, fills),
+                                                          ("scatters", self.coupling.scatters, scatters))):
+            for gth, owner in zip(gathers, owners[name]):
                 if len(gth.rows) == 0:
                     continue
+                (self._fill_targets if name == "fills" else self._scatter_owners).append(owner)
                 weights = gth.weights
                 if gth.mode == "add" and gth.target < n:      # × Kt of the target: its update's own factor
                     kt = self.steppers[gth.target].kt.numpy()
@@ -354,14 +372,15 @@ class TiledSimulation:
                     weights = np.repeat(kt[gth.rows - M, gth.cols - M], np.diff(gth.ptr)) * weights
                 maps = [ia(gth.rows), ia(gth.cols), ia(gth.ptr), ia(gth.src_rows), ia(gth.src_cols), fa(weights)]
                 self._maps.append(maps)
-                nt = len(gth.rows)
+                nt = 1 if cpu else len(gth.rows)
                 for par in (0, 1):
                     tgt, other = arrays(gth.target, gth.level, par)
                     src, _ = arrays(gth.source, gth.level, par)
                     if gth.mode == "add":
-                        kern, inputs = hk.scatter, [tgt, *maps, src]
+                        kern, inputs = (hk.scatter_rows if cpu else hk.scatter), [tgt, *maps, src]
                     else:
-                        kern, inputs = hk.fill, [tgt, other, *maps, src, 0, int(gth.mode == "set2")]
+                        kern, inputs = (hk.fill_rows if cpu else hk.fill), [tgt, other, *maps, src, 0,
+                                                                             int(gth.mode == "set2")]
                     out[par].append(wp.launch(kern, dim=nt, inputs=inputs, device=dev, record_cmd=True))
         self._fills, self._scatters = fills, scatters
         self.parity = 0
@@ -396,8 +415,8 @@ class TiledSimulation:
                         progs[w][par][3] += ph[3]
                     progs[w][par][1] += ph[1]
                     progs[w][par][2] += ph[2]
-            for e, sc in enumerate(self._scatters[par]):
-                progs[e % W][par][4].append(sc)
+            for e, sc in enumerate(self._scatters[par]):   # a patch layout's: on the head of the tile written
+                progs[self._heads[self._scatter_owners[e]] if self._scatter_owners else e % W][par][4].append(sc)
         return progs
 
     # ------------------------------------------------------------------ stepping
@@ -417,8 +436,8 @@ class TiledSimulation:
     def max_abs(self) -> float:
         """max |p| over every tile's own nodes (the bands hold divergences, not pressure)."""
         out = 0.0
-        for st, own in zip(self.steppers, self.coupling.own_rows):
-            p = st.pressure()[own]
+        for k, st in enumerate(self.steppers):
+            p = st.pressure()[self.coupling.owned(k)]
             m = float(np.max(np.abs(p)))
             if not math.isfinite(m):
                 return float("nan")
@@ -426,7 +445,10 @@ class TiledSimulation:
         return out
 
     def pressures(self) -> list[np.ndarray]:
-        """pⁿ on each tile's own rows (band and edge rows cropped)."""
+        """pⁿ on each tile's own rows (band and edge rows cropped; a patch layout: the whole
+        array, 0 where another tile owns the node)."""
+        if self.coupling.own_masks:
+            return [np.where(self.coupling.owned(k), st.pressure(), 0.0) for k, st in enumerate(self.steppers)]
         return [st.pressure()[own] for st, own in zip(self.steppers, self.coupling.own_rows)]
 
     def device_bytes(self) -> int:
@@ -448,7 +470,8 @@ class TiledSimulation:
         scale = max(st.injected_bound for st in self.steppers) or 1.0
         status, message, n = "complete", "", 0
         snaps_t, snaps = [], []
-        mosaic = Mosaic(self.tiles, self.coupling.own_rows, sc.domain) if self.snapshot_every else None
+        mosaic = Mosaic(self.tiles, self.coupling.own_rows, sc.domain, self.coupling.own_masks) \
+            if self.snapshot_every else None
 
         def snapshot():
             fields = [st.pressure() for st in self.steppers]

@@ -76,3 +76,39 @@ def test_whole_runs_of_both_forms_agree(layout, depth):
     a, b = (TiledSimulation(sc, layout, form=f).run(progress=False) for f in (None, "cell"))
     assert np.abs(b.receiver_pressure).max(axis=1).min() > 0
     assert np.abs(a.receiver_pressure - b.receiver_pressure).max() <= 1e-12 * np.abs(b.receiver_pressure).max()
+
+
+@pytest.mark.parametrize("dtype", ["float32", "float64"])
+def test_the_gathers_row_form_is_the_cell_form(dtype):
+    """``fill_rows``/``scatter_rows`` (every target in one loop: the CPU form of the gathers with no
+    separable form) against ``fill``/``scatter`` (one thread per target), random CSR maps and
+    fields, a set2 fill and an add scatter: bit-identical (the same sums in the same order)."""
+    import warp as wp
+
+    from warpsonar.kernels.halo import halo_kernels
+
+    hk = halo_kernels(dtype)
+    npt = np.float32 if dtype == "float32" else np.float64
+    rng = np.random.default_rng(4)
+    nt, shape = 300, (40, 50)
+    rows, cols = rng.integers(0, shape[0], nt), rng.integers(0, shape[1], nt)
+    keep = np.unique(rows * shape[1] + cols, return_index=True)[1]   # distinct targets
+    rows, cols = rows[keep], cols[keep]
+    counts = rng.integers(0, 12, len(rows))
+    ptr = np.concatenate([[0], np.cumsum(counts)])
+    src_r, src_c = rng.integers(0, shape[0], ptr[-1]), rng.integers(0, shape[1], ptr[-1])
+    w = rng.standard_normal(ptr[-1]).astype(npt)
+    ia = lambda a: wp.array(np.asarray(a, dtype=np.int32), dtype=int, device="cpu")
+    maps = [ia(rows), ia(cols), ia(ptr), ia(src_r), ia(src_c), wp.array(w, device="cpu")]
+    src = wp.array(rng.standard_normal(shape).astype(npt), device="cpu")
+    start = rng.standard_normal(shape).astype(npt)
+    out = {}
+    for name, (fill, scatter, dim) in {"cell": (hk.fill, hk.scatter, len(rows)),
+                                       "rows": (hk.fill_rows, hk.scatter_rows, 1)}.items():
+        p, q, t = (wp.array(start, device="cpu") for _ in range(3))
+        wp.launch(fill, dim=dim, inputs=[p, q, *maps, src, 0, 1], device="cpu")
+        wp.launch(scatter, dim=dim, inputs=[t, *maps, src], device="cpu")
+        out[name] = [a.numpy() for a in (p, q, t)]
+    for a, b in zip(out["cell"], out["rows"]):
+        assert np.array_equal(a, b)
+    assert not np.array_equal(out["rows"][2], start)

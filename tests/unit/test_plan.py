@@ -106,3 +106,32 @@ def test_plan_of_a_tile_layout_counts_what_the_tiled_run_allocates():
     assert joined.device_bytes == plan.device_bytes and joined.steps == plan.steps
     assert "tiles 'west', 'east' (one spacing and order, side by side) run as one array 'west+east'" in joined.format()
     assert [t.tile.name for t in joined.tiles] == ["water", "west+east"]
+
+
+def test_plan_of_a_patch_layout_counts_what_the_run_allocates():
+    """A fine patch on the absorbing bottom, coupled on three sides: the plan's bytes, Δt and tiles
+    are the run's, and it names the patch's coupled sides and corners."""
+    from warpsonar.layout import parse_layout
+    from warpsonar.plan import plan_layout
+    from warpsonar.tiled import TiledSimulation
+
+    text = scene_text(x=(0.0, 0.108), z=(0.0, 0.108), top="pressure-release", bottom="absorbing", left="absorbing",
+                      right="absorbing", sources=[(0.054, 0.02, TONE)], receivers=[(0.03, 0.03), (0.054, 0.09)],
+                      grid="dx = 1e-3", duration=2e-5)
+    scene = parse_scene(text)
+    t = lambda n, x, z, dx, o: f"[[tile]]\nname = '{n}'\nx = {list(x)}\nz = {list(z)}\ndx = {dx}\norder = {o}\n"
+    layout = parse_layout(t("water", (0.0, 0.108), (0.0, 0.054), 3e-3, 4) + t("west", (0.0, 0.039), (0.054, 0.108), 3e-3, 4)
+                          + t("patch", (0.039, 0.069), (0.054, 0.108), 1e-3, 4)
+                          + t("east", (0.069, 0.108), (0.054, 0.108), 3e-3, 4))
+    plan = plan_layout(scene, layout, calibrate=False)
+    ts = TiledSimulation(scene, layout)
+    try:
+        assert plan.device_bytes == ts.device_bytes()
+        assert plan.dt == ts.dt and plan.steps == ts.steps
+        assert [p.tile for p in plan.tiles] == list(ts.tiles)
+    finally:
+        ts.close()
+    out = plan.format()
+    assert ("fine tile patch (h = 0.001 m, order 4) in water+west+east (h = 0.003 m, order 4, ratio 3): coupled on "
+            "its top, left, right sides; corners top-left, top-right (the tensor band)") in out
+    assert "gathers, one loop each" in out

@@ -253,15 +253,6 @@ def test_a_grid_of_tiles_of_one_kind_is_the_single_tile():
     assert np.array_equal(a.receiver_pressure, b.receiver_pressure)
 
 
-def test_tiles_of_two_kinds_side_by_side_are_refused_by_name():
-    lay = parse_layout("[[tile]]\nname = 'coarse'\nx = [0.0, 0.048]\nz = [0.0, 0.06]\ndx = 3e-3\norder = 4\n"
-                       "[[tile]]\nname = 'fine'\nx = [0.0, 0.024]\nz = [0.06, 0.096]\ndx = 1e-3\norder = 4\n"
-                       "[[tile]]\nname = 'side'\nx = [0.024, 0.048]\nz = [0.06, 0.096]\ndx = 3e-3\norder = 4\n")
-    with pytest.raises(SceneError, match=r"tiles 'fine' \(h = 0.001 m, order 4\) and 'side' \(h = 0.003 m, order 4\) "
-                                         r"meet at a vertical edge x = 0.024 m: .*horizontal edges only"):
-        TiledSimulation(box(), lay)
-
-
 def test_a_copy_edge_refuses_a_tile_thinner_than_its_rows():
     lay = parse_layout("[[tile]]\nname = 'top'\nx = [0.0, 0.048]\nz = [0.0, 0.05]\ndx = 1e-3\norder = 8\n"
                        "[[tile]]\nname = 'thin'\nx = [0.0, 0.048]\nz = [0.05, 0.056]\ndx = 1e-3\norder = 8\n"

@@ -41,10 +41,35 @@ from . import c_type, warp_dtype
 
 @dataclass(frozen=True)
 class HaloKernels:
-    """``fill``/``scatter``: one thread per target node (the CUDA form)."""
+    """``fill``/``scatter``: one thread per target node (the CUDA form); ``fill_rows``/
+    ``scatter_rows``: the same sums in the same order, every target in one loop (launched over
+    1: the CPU form of the gathers that have no separable form, warpsonar/patches.py)."""
 
     fill: wp.Kernel
     scatter: wp.Kernel
+    fill_rows: wp.Kernel = None
+    scatter_rows: wp.Kernel = None
+
+
+_GATHER = """
+    const long st = p_t.shape[1], ss = p_s.shape[1];
+    const int nt = (int)rows.shape[0];
+    const int* __restrict__ R = (const int*)rows.data;
+    const int* __restrict__ Cc = (const int*)cols.data;
+    const int* __restrict__ P = (const int*)ptr.data;
+    const int* __restrict__ SR = (const int*)src_rows.data;
+    const int* __restrict__ SC = (const int*)src_cols.data;
+    const T* __restrict__ Wt = (const T*)weights.data;
+    const T* __restrict__ src = (const T*)p_s.data;
+    T* __restrict__ dst = (T*)p_t.data;
+    for (int k = 0; k < nt; ++k) {
+        const long at = (long)R[k] * st + Cc[k];
+        T acc = INIT;
+        for (int e = P[k]; e < P[k + 1]; ++e) acc += Wt[e] * src[(long)SR[e] * ss + SC[e]];
+        dst[at] = FINAL;
+        TWICE
+    }
+"""
 
 
 _EDGE_FILL = """
@@ -240,5 +265,36 @@ def halo_kernels(dtype: str = "float32") -> HaloKernels:
 
     fill.__name__ = fill.__qualname__ = f"halo_fill_{dtype}"
     scatter.__name__ = scatter.__qualname__ = f"halo_scatter_{dtype}"
+    ct = c_type(dtype)
+    I = wp.array(dtype=int)
+    A2 = wp.array2d(dtype=T)
+
+    def fill_native(p_t: A2, q_t: A2, rows: I, cols: I, ptr: I, src_rows: I, src_cols: I,
+                    weights: wp.array(dtype=T), p_s: A2, add: int, twice: int):
+        ...
+
+    def scatter_native(p_t: A2, rows: I, cols: I, ptr: I, src_rows: I, src_cols: I,
+                       weights: wp.array(dtype=T), p_s: A2):
+        ...
+
+    fill_native.__name__ = fill_native.__qualname__ = f"gather_fill_native_{dtype}"
+    scatter_native.__name__ = scatter_native.__qualname__ = f"gather_scatter_native_{dtype}"
+    twice_code = "if (twice) ((T*)q_t.data)[at] = (T)2 * acc;".replace("T", ct)
+    code = lambda twice, init, final: (_GATHER.replace("TWICE", twice).replace("INIT", init)
+                                       .replace("FINAL", final).replace("T", ct))
+    fn = wp.func_native(code(twice_code, "(add ? dst[at] : (T)0)", "acc"))(fill_native)        # as ``fill``
+    sn = wp.func_native(code("", "(T)0", "dst[at] + acc"))(scatter_native)                     # as ``scatter``
+
+    def fill_rows(p_t: A2, q_t: A2, rows: I, cols: I, ptr: I, src_rows: I, src_cols: I,
+                  weights: wp.array(dtype=T), p_s: A2, add: int, twice: int):
+        fn(p_t, q_t, rows, cols, ptr, src_rows, src_cols, weights, p_s, add, twice)
+
+    def scatter_rows(q_t: A2, rows: I, cols: I, ptr: I, src_rows: I, src_cols: I,
+                     weights: wp.array(dtype=T), q_s: A2):
+        sn(q_t, rows, cols, ptr, src_rows, src_cols, weights, q_s)
+
+    fill_rows.__name__ = fill_rows.__qualname__ = f"gather_fill_rows_{dtype}"
+    scatter_rows.__name__ = scatter_rows.__qualname__ = f"gather_scatter_rows_{dtype}"
     opts = dict(enable_backward=False, module="unique")
-    return HaloKernels(fill=wp.kernel(fill, **opts), scatter=wp.kernel(scatter, **opts))
+    return HaloKernels(fill=wp.kernel(fill, **opts), scatter=wp.kernel(scatter, **opts),
+                       fill_rows=wp.kernel(fill_rows, **opts), scatter_rows=wp.kernel(scatter_rows, **opts))
