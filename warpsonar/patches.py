@@ -654,8 +654,6 @@ class _Builder:
                 i, j = col - p.ext.get("left", 0), row - p.ext.get("top", 0)
                 tgt = (row + M, col + M)
                 fin = final.setdefault(tgt, {})
-                from_c.setdefault((cd, b), {})
-                from_f.setdefault((fp, b), {})
                 for kind, what, w in self.band_terms(p, i, j):
                     if kind == "lattice":
                         s, J, ti = what

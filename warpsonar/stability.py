@@ -162,6 +162,40 @@ def _stack(hc, oc, r, of, zi, D, L=0.048, sides="pressure-release", fine_seabed=
     return scene, {}, lay
 
 
+def _patch(open_=False):
+    """A fine patch (2 mm order 8 around 1 mm order 4) in a box: inside the closed water, coupled
+    on all four sides (four corners), random data; or on the absorbing bottom (three sides, two
+    corners) holding a rough lossy sediment, a pulse. As (scene, kw, layout)."""
+    from .layout import parse_layout
+
+    def build(quick):
+        h, n, a, b = 2e-3, 60, 20, 40
+        L = n * h
+        t = lambda name, x, z, dx, o: (f"[[tile]]\nname = '{name}'\nx = [{x[0]!r}, {x[1]!r}]\nz = [{z[0]!r}, "
+                                       f"{z[1]!r}]\ndx = {dx!r}\norder = {o}\n")
+        x0, x1 = a * h, b * h
+        z1 = L if open_ else x1
+        text = (t("top", (0.0, L), (0.0, x0), h, 8) + t("left", (0.0, x0), (x0, z1), h, 8)
+                + t("patch", (x0, x1), (x0, z1), h / 2, 4) + t("right", (x1, L), (x0, z1), h, 8))
+        if not open_:
+            text += t("bottom", (0.0, L), (x1, L), h, 8)
+        if open_:
+            scene = Scene(domain=Domain((0.0, L), (0.0, L)), water=Water(1500.0),
+                          boundary=Boundary(top="pressure-release", bottom="absorbing", left="absorbing",
+                                            right="absorbing"),
+                          sources=(PointSource((0.4 * L, 0.2 * L), Ricker(40e3), "tx"),),
+                          receivers=(Receiver((0.5 * L, 0.9 * L), "rx"),),
+                          grid=GridSpec(dx=h / 2, order=4, courant=0.9, dtype="float32"), time=TimeSpec(1.0),
+                          output=OutputSpec("unused.h5"),
+                          seabed=SeabedSpec(FractalSeabed(0.85 * L, 1.6, 0.03 * L, 0.5 * L, (0.0, L), seed=5),
+                                            kind="fluid", sediment=Fluid(1700.0, 1900.0, 0.5)))
+        else:
+            scene = _box(4, n=(n, n), h=h, courant=0.9, sides=("pressure-release",) * 4)
+            scene = dataclasses.replace(scene, grid=dataclasses.replace(scene.grid, dx=h / 2))
+        return scene, {}, parse_layout(text)
+    return build
+
+
 def _thin_copy(quick):
     """Three order-8 tiles of one spacing (copy edges), the middle one 8 cells thick (the least a
     copy of 7 rows each way allows), closed, random c: (scene, kw, layout)."""
@@ -221,6 +255,12 @@ CASES: tuple[StabilityCase, ...] = (
     StabilityCase("tiles-fractal-sediment-pml", "a rough lossy sediment in the fine tile running into the absorbing "
                   "sides and bottom", lambda quick: _stack(3e-3, 4, 3, 4, 0.054, 0.084, fine_seabed=True, open_=True),
                   50_000, 5_000, False, "lower [grid] courant"),
+    StabilityCase("tiles-patch-corners", "a fine patch inside closed water, coupled on four sides with four "
+                  "corners (order 8 at 2 mm around order 4 at 1 mm), random data", _patch(), 50_000, 5_000, True,
+                  "put the fine tile across the whole width (a stack)"),
+    StabilityCase("tiles-patch-absorbing", "a fine patch on the absorbing bottom (three coupled sides, two corners) "
+                  "holding a rough lossy sediment, its bands crossing the layers, a pulse", _patch(open_=True),
+                  50_000, 5_000, False, "thicken the absorbing layer ([boundary.absorbing] cells)"),
     StabilityCase("unstable-courant-1.05", "courant 1.05 through the Python API with the safety check disabled: "
                   "must be detected and stopped", _unstable, 20_000, 20_000, True,
                   "courant must stay below 1", expect_failure=True),
