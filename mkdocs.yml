@@ -39,4 +39,5 @@ nav:
       - Sidescan image: examples/sidescan_image.md
       - Beamformed image: examples/beamformed_image.md
       - Tiled water column: examples/tiled_column.md
+      - Fine patch around a target: examples/tiled_patch.md
   - Benchmarks: benchmarks.md

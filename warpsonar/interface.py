@@ -412,6 +412,7 @@ class StackCoupling:
     separable: bool = True        # False: no edge_maps; the gathers serve the CPU too (warpsonar/patches.py)
     patches: tuple = ()           # the fine rectangles of a patch layout (patches.Patch)
     gather_owners: dict = None    # {"fills": [...], "scatters": [...]}: the tile each gather works for
+    rest: tuple = ()              # (fills, scatters, owners): the gathers the edge_maps leave (a patch layout's CPU form)
 
     def owned(self, k: int) -> np.ndarray:
         """[nz1, nx1] bool: the nodes tile k owns (its band and dead nodes excluded)."""
@@ -469,20 +470,25 @@ class EdgeMap:
 
 
 def map_bytes(coupling: StackCoupling, itemsize: int, separable: bool) -> int:
-    """Device bytes of a coupling's maps and buffers as a tiled run allocates them: the
-    separable :class:`EdgeMap` tables (the CPU form) or the general gathers (the CUDA form)."""
+    """Device bytes of a coupling's maps and buffers as a tiled run allocates them: on the CPU
+    (``separable``) the separable :class:`EdgeMap` tables and the gathers they leave (a patch
+    layout's ``rest``), else (the CUDA form) the general gathers."""
     n = itemsize * sum(int(np.prod(shape)) for shape in coupling.buffers)
-    if separable:
+
+    def gathers(gs):
+        return sum(4 * (2 * len(g.rows) + len(g.ptr) + 2 * len(g.src_rows)) + itemsize * len(g.weights)
+                   for g in gs if len(g.rows))
+    if separable and (coupling.separable or coupling.edge_maps):
         for em in coupling.edge_maps:
             n += 4 * sum(len(a) for a in (em.coarse_rows, em.fine_rows, em.band_rows, em.along_ptr, em.along_cols,
                                           em.restrict_ptr, em.restrict_cols))
             n += itemsize * (len(em.coarse_signs) + em.normal.size + len(em.fine_mask) + len(em.along_weights)
                              + len(em.restrict_weights))
+        if not coupling.separable:
+            n += gathers(list(coupling.rest[0]) + list(coupling.rest[1])) if coupling.rest else \
+                gathers(list(coupling.fills) + list(coupling.scatters))
         return n
-    for g in list(coupling.fills) + list(coupling.scatters):
-        if len(g.rows):
-            n += 4 * (2 * len(g.rows) + len(g.ptr) + 2 * len(g.src_rows)) + itemsize * len(g.weights)
-    return n
+    return n + gathers(list(coupling.fills) + list(coupling.scatters))
 
 
 def edge_cells(ratio: int, coarse_order: int, fine_order: int, nb: int = 4, q: int = 5) -> tuple[int, int]:

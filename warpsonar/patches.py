@@ -330,6 +330,14 @@ class _Builder:
         return {"top": (T, p.J[0] - J), "bottom": (T, p.J[1] + J), "left": (p.I[0] - J, T),
                 "right": (p.I[1] + J, T)}[s]
 
+    def _straight_side(self, p, i, j):
+        """The coupled side beyond which band position (i, j) of patch ``p`` lies, or None in a
+        corner block (beyond two)."""
+        f = p.own
+        beyond = [s for s, d in (("left", -i), ("right", i - f.nx), ("top", -j), ("bottom", j - f.nz))
+                  if s in p.coupled and d > 0]
+        return beyond[0] if len(beyond) == 1 else None
+
     def band_terms(self, p, i, j, mirror=True):
         """A band position (i, j) of patch ``p`` as terms: ("lattice", (side, J, t), ν) — the value
         interpolated along ``side`` on its lattice row J at the patch's tangential index t — and
@@ -347,7 +355,7 @@ class _Builder:
                     J = p.J[0] - b if sz == "top" else p.J[1] + b
                     terms.append(("value", self.coarse(I, J, mirror), wa * wb))
             return terms
-        s = (xs or zs)[0]
+        s = self._straight_side(p, i, j)
         t = j if _OUT[s][0] == 0 else i                    # the tangential index
         for J, wJ in self._nu(dist[s]):
             if J <= 0:                                      # the patch's own rows at multiples of H
@@ -582,14 +590,18 @@ class _Builder:
             node[k] = np.where(band[k] | dead[k], 0.0, node[k])
         factors = tuple(TileFactors(z_face=zf[k], x_face=xf[k], node=node[k], band=band[k], dead=dead[k])
                         for k in range(len(self.arrays)))
-        fills, scatters, buffers, owners = self._maps(node, band, len(self.arrays))
+        n = len(self.arrays)
+        buffers = []
+        fills, scatters, owners = self._maps(band, n, buffers)              # every band node (the CUDA form)
+        rest = self._maps(band, n, buffers, skip=("top", "bottom"))         # the CPU form: with edge_maps
+        edge_maps = self._edge_maps(n, buffers)
         own = tuple(~(band[k] | dead[k]) for k in range(len(self.arrays)))
         rows = tuple(slice(0, t.nz + 1) for t in self.arrays)
         return StackCoupling(tiles=tuple(self.arrays), edges=(), factors=factors, fills=fills, scatters=scatters,
                              own_rows=rows, update_rows=tuple((0, t.nz + 1) for t in self.arrays),
                              buffers=tuple(buffers), own_masks=own,
                              side_kinds=tuple(self.sides), separable=False, patches=tuple(self.patches),
-                             gather_owners=owners)
+                             gather_owners=owners, edge_maps=tuple(edge_maps), rest=rest)
 
     def _floor(self, xc, zc, node, band, dead):
         C = self.C
@@ -602,7 +614,70 @@ class _Builder:
             self.floored += int(low.sum())
             node[k] = np.where(low, 1.0, node[k])
 
-    def _maps(self, node, band, n):
+    def _edge_maps(self, n, buffers):
+        """The straight band of each patch's coupled top and bottom side as the separable
+        :class:`~warpsonar.interface.EdgeMap` of a stack's edge (kernels/halo.py's row loops),
+        over the patch's whole width: the corner blocks' columns read nothing there (no taps
+        along, the fine rows masked), so the fill leaves 0 in them for the corner gathers of
+        :meth:`_maps` to overwrite, and the scatter hands nothing back from them."""
+        from .interface import EdgeMap
+
+        out = []
+        jmax, below, r = self.nc.jmax, self.below, self.r
+        C = self.C
+        Mc = C.order // 2
+        sign = {side: MIRROR_SIGN[kind] for side, kind in self.sides[0].items()}
+        wc = trapezoid_weights(C.nx + 1, sign["left"], sign["right"])
+        for p in self.patches:
+            t, k, Mf = p.tile, p.index, p.tile.order // 2
+            fs = {side: MIRROR_SIGN[kind] for side, kind in self.sides[k].items()}
+            wf = trapezoid_weights(t.nx + 1, fs["left"], fs["right"])
+            mass = (t.dx / C.dx) ** 2
+            el = p.ext.get("left", 0)
+            for s in ("top", "bottom"):
+                if s not in p.coupled:
+                    continue
+                top = s == "top"
+                edge = p.ext.get("top", 0) + (0 if top else p.own.nz)        # the patch's edge row
+                crow = [(p.J[0] - J if top else p.J[1] + J) + Mc for J in range(1, jmax + 1)]
+                frow = [(edge + m * r if top else edge - m * r) + Mf for m in range(below + 1)]
+                P, mask = [], np.zeros(t.nx + 1)
+                for ic in range(t.nx + 1):
+                    i = ic - el
+                    taps = {}
+                    if 0 <= i <= p.own.nx:
+                        held = (ic == 0 and fs["left"] < 0) or (ic == t.nx and fs["right"] < 0)
+                        mask[ic] = 0.0 if held else 1.0
+                        for T, wT in self._along(i / r + p.I[0]):
+                            for (src, _, sc), v in self.coarse(*self._lattice(p, s, 1, T)).items():
+                                taps[sc + Mc] = taps.get(sc + Mc, 0.0) + wT * v
+                    P.append(taps)
+                nb = len(self.nc.band)
+                kJ = lambda J: J if J >= 0 else jmax - J
+                nu = np.zeros((nb, jmax + 1 + below))
+                for b in range(1, nb + 1):
+                    for J, w in self._nu(b / r):
+                        nu[b - 1, kJ(J)] += w
+                brow = np.array([(edge - b if top else edge + b) + Mf for b in range(1, nb + 1)])
+                order = np.argsort(brow)
+                PT = [dict() for _ in range(C.nx + 1)]
+                for ic, taps in enumerate(P):
+                    for I, w in taps.items():
+                        PT[I - Mc][ic] = PT[I - Mc].get(ic, 0.0) + w * mass * wf[ic] / wc[I - Mc]
+                ptr = lambda rows: np.concatenate([[0], np.cumsum([len(x) for x in rows])]).astype(np.int32)
+                idx = lambda rows: np.array([c for x in rows for c in sorted(x)], dtype=np.int32)
+                val = lambda rows: np.array([x[c] for x in rows for c in sorted(x)], dtype=float)
+                rb, sb = n + len(buffers), n + len(buffers) + 1
+                buffers += [(jmax + 1 + below, t.nx + 1)] * 2
+                out.append(EdgeMap(fine=k, coarse=0, r_buffer=rb, s_buffer=sb,
+                                   coarse_rows=np.array(crow, dtype=np.int32), coarse_signs=np.ones(jmax),
+                                   fine_rows=np.array(frow, dtype=np.int32), along_ptr=ptr(P), along_cols=idx(P),
+                                   along_weights=val(P), restrict_ptr=ptr(PT), restrict_cols=idx(PT),
+                                   restrict_weights=val(PT), normal=nu[order], band_rows=brow[order].astype(np.int32),
+                                   fine_mask=mask))
+        return out
+
+    def _maps(self, band, n, buffers, skip=()):
         """The fills and scatters of each patch, through one buffer B per patch (module docstring):
 
             1. B[R_s(J), t] = Σ_T P_tT C[lattice row J of side s, T]; B[cd, b] = the corner block's
@@ -612,8 +687,10 @@ class _Builder:
 
         the scatter is the transpose in reverse order through a buffer S of B's shape (S ← the band's
         divergences, then the coarse array and the patch += through S), with the mass ratio (h/H)² and
-        the trapezoid weights of rigid sides: the adjoint in the energy's inner product."""
-        fills, scatters, buffers, owners = [], [], [], {"fills": [], "scatters": []}
+        the trapezoid weights of rigid sides: the adjoint in the energy's inner product. ``skip``:
+        sides whose straight band (not its corner blocks) a separable map fills instead
+        (:meth:`_edge_maps`, the CPU form); ``buffers`` grows by the buffers these maps use."""
+        fills, scatters, owners = [], [], {"fills": [], "scatters": []}
         tw = []
         for k, t in enumerate(self.arrays):
             sg = {side: MIRROR_SIGN[kind] for side, kind in self.sides[k].items()}
@@ -623,11 +700,16 @@ class _Builder:
         for p in self.patches:
             k, t, M = p.index, p.tile, p.tile.order // 2
             rows, cols = np.nonzero(band[k])
-            n_t = {s: (p.own.nz if _OUT[s][0] == 0 else p.own.nx) + 1 for s in p.coupled}
-            off = {}
-            for s in p.coupled:
-                off[s] = len(off) * jmax
-            cd, fp = len(p.coupled) * jmax, len(p.coupled) * jmax + 1
+            if skip:
+                keep = np.array([self._straight_side(p, c - p.ext.get("left", 0), r - p.ext.get("top", 0)) not in skip
+                                 for r, c in zip(rows, cols)], dtype=bool)
+                rows, cols = rows[keep], cols[keep]
+            if len(rows) == 0:
+                continue
+            sides = [s for s in p.coupled if s not in skip]
+            n_t = {s: (p.own.nz if _OUT[s][0] == 0 else p.own.nx) + 1 for s in sides}
+            off = {s: m * jmax for m, s in enumerate(sides)}
+            cd, fp = len(sides) * jmax, len(sides) * jmax + 1
             width = max([len(rows)] + list(n_t.values()))
             B, S = n + len(buffers), n + len(buffers) + 1
             buffers += [(fp + 1, width), (fp + 1, width)]
@@ -646,7 +728,7 @@ class _Builder:
                     mass = (t.dx / self.arrays[src].dx) ** 2 / tw[src][sr, sc]
                     a = adj.setdefault((sr + Ms, sc + Ms), {})
                     a[target] = a.get(target, 0.0) + w * v * mass
-            for s in p.coupled:                         # 1. the lattice rows along each side
+            for s in sides:                             # 1. the lattice rows along each side
                 for J in range(1, jmax + 1):
                     for ti in range(n_t[s]):
                         coarse_entry((off[s] + J - 1, ti), self.lattice_value(p, s, J, ti), 1.0)
@@ -658,14 +740,7 @@ class _Builder:
                     if kind == "lattice":
                         s, J, ti = what
                         key = (off[s] + J - 1, ti)
-                    else:
-                        key = None
-                        for (src, _, _), _v in what.items():
-                            key = (cd, b) if src == 0 else (fp, b)
-                            break
-                        if key is None:
-                            continue
-                        # a corner term may hold both arrays' nodes: split it by array
+                    else:                       # a term may hold both arrays' nodes: split it by array
                         for part, kk in (({u: v for u, v in what.items() if u[0] == 0}, (cd, b)),
                                          ({u: v for u, v in what.items() if u[0] != 0}, (fp, b))):
                             if part:
@@ -681,4 +756,4 @@ class _Builder:
                          _csr(k, S, f_adj, mode="add", level="prev")]
             owners["fills"] += [k, k, k]
             owners["scatters"] += [k, k, k]
-        return fills, scatters, buffers, owners
+        return fills, scatters, owners

@@ -310,14 +310,15 @@ def plan_layout(scene, layout, device: str = "cpu", calibrate: bool = True) -> P
                                sound_speed_array=True))
     cpu = _device.resolve(device).is_cpu
     separable = cpu and cp.separable                      # the interface's CPU form (kernels/halo.py)
-    maps = map_bytes(cp, it, separable=separable)
+    maps = map_bytes(cp, it, separable=cpu)
     total += maps
     cells = sum(t.cells for t in cp.tiles)
     edges = tuple(_edge_note(cp, e) for e in cp.edges) + tuple(_patch_note(cp, p) for p in cp.patches)
     kernels = tuple(f"variable-density update o{o} {g.dtype} (cell and row forms{_folds(o)})"
                     for o in sorted({t.order for t in cp.tiles}))
     kernels += ("interface: band fill and scatter (separable row loops)" if separable else
-                "interface: band fill and scatter (gathers, one loop each)" if cpu else
+                "interface: band fill and scatter (separable row loops along top and bottom edges; gathers, one "
+                "loop each, for vertical edges and corners)" if cpu else
                 "interface: band fill and scatter (gathers, one thread per node)",)
     left_out = ("the constant-density update: every tile of a tiled layout uses the flux form",)
     notes = joined + (f"interface maps: {maps / 2 ** 20:.2f} MiB",) + tuple(f"interface: {e}" for e in edges)

@@ -319,8 +319,11 @@ class TiledSimulation:
             return (cur, prev) if level == "cur" else (prev, cur)
 
         fills, scatters = [[], []], [[], []]
-        separable = cpu and self.coupling.separable
-        if separable:                           # the separable row form, one launch per edge and pass
+        cp = self.coupling
+        separable = cpu and cp.separable        # every map separable (a stack)
+        rows_form = cpu and (separable or bool(cp.edge_maps))
+        self._scatter_owners = []
+        if rows_form:                           # the separable row form, one launch per edge and pass
             ek = edge_kernels(self.scene.grid.dtype)
             for kern in (ek.fill, ek.scatter, ek.copy_rows):
                 kern.module.load(dev, 1)
@@ -351,16 +354,17 @@ class TiledSimulation:
                                                                            cm.rows, M], device=dev, record_cmd=True))
             self._fill_targets = [em.fine for em in self.coupling.edge_maps] + [cm.target for cm in
                                                                                 self.coupling.copy_maps]
-        else:                                   # the gathers: one thread per target node, or on the CPU one loop
+            if not separable:                   # a patch's scatters all on its head (they meet at its corners)
+                self._scatter_owners = [em.fine for em in cp.edge_maps]
+        if not separable:                       # the gathers: one thread per target node, or on the CPU one loop
             for kern in ((hk.fill_rows, hk.scatter_rows) if cpu else (hk.fill, hk.scatter)):
                 kern.module.load(dev, 1 if dev.is_cpu else 256)
-        owners = self.coupling.gather_owners or {"fills": [g.target for g in self.coupling.fills],
-                                                 "scatters": [g.target for g in self.coupling.scatters]}
-        self._scatter_owners = []
-        if not separable:
-            self._fill_targets = []
-        for name, gathers, out in (() if separable else (("fills", self.coupling.fills, fills),
-                                                          ("scatters", self.coupling.scatters, scatters))):
+            if not rows_form:
+                self._fill_targets = []
+        g_fills, g_scatters, owners = (cp.rest if rows_form and cp.rest else
+                                       (cp.fills, cp.scatters, cp.gather_owners or
+                                        {"fills": [g.target for g in cp.fills], "scatters": [g.target for g in cp.scatters]}))
+        for name, gathers, out in (() if separable else (("fills", g_fills, fills), ("scatters", g_scatters, scatters))):
             for gth, owner in zip(gathers, owners[name]):
                 if len(gth.rows) == 0:
                     continue

@@ -134,4 +134,4 @@ def test_plan_of_a_patch_layout_counts_what_the_run_allocates():
     out = plan.format()
     assert ("fine tile patch (h = 0.001 m, order 4) in water+west+east (h = 0.003 m, order 4, ratio 3): coupled on "
             "its top, left, right sides; corners top-left, top-right (the tensor band)") in out
-    assert "gathers, one loop each" in out
+    assert "separable row loops along top and bottom edges; gathers, one loop each, for vertical edges" in out

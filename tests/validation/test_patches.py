@@ -128,8 +128,10 @@ def test_patch_energy_is_conserved(layout, hc, oc, r, of, sides, threads):
 @pytest.mark.parametrize("sides", ["rigid", "absorbing"])
 def test_the_patch_forms_and_workers_agree(sides):
     """A Ricker pulse across a patch on the bottom side (its bands crossing the bottom's layer when
-    absorbing), float64: the CPU row form (the gathers as one loop each), the cell form (one
-    thread per node) and two workers give the same traces, bit for bit."""
+    absorbing), float64: the CPU row form (the top edge's band by the stack's separable row
+    loops, the vertical edges and corners by gathers as one loop each) against the cell form
+    (every band node a gather, one thread per node) to round-off (measured 9e-15–1.2e-14 of the
+    peak), and two workers against one bit for bit."""
     hc = 3e-3
     lay, L = side_layout(hc, 4, 3, 4)
     sc = box(L=L, D=L, source=PointSource((0.3 * L, 0.2 * L), Ricker(40e3), "s"), duration=2e-4,
@@ -141,7 +143,8 @@ def test_the_patch_forms_and_workers_agree(sides):
         traces.append(ts.run(progress=False).receiver_pressure)
         ts.close()
     assert np.abs(traces[0]).max() > 0
-    assert np.array_equal(traces[0], traces[1]) and np.array_equal(traces[0], traces[2])
+    assert np.abs(traces[0] - traces[1]).max() <= 1e-12 * np.abs(traces[0]).max()
+    assert np.array_equal(traces[0], traces[2])
 
 
 def test_a_pulse_leaves_through_absorbing_sides_across_a_patch():
