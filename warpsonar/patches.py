@@ -26,10 +26,12 @@ rectangle with up to four coupled sides:
 
 A = Σ Gᵀ diag(w) G is symmetric positive semi-definite for any interpolation and any w ≥ 0,
 so the leapfrog with any W > 0 conserves the discrete energy exactly (tests/validation/
-test_patches.py: to round-off over 10⁴ steps). The maps are general gathers
-(kernels/halo.py, on both devices): a patch's band is summed from the coarse array and from
-the patch itself into a buffer, then written; the scatter adds the band's divergences back
-through the transpose, scaled by the mass ratio and the trapezoid weights of rigid sides.
+test_patches.py: to round-off over 10⁴ steps). The maps (kernels/halo.py): in the CUDA form
+general gathers — a patch's band is summed from the coarse array and from the patch itself into
+a buffer, then written; the scatter adds the band's divergences back through the transpose,
+scaled by the mass ratio and the trapezoid weights of rigid sides —; in the CPU form a top or
+bottom side's straight band is a stack edge's separable row map, the vertical sides and the
+corner blocks gathers (the vertical sides as separable column loops measured no faster).
 
 Not handled (a sentence names the tiles): more than two kinds of tile, a fine region that is
 not a rectangle (a concave corner: the L-corner design of the prototype has a residual

@@ -62,18 +62,20 @@ def random_start(ts, rng):
         st.set_fields(p0, p0)
 
 
-@pytest.mark.parametrize("hc, oc, r, of", [(3e-3, 4, 3, 4), (2e-3, 8, 2, 4)])
+@pytest.mark.parametrize("hc, oc, r, of", [(3e-3, 4, 3, 4), (2e-3, 8, 2, 4), (1e-3, 8, 1, 4)])
 def test_the_patch_step_is_the_prototypes_operator(hc, oc, r, of):
     """One step of the solver from pⁿ = pⁿ⁻¹ = x (random unknowns, p = 0 box, float64) on a patch
     corner gives W ü = −A x with the A that benchmarks/interface_prototype.py's Patch2D assembles
     as a sparse matrix from the same tables (its own lattice maps, face weights and corner
-    block): measured 1.5e-15–3.5e-15 of max |A x|. The node weights W are the prototype's
+    block; ratio 1: one spacing, two orders): measured 6.6e-16–2.6e-15 of max |A x|. The node
+    weights W are the prototype's
     −m₁ᶻ to 1e-13 away from the walls (next to a p = 0 wall the prototype's mirrored moment
     differs from the unbounded domain's by up to 5 %, where the solver keeps the uniform grid's
     W = 1)."""
     P = prototype()
-    L = D = 40 * hc
-    xf = zf = 20 * hc
+    n = 50 if r == 1 else 40                   # at ratio 1 the edge needs 21 coarse cells
+    L = D = n * hc
+    xf = zf = n // 2 * hc
     ts = TiledSimulation(box(L=L, D=D), corner_layout(hc, oc, r, of, L, D, xf, zf), check_interval=0)
     S = P.Patch2D(hc, r, oc, of, L, D, xf, zf)
     u = np.random.default_rng(1).standard_normal(S.n)
