@@ -65,11 +65,7 @@ def run_both(scene, layout):
         sim = TiledSimulation(scene, lay, threads=1)
         try:
             res = sim.run(progress=False)
-            if len(sim.tiles) == 1:
-                owners = (sim.tiles[0].name,) * len(scene.receivers)
-            else:
-                owner = {i: sim.tiles[k].name for k, idx in enumerate(sim._rec_index) for i in idx}
-                owners = tuple(owner[i] for i in range(len(scene.receivers)))
+            owners = sim.receiver_tiles()
         finally:
             sim.close()
         out[name] = (res, owners)

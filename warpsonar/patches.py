@@ -245,22 +245,7 @@ class _Builder:
             return self._cache[key]
         C, sg = self.C, 1.0
         if mirror:
-            for s, lo in (("left", True), ("right", False)):
-                kind = self.sides[0][s]
-                if kind == "interface":
-                    continue
-                if lo and I < 0:
-                    I, sg = -I, sg * self._sign(0, s)
-                elif not lo and I > C.nx:
-                    I, sg = 2 * C.nx - I, sg * self._sign(0, s)
-            for s, lo in (("top", True), ("bottom", False)):
-                kind = self.sides[0][s]
-                if kind == "interface":
-                    continue
-                if lo and J < 0:
-                    J, sg = -J, sg * self._sign(0, s)
-                elif not lo and J > C.nz:
-                    J, sg = 2 * C.nz - J, sg * self._sign(0, s)
+            I, J, sg = self._mirror(0, I, J, C.nx, C.nz, [s for s in SIDES if self.sides[0][s] != "interface"])
         out = None
         for p in self.patches:
             if p.I[0] <= I <= p.I[1] and p.J[0] <= J <= p.J[1]:
@@ -279,6 +264,20 @@ class _Builder:
         self._cache[key] = out
         return out
 
+    def _mirror(self, k, i, j, nx, nz, sides):
+        """(i, j, sign): position (i, j) beyond array k's ``sides`` (its nodes 0..nx, 0..nz)
+        folded back into it, as the p ghosts are (odd at a p = 0 side, even at a rigid one)."""
+        sg = 1.0
+        if "left" in sides and i < 0:
+            i, sg = -i, sg * self._sign(k, "left")
+        elif "right" in sides and i > nx:
+            i, sg = 2 * nx - i, sg * self._sign(k, "right")
+        if "top" in sides and j < 0:
+            j, sg = -j, sg * self._sign(k, "top")
+        elif "bottom" in sides and j > nz:
+            j, sg = 2 * nz - j, sg * self._sign(k, "bottom")
+        return i, j, sg
+
     def _held(self, k, i, j, nx, nz):
         s = self.sides[k]
         return ((i == 0 and MIRROR_SIGN[s["left"]] < 0) or (i == nx and MIRROR_SIGN[s["right"]] < 0)
@@ -291,17 +290,7 @@ class _Builder:
             return self._cache[key]
         f, sg, k = p.own, 1.0, p.index
         if mirror:
-            for s in SIDES:
-                if s in p.coupled:
-                    continue
-                if s == "left" and i < 0:
-                    i, sg = -i, sg * self._sign(k, s)
-                elif s == "right" and i > f.nx:
-                    i, sg = 2 * f.nx - i, sg * self._sign(k, s)
-                elif s == "top" and j < 0:
-                    j, sg = -j, sg * self._sign(k, s)
-                elif s == "bottom" and j > f.nz:
-                    j, sg = 2 * f.nz - j, sg * self._sign(k, s)
+            i, j, sg = self._mirror(k, i, j, f.nx, f.nz, [s for s in SIDES if s not in p.coupled])
         if 0 <= i <= f.nx and 0 <= j <= f.nz:
             held = mirror and self._held(k, i + p.ext.get("left", 0), j + p.ext.get("top", 0), p.tile.nx, p.tile.nz)
             out = {} if held else {(k, j + p.ext.get("top", 0), i + p.ext.get("left", 0)): 1.0}

@@ -437,6 +437,13 @@ class TiledSimulation:
             st.parity ^= flip
         self.parity ^= flip
 
+    def receiver_tiles(self) -> tuple[str, ...]:
+        """The name of the array that holds each receiver of the scene, in the scene's order."""
+        if self._single is not None:
+            return (self.tiles[0].name,) * len(self.scene.receivers)
+        owner = {i: self.tiles[k].name for k, idx in enumerate(self._rec_index) for i in idx}
+        return tuple(owner[i] for i in range(len(self.scene.receivers)))
+
     def max_abs(self) -> float:
         """max |p| over every tile's own nodes (the bands hold divergences, not pressure)."""
         out = 0.0

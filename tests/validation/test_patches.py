@@ -221,7 +221,7 @@ def test_a_receiver_in_a_patch_is_the_patchs_and_the_composite_shows_every_tile(
                                                         Receiver((0.1 * L, 0.8 * L), "out"))),
                              output=OutputSpec("unused.h5", snapshot_interval=1e-5), time=TimeSpec(2e-5))
     ts = TiledSimulation(sc, lay, check_interval=0)
-    assert ts._rec_index == [[1], [0]]           # the coarse array holds 'out', the patch 'in'
+    assert ts.receiver_tiles() == ("patch", "top+left+right")   # 'in' in the patch, 'out' in the coarse array
     cp = ts.coupling
     mosaic = Mosaic(ts.tiles, cp.own_rows, sc.domain, cp.own_masks)
     rng = np.random.default_rng(0)
