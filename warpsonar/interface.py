@@ -412,7 +412,7 @@ class StackCoupling:
     separable: bool = True        # False: no edge_maps; the gathers serve the CPU too (warpsonar/patches.py)
     patches: tuple = ()           # the fine rectangles of a patch layout (patches.Patch)
     gather_owners: dict = None    # {"fills": [...], "scatters": [...]}: the tile each gather works for
-    rest: tuple = ()              # (fills, scatters, owners): the gathers the edge_maps leave (a patch layout's CPU form)
+    rest: tuple = ()              # (fills, scatters, owners): the gathers edge_maps leave (a patch layout, CPU)
 
     def owned(self, k: int) -> np.ndarray:
         """[nz1, nx1] bool: the nodes tile k owns (its band and dead nodes excluded)."""

@@ -35,8 +35,8 @@ corner blocks gathers (the vertical sides as separable column loops measured no 
 
 Not handled (a sentence names the tiles): more than two kinds of tile, a fine region that is
 not a rectangle (a concave corner: the L-corner design of the prototype has a residual
-conservation defect), a patch side partly on the scene's boundary, and patches whose maps
-would meet.
+conservation defect), a patch side not against the coarse tiles over its whole length, and
+patches whose maps would meet.
 """
 
 from __future__ import annotations
@@ -538,9 +538,6 @@ class _Builder:
         own = np.zeros((p.tile.nz + 1, p.tile.nx + 1), dtype=bool)
         own[e.get("top", 0):e.get("top", 0) + p.own.nz + 1, e.get("left", 0):e.get("left", 0) + p.own.nx + 1] = True
         return ~own
-
-    def _z(self, key):
-        return self._zn[key[0]][key[1]]
 
     def _value(self, k, row, col, mirror=False):
         """Array k's node (row, col) (unpadded, possibly beyond its nodes) as unknowns."""

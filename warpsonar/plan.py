@@ -356,9 +356,10 @@ def _patch_note(cp, p) -> str:
     sides = ", ".join(p.coupled)
     cs = corners(p)
     corner = f"; corners {', '.join(cs)} (the tensor band)" if cs else ""
+    plural = "s" if len(p.coupled) > 1 else ""
     return (f"fine tile {p.own.name} (h = {f.dx:.4g} m, order {f.order}) in {c.name} (h = {c.dx:.4g} m, order "
-            f"{c.order}, ratio {int(round(c.dx / f.dx))}): coupled on its {sides} side{'s' if len(p.coupled) > 1 else ''}"
-            f"{corner}, a band of {max(p.ext.values())} fine cells")
+            f"{c.order}, ratio {int(round(c.dx / f.dx))}): coupled on its {sides} side{plural}{corner}, a band of "
+            f"{max(p.ext.values())} fine cells")
 
 
 def _calibrate_layout(scene, tiles, dt: float, device: str, cells: int, columns: int = 96,
@@ -378,8 +379,9 @@ def _calibrate_layout(scene, tiles, dt: float, device: str, cells: int, columns:
     width = min(columns, int(round((x1 - x0) / coarse))) * coarse
     if whole:
         width, steps = x1 - x0, 50
-    mini = tiles if whole else tuple(dataclasses.replace(t, x=(t.x[0], t.x[0] + (t.pml[2] + round(width / t.dx) + t.pml[3]) * t.dx),
-                                     nx=t.pml[2] + round(width / t.dx) + t.pml[3]) for t in tiles)
+    cols = lambda t: t.pml[2] + round(width / t.dx) + t.pml[3]
+    mini = tiles if whole else tuple(dataclasses.replace(t, x=(t.x[0], t.x[0] + cols(t) * t.dx), nx=cols(t))
+                                     for t in tiles)
     z0, z1 = scene.domain.z
     centre = (x0 + 0.5 * width, 0.5 * (z0 + z1))
     small = dataclasses.replace(scene, domain=Domain((x0, x0 + width), (z0, z1)), objects=(),

@@ -287,7 +287,8 @@ class TiledSimulation:
                               layers=layer_profiles(sc, t, self.dt, self.c_max),
                               medium=m, face_layers=layer_profiles(sc, t, self.dt, self.c_max, "faces"))
             kt = stp.kt.numpy()
-            kt[np.broadcast_to(per_node(cp.factors[k].band), kt.shape)] = 1.0   # the update leaves the band's divergence there
+            band = np.broadcast_to(per_node(cp.factors[k].band), kt.shape)
+            kt[band] = 1.0                       # the update leaves the band's divergence there
             stp.kt.assign(kt)
             self.steppers.append(stp)
         self._rec_index = [[i for i, _ in r] for r in rec]
@@ -361,10 +362,11 @@ class TiledSimulation:
                 kern.module.load(dev, 1 if dev.is_cpu else 256)
             if not rows_form:
                 self._fill_targets = []
+        targets = {"fills": [g.target for g in cp.fills], "scatters": [g.target for g in cp.scatters]}
         g_fills, g_scatters, owners = (cp.rest if rows_form and cp.rest else
-                                       (cp.fills, cp.scatters, cp.gather_owners or
-                                        {"fills": [g.target for g in cp.fills], "scatters": [g.target for g in cp.scatters]}))
-        for name, gathers, out in (() if separable else (("fills", g_fills, fills), ("scatters", g_scatters, scatters))):
+                                       (cp.fills, cp.scatters, cp.gather_owners or targets))
+        todo = () if separable else (("fills", g_fills, fills), ("scatters", g_scatters, scatters))
+        for name, gathers, out in todo:
             for gth, owner in zip(gathers, owners[name]):
                 if len(gth.rows) == 0:
                     continue

@@ -120,7 +120,8 @@ def test_plan_of_a_patch_layout_counts_what_the_run_allocates():
                       grid="dx = 1e-3", duration=2e-5)
     scene = parse_scene(text)
     t = lambda n, x, z, dx, o: f"[[tile]]\nname = '{n}'\nx = {list(x)}\nz = {list(z)}\ndx = {dx}\norder = {o}\n"
-    layout = parse_layout(t("water", (0.0, 0.108), (0.0, 0.054), 3e-3, 4) + t("west", (0.0, 0.039), (0.054, 0.108), 3e-3, 4)
+    layout = parse_layout(t("water", (0.0, 0.108), (0.0, 0.054), 3e-3, 4)
+                          + t("west", (0.0, 0.039), (0.054, 0.108), 3e-3, 4)
                           + t("patch", (0.039, 0.069), (0.054, 0.108), 1e-3, 4)
                           + t("east", (0.069, 0.108), (0.054, 0.108), 3e-3, 4))
     plan = plan_layout(scene, layout, calibrate=False)

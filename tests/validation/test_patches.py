@@ -20,7 +20,8 @@ from test_tiles import box, prototype
 
 
 def tile(name, x, z, dx, order):
-    return f"[[tile]]\nname = '{name}'\nx = [{x[0]!r}, {x[1]!r}]\nz = [{z[0]!r}, {z[1]!r}]\ndx = {dx!r}\norder = {order}\n"
+    return (f"[[tile]]\nname = '{name}'\nx = [{x[0]!r}, {x[1]!r}]\nz = [{z[0]!r}, {z[1]!r}]\ndx = {dx!r}\n"
+            f"order = {order}\n")
 
 
 def corner_layout(hc, oc, r, of, L, D, xf, zf):
@@ -243,7 +244,8 @@ def test_layouts_a_patch_cannot_couple_are_refused_by_name():
                          + tile("q", (0.108, 0.162), (0.054, 0.162), 1e-3, 2))
     with pytest.raises(SceneError, match="tiles of 3 spacings and orders meet side by side .*two kinds of tile only"):
         TiledSimulation(box(L=0.162, D=0.162), three)
-    near = parse_layout(tile("coarse", (0.0, 0.048), (0.0, 0.06), hc, 4) + tile("fine", (0.0, 0.024), (0.06, 0.096), 1e-3, 4)
+    near = parse_layout(tile("coarse", (0.0, 0.048), (0.0, 0.06), hc, 4)
+                        + tile("fine", (0.0, 0.024), (0.06, 0.096), 1e-3, 4)
                         + tile("side", (0.024, 0.048), (0.06, 0.096), hc, 4))
     with pytest.raises(SceneError, match="tile 'fine' leaves 8 coarse cells beyond its right side: its edge needs at "
                                          "least 13"):
