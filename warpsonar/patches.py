@@ -195,7 +195,7 @@ def patch_coupling(tiles, boundary, nb: int = 4, q: int = 5, qt: int = 5) -> Sta
                     nz=f.nz + ext.get("top", 0) + ext.get("bottom", 0), order=Of, name=f.name, pml=f.pml)
         patches.append(Patch(len(patches) + 1, tile, f, I, J, tuple(coupled), ext))
     # the coarse tiles around each patch: its blend must end inside them, and no two patches' maps meet
-    reach = need_c + nc.jmax
+    reach = need_c         # each patch's blend, weights and maps end within this many coarse cells of it
     for a in patches:
         for s in a.coupled:
             room = {"left": a.I[0], "right": C.nx - a.I[1], "top": a.J[0], "bottom": C.nz - a.J[1]}[s]
@@ -209,7 +209,7 @@ def patch_coupling(tiles, boundary, nb: int = 4, q: int = 5, qt: int = 5) -> Sta
             gap_z = max(b.J[0] - a.J[1], a.J[0] - b.J[1])
             if max(gap_x, gap_z) < 2 * reach:
                 raise ValueError(f"tiles '{a.own.name}' and '{b.own.name}' are {max(gap_x, gap_z)} coarse cells "
-                                 f"apart: their interfaces' maps would meet; keep them at least {2 * reach} cells "
+                                 f"apart: their interfaces' blends would meet; keep them at least {2 * reach} cells "
                                  f"({2 * reach * H:.4g} m) apart or join them")
     return _Builder(C, patches, boundary, nc, r, qt, (x0, x1, z0, z1), tol).coupling()
 

@@ -410,3 +410,32 @@ def test_auto_layout_refuses_bad_settings():
         auto_layout(ref, water_ppw=2, fine_ppw=20)
     with pytest.raises(SceneError, match="water_order = 5 is not a valid stencil order"):
         auto_layout(ref, water_order=5)
+
+
+def test_auto_layout_puts_fine_patches_around_objects_in_the_water():
+    """An object above the seabed's band gets a fine patch (its bounds grown by the band's reach,
+    snapped to coarse nodes) inside the coarse water, and the layout couples; objects that close
+    to each other share one patch; an object near the band makes the band grow upward instead
+    (a patch rising from the band would need a concave corner)."""
+    from warpsonar.scene import Circle, load_scene
+    from warpsonar.tiling import join_side_by_side
+
+    base = load_scene(ROOT / "examples" / "scenes" / "seabed_target.toml")      # a cylinder on the seabed
+    lam = base.min_sound_speed() / base.max_frequency()
+    on_bed = auto_layout(base)
+    assert on_bed.names == ("water", "band")
+    assert on_bed.tile("band").z[0] <= 0.23 - lam                   # grown up to hold the cylinder's reach
+    mine = Circle((0.3, 0.12), 0.012, "rigid", "mine")
+    sc = dataclasses.replace(base, objects=(mine,))
+    layout = auto_layout(sc)
+    assert "band" in layout.names and "patch0" in layout.names and "around 'mine'" in layout.text
+    p = layout.tile("patch0")
+    assert p.x[0] <= 0.288 - lam and p.x[1] >= 0.312 + lam and p.z[0] <= 0.108 - lam and p.z[1] >= 0.132 + lam
+    assert p.dx == layout.tile("band").dx and p.order == layout.tile("band").order
+    tiles, _ = join_side_by_side(resolve_layout(layout, sc))
+    cp = couple(sc, tiles)
+    assert [q.own.name for q in cp.patches] == ["band", "patch0"]
+    pair = dataclasses.replace(base, objects=(mine, Circle((0.36, 0.1), 0.01, "rigid", "buoy")))
+    assert "around 'mine' and 'buoy'" in auto_layout(pair).text
+    alone = dataclasses.replace(sc, seabed=None)                    # no seabed: coarse water and the patch
+    assert set(auto_layout(alone).names) == {"water0", "water1", "patch0", "water2", "water3"}
