@@ -161,6 +161,18 @@ class NormalClosure:
         r, 2r, …; 0 for the one-sided band)."""
         return max(0, -self.jmin)
 
+    @property
+    def normal(self) -> np.ndarray:
+        """ν as a [band rows, jmax + 1 + below] matrix: column J for the lattice rows J = 0..jmax,
+        then jmax − J for the fine rows J = −1, −2, ... (the separable maps' buffer rows)."""
+        jmax = self.jmax
+        nu = np.zeros((len(self.band), jmax + 1 + self.below))
+        for b, row in enumerate(self.band):
+            for J, wJ in row:
+                if abs(wJ) > 1e-15:
+                    nu[b, J if J >= 0 else jmax - J] += wJ
+        return nu
+
 
 class Line:
     """The 1-D coupled problem used for the design: coarse nodes z = −J H (J = 1..Nc), fine
@@ -409,7 +421,7 @@ class StackCoupling:
     copy_maps: tuple = ()         # the copy edges' row copies (the CPU form; their gathers are in fills)
     own_masks: tuple = ()         # per tile, [nz1, nx1] bool of the nodes it owns (a patch layout; else own_rows)
     side_kinds: tuple = ()        # per tile, {side: kind} (a patch layout; a stack's are tiled.tile_sides)
-    separable: bool = True        # False: no edge_maps; the gathers serve the CPU too (warpsonar/patches.py)
+    separable: bool = True        # False: the CPU form needs gathers beside edge_maps (``rest``; warpsonar/patches.py)
     patches: tuple = ()           # the fine rectangles of a patch layout (patches.Patch)
     gather_owners: dict = None    # {"fills": [...], "scatters": [...]}: the tile each gather works for
     rest: tuple = ()              # (fills, scatters, owners): the gathers edge_maps leave (a patch layout, CPU)
@@ -467,6 +479,32 @@ class EdgeMap:
     normal: np.ndarray            # [band rows, jmax + 1 + below] ν (columns: J = 0..jmax, then J = −1, −2, ...)
     band_rows: np.ndarray         # padded fine rows of the band
     fine_mask: np.ndarray         # [nx_f + 1] 0 on a p = 0 side's column
+
+
+def separable_map(fine: int, coarse: int, r_buffer: int, s_buffer: int, coarse_rows, coarse_signs, fine_rows,
+                  along: list, mask, nu, band_rows, mass: float, wf, wc, coarse_halo: int) -> EdgeMap:
+    """One edge's :class:`EdgeMap` from its pieces: ``along`` per fine column (along the edge) the
+    {coarse column (unpadded): weight} of a lattice row's value there; the restriction is its
+    transpose scaled by the mass ratio and the trapezoid weights of the columns, w_f[i] / w_c[I]
+    — the fill's adjoint in the energy's inner product (on a rigid side the trapezoid gives the
+    side's column ½, discrete_energy; 2 where a fine column next to the side reaches it). The
+    band rows (padded) are sorted ascending with their rows of ``nu``: the gathers' summation
+    order."""
+    PT = [dict() for _ in range(len(wc))]
+    for i, taps in enumerate(along):
+        for I, w in taps.items():
+            PT[I][i] = PT[I].get(i, 0.0) + w * mass * wf[i] / wc[I]
+    ptr = lambda rows: np.concatenate([[0], np.cumsum([len(t) for t in rows])]).astype(np.int32)
+    idx = lambda rows, off: np.array([k + off for t in rows for k in sorted(t)], dtype=np.int32)
+    val = lambda rows: np.array([t[k] for t in rows for k in sorted(t)], dtype=float)
+    band_rows = np.asarray(band_rows)
+    order = np.argsort(band_rows)
+    return EdgeMap(fine=fine, coarse=coarse, r_buffer=r_buffer, s_buffer=s_buffer,
+                   coarse_rows=np.array(coarse_rows, dtype=np.int32), coarse_signs=np.array(coarse_signs, dtype=float),
+                   fine_rows=np.array(fine_rows, dtype=np.int32), along_ptr=ptr(along),
+                   along_cols=idx(along, coarse_halo), along_weights=val(along), restrict_ptr=ptr(PT),
+                   restrict_cols=idx(PT, 0), restrict_weights=val(PT), normal=np.asarray(nu)[order],
+                   band_rows=band_rows[order].astype(np.int32), fine_mask=np.asarray(mask, dtype=float))
 
 
 def map_bytes(coupling: StackCoupling, itemsize: int, separable: bool) -> int:
@@ -728,7 +766,6 @@ def stack_coupling(tiles, side_kinds, nb: int = 4, q: int = 5, qt: int = 5,
         # along the edge and R[J ≤ 0, i] = the fine rows it reads, then band[b, i] = Σ_J ν_bJ R[J, i]; the
         # scatter: the transposes in reverse order): 6 + 6 taps per band node instead of 36
         jmax, below = nc.jmax, nc.below
-        kJ = lambda J: J if J >= 0 else jmax - J                  # buffer row of lattice row J
         fine_rows = [(ef + m * r if top_edge else ef - m * r) + Mf for m in range(below + 1)]
         rbuf, sbuf = n_tiles + len(buffers), n_tiles + len(buffers) + 1
         buffers.append((jmax + 1 + below, f.nx + 1))
@@ -741,30 +778,11 @@ def stack_coupling(tiles, side_kinds, nb: int = 4, q: int = 5, qt: int = 5,
             csign.append(sr)
         P = [along(i) for i in range(f.nx + 1)]
         mask = np.array([0.0 if held(i, f.nx) else 1.0 for i in range(f.nx + 1)])
-        nu = np.zeros((len(nc.band), jmax + 1 + below))
-        for b, row in enumerate(nc.band):
-            for J, wJ in row:
-                if abs(wJ) > 1e-15:
-                    nu[b, kJ(J)] += wJ
+        nu = nc.normal
         brow = np.array([(ef - b if top_edge else ef + b) + Mf for b in range(1, len(nc.band) + 1)])
-        order = np.argsort(brow)                 # ascending rows: the gathers' summation order
-        # the scatter is the fill's adjoint in the energy's inner product: on a rigid side the
-        # trapezoid gives the side's column ½ (discrete_energy), so the transpose carries the
-        # column weights, w_f[i] / w_c[I] (2 where a fine column next to the side reaches it)
         wf, wc = trapezoid_weights(f.nx + 1, left, right), trapezoid_weights(nxc + 1, left, right)
-        PT = [dict() for _ in range(nxc + 1)]
-        for i, taps in enumerate(P):
-            for I, w in taps.items():
-                PT[I][i] = PT[I].get(i, 0.0) + w * mass * wf[i] / wc[I]
-        ptr = lambda rows: np.concatenate([[0], np.cumsum([len(t) for t in rows])]).astype(np.int32)
-        idx = lambda rows, off: np.array([k + off for t in rows for k in sorted(t)], dtype=np.int32)
-        val = lambda rows: np.array([t[k] for t in rows for k in sorted(t)], dtype=float)
-        edge_maps.append(EdgeMap(fine=e.fine, coarse=e.coarse, r_buffer=rbuf, s_buffer=sbuf,
-                                 coarse_rows=np.array(crow, dtype=np.int32), coarse_signs=np.array(csign),
-                                 fine_rows=np.array(fine_rows, dtype=np.int32), along_ptr=ptr(P),
-                                 along_cols=idx(P, Mc), along_weights=val(P),
-                                 restrict_ptr=ptr(PT), restrict_cols=idx(PT, 0), restrict_weights=val(PT),
-                                 normal=nu[order], band_rows=brow[order].astype(np.int32), fine_mask=mask))
+        edge_maps.append(separable_map(e.fine, e.coarse, rbuf, sbuf, crow, csign, fine_rows, P, mask, nu, brow,
+                                       mass, wf, wc, Mc))
 
         # the same maps as general gathers (the CUDA form: one thread per target)
         a_c, a_f, bmap, bt, at_c, at_f = {}, {}, {}, {}, {}, {}

@@ -50,7 +50,7 @@ import scipy.sparse as sp
 from .interface import StackCoupling, TileFactors, _csr, closure, edge_cells, lagrange, lattice_stencil
 from .interpolation import MIRROR_SIGN, trapezoid_weights
 from .stencils import staggered_coefficients
-from .tiling import Tile
+from .tiling import Tile, join_runs
 
 SIDES = ("top", "bottom", "left", "right")
 #: Outward direction of each side: (axis: 0 = x, 1 = z; sign of the index beyond it).
@@ -107,22 +107,6 @@ def _close(a, b, tol):
     return abs(a - b) <= tol
 
 
-def join_rectangles(tiles, tol: float) -> list[Tile]:
-    """Tiles of one kind whose union is a rectangle, joined into one (stacked in z after
-    :func:`~warpsonar.tiling.join_side_by_side` joined them in x)."""
-    tiles = sorted(tiles, key=lambda t: (t.x[0], t.z[0]))
-    out: list[Tile] = []
-    for t in tiles:
-        for k, o in enumerate(out):
-            if _close(o.x[0], t.x[0], tol) and _close(o.x[1], t.x[1], tol) and _close(o.z[1], t.z[0], tol):
-                out[k] = Tile(x=o.x, z=(o.z[0], t.z[1]), nx=o.nx, nz=o.nz + t.nz, order=o.order,
-                              name=f"{o.name}+{t.name}", pml=(o.pml[0], t.pml[1], o.pml[2], o.pml[3]))
-                break
-        else:
-            out.append(t)
-    return out
-
-
 def patch_coupling(tiles, boundary, nb: int = 4, q: int = 5, qt: int = 5) -> StackCoupling:
     """Couple ``tiles`` of two kinds (tiles of one kind side by side already joined): the coarse
     ones as one array over their bounding box, each fine rectangle on its coupled sides.
@@ -156,7 +140,7 @@ def patch_coupling(tiles, boundary, nb: int = 4, q: int = 5, qt: int = 5) -> Sta
     nc = closure(r, Oc, Of, nb, q)
     nbr = len(nc.band)
     need_c, need_f = edge_cells(r, Oc, Of, nb, q)
-    rects = join_rectangles(fine_t, tol)
+    rects = sorted(join_runs(fine_t, "z")[0], key=lambda t: (t.x[0], t.z[0]))   # stacked ones joined too
     for a in rects:
         for b in rects:
             if a is not b and a.x[0] <= b.x[1] + tol and b.x[0] <= a.x[1] + tol and a.z[0] <= b.z[1] + tol \
@@ -294,7 +278,7 @@ class _Builder:
         if 0 <= i <= f.nx and 0 <= j <= f.nz:
             held = mirror and self._held(k, i + p.ext.get("left", 0), j + p.ext.get("top", 0), p.tile.nx, p.tile.nz)
             out = {} if held else {(k, j + p.ext.get("top", 0), i + p.ext.get("left", 0)): 1.0}
-        elif not mirror and not self._beyond_coupled(p, i, j):
+        elif not mirror and not self._beyond(p, i, j):
             out = {("virtual", k, j, i): 1.0}
         else:
             out = self.band(p, i, j, mirror)
@@ -303,10 +287,6 @@ class _Builder:
         self._cache[key] = out
         return out
 
-    def _beyond_coupled(self, p, i, j):
-        f = p.own
-        return ((i < 0 and "left" in p.coupled) or (i > f.nx and "right" in p.coupled)
-                or (j < 0 and "top" in p.coupled) or (j > f.nz and "bottom" in p.coupled))
 
     def _nu(self, d):
         """Across-side Lagrange at d (coarse units outward) on lattice offsets ≥ −below."""
@@ -321,12 +301,17 @@ class _Builder:
         return {"top": (T, p.J[0] - J), "bottom": (T, p.J[1] + J), "left": (p.I[0] - J, T),
                 "right": (p.I[1] + J, T)}[s]
 
+    def _beyond(self, p, i, j):
+        """The coupled sides of patch ``p`` beyond which position (i, j) lies (left or right
+        first): one in a straight band, two in a corner block."""
+        f = p.own
+        return [s for s, d in (("left", -i), ("right", i - f.nx), ("top", -j), ("bottom", j - f.nz))
+                if s in p.coupled and d > 0]
+
     def _straight_side(self, p, i, j):
         """The coupled side beyond which band position (i, j) of patch ``p`` lies, or None in a
         corner block (beyond two)."""
-        f = p.own
-        beyond = [s for s, d in (("left", -i), ("right", i - f.nx), ("top", -j), ("bottom", j - f.nz))
-                  if s in p.coupled and d > 0]
+        beyond = self._beyond(p, i, j)
         return beyond[0] if len(beyond) == 1 else None
 
     def band_terms(self, p, i, j, mirror=True):
@@ -335,18 +320,17 @@ class _Builder:
         ("value", {unknown: coefficient}, w) for the patch's own rows and the corner block."""
         f, r = p.own, self.r
         dist = {"left": -i / r, "right": (i - f.nx) / r, "top": -j / r, "bottom": (j - f.nz) / r}
-        xs = [s for s in ("left", "right") if s in p.coupled and dist[s] > 0]
-        zs = [s for s in ("top", "bottom") if s in p.coupled and dist[s] > 0]
+        beyond = self._beyond(p, i, j)
         terms = []
-        if xs and zs:                                   # the corner block: the tensor of the two
-            sx, sz = xs[0], zs[0]
+        if len(beyond) == 2:                            # the corner block: the tensor of the two
+            sx, sz = beyond
             for a, wa in self._nu(dist[sx]):
                 for b, wb in self._nu(dist[sz]):
                     I = p.I[0] - a if sx == "left" else p.I[1] + a
                     J = p.J[0] - b if sz == "top" else p.J[1] + b
                     terms.append(("value", self.coarse(I, J, mirror), wa * wb))
             return terms
-        s = self._straight_side(p, i, j)
+        s = beyond[0]
         t = j if _OUT[s][0] == 0 else i                    # the tangential index
         for J, wJ in self._nu(dist[s]):
             if J <= 0:                                      # the patch's own rows at multiples of H
@@ -379,64 +363,52 @@ class _Builder:
         return {kk: v for kk, v in out.items() if abs(v) > 1e-15}
 
     # ---------------------------------------------------------------- weights
-    def fine_factors(self, p, pad=0):
-        """(x-face, z-face) factors of a patch's extended array: the product over its coupled sides
-        (``pad`` rows and columns beyond the array on every side too: the unbounded domain's)."""
+    @staticmethod
+    def _across(x_faces, z_faces, axis, face, node):
+        """Multiply a side's factors in: ``face`` on the faces normal to it and ``node`` on the
+        lines of faces along it (1-D, over the index along the side's normal ``axis``)."""
+        if axis == 0:
+            x_faces *= face[None, :]
+            z_faces *= node[None, :]
+        else:
+            z_faces *= face[:, None]
+            x_faces *= node[:, None]
+
+    def fine_factors(self, p, pad):
+        """(x-face, z-face) factors of a patch's extended array: the product over its coupled sides,
+        with ``pad`` rows and columns beyond the array on every side (the unbounded domain's)."""
         nc, t = self.nc, p.tile
-        i_n = np.arange(-pad, t.nx + 1 + pad) - p.ext.get("left", 0)          # own-index of each column
-        j_n = np.arange(-pad, t.nz + 1 + pad) - p.ext.get("top", 0)
-        fx = np.ones((len(j_n), len(i_n) - 1))
-        fz = np.ones((len(j_n) - 1, len(i_n)))
+        own_index = (np.arange(-pad, t.nx + 1 + pad) - p.ext.get("left", 0),     # of each column, row
+                     np.arange(-pad, t.nz + 1 + pad) - p.ext.get("top", 0))
+        fx = np.ones((len(own_index[1]), len(own_index[0]) - 1))
+        fz = np.ones((len(own_index[1]) - 1, len(own_index[0])))
         line = {"top": 0, "bottom": p.own.nz, "left": 0, "right": p.own.nx}
         for s in p.coupled:
             axis, sg = _OUT[s]
-            L = line[s]
-            # faces normal to the side: half-index distance beyond it
-            if axis == 0:
-                i2 = 2 * i_n[:-1] + 1
-                dn = sg * (i2 - 2 * L)
-                a = np.where(dn > 0, _tab(nc.thF, (dn - 1) // 2, 0.0), 1.0)
-                fx *= a[None, :]
-                dt = sg * (i_n - L)
-                b = np.where(dt > 0, _tab(nc.tauB, dt - 1, 0.0), _tab(nc.tauF, -dt, 1.0))
-                fz *= b[None, :]
-            else:
-                j2 = 2 * j_n[:-1] + 1
-                dn = sg * (j2 - 2 * L)
-                a = np.where(dn > 0, _tab(nc.thF, (dn - 1) // 2, 0.0), 1.0)
-                fz *= a[:, None]
-                dt = sg * (j_n - L)
-                b = np.where(dt > 0, _tab(nc.tauB, dt - 1, 0.0), _tab(nc.tauF, -dt, 1.0))
-                fx *= b[:, None]
+            idx = own_index[axis]
+            dn = sg * (2 * idx[:-1] + 1 - 2 * line[s])            # faces normal to it: half cells beyond
+            dt = sg * (idx - line[s])                             # lines along it: cells beyond
+            self._across(fx, fz, axis, np.where(dn > 0, _tab(nc.thF, (dn - 1) // 2, 0.0), 1.0),
+                         np.where(dt > 0, _tab(nc.tauB, dt - 1, 0.0), _tab(nc.tauF, -dt, 1.0)))
         return fx, fz
 
-    def coarse_factors(self, pad=0):
-        """(x-face, z-face) factors of the coarse array: 1 − Π_patches (1 − Π_sides (1 − c_s))."""
+    def coarse_factors(self, pad):
+        """(x-face, z-face) factors of the coarse array: 1 − Π_patches (1 − Π_sides (1 − c_s)), with
+        ``pad`` rows and columns beyond the array on every side."""
         nc, C = self.nc, self.C
-        I_n, J_n = np.arange(-pad, C.nx + 1 + pad), np.arange(-pad, C.nz + 1 + pad)
-        px = np.ones((len(J_n), len(I_n) - 1))
-        pz = np.ones((len(J_n) - 1, len(I_n)))
+        index = (np.arange(-pad, C.nx + 1 + pad), np.arange(-pad, C.nz + 1 + pad))
+        px = np.ones((len(index[1]), len(index[0]) - 1))
+        pz = np.ones((len(index[1]) - 1, len(index[0])))
         for p in self.patches:
-            ax = np.ones_like(px)
-            az = np.ones_like(pz)
+            ax, az = np.ones_like(px), np.ones_like(pz)          # the patch's absence Π (1 − c_s)
             line = {"top": p.J[0], "bottom": p.J[1], "left": p.I[0], "right": p.I[1]}
             for s in p.coupled:
                 axis, sg = _OUT[s]
-                L = line[s]
-                if axis == 0:
-                    dn = sg * (2 * I_n[:-1] + 1 - 2 * L)
-                    cx = np.where(dn > 0, _tab(nc.thC, (dn - 1) // 2, 1.0), 0.0)
-                    D = sg * (I_n - L)
-                    cz = np.where(D >= 1, _tab(nc.tauC, D - 1, 1.0), 0.0)
-                    ax *= 1.0 - cx[None, :]
-                    az *= 1.0 - cz[None, :]
-                else:
-                    dn = sg * (2 * J_n[:-1] + 1 - 2 * L)
-                    cz = np.where(dn > 0, _tab(nc.thC, (dn - 1) // 2, 1.0), 0.0)
-                    D = sg * (J_n - L)
-                    cx = np.where(D >= 1, _tab(nc.tauC, D - 1, 1.0), 0.0)
-                    az *= 1.0 - cz[:, None]
-                    ax *= 1.0 - cx[:, None]
+                idx = index[axis]
+                dn = sg * (2 * idx[:-1] + 1 - 2 * line[s])
+                D = sg * (idx - line[s])
+                self._across(ax, az, axis, 1.0 - np.where(dn > 0, _tab(nc.thC, (dn - 1) // 2, 1.0), 0.0),
+                             1.0 - np.where(D >= 1, _tab(nc.tauC, D - 1, 1.0), 0.0))
             px *= 1.0 - ax
             pz *= 1.0 - az
         return px, pz
@@ -471,38 +443,39 @@ class _Builder:
                     near |= (cols <= reach)[None, :]
                 else:
                     near |= (cols >= p.own.nx - reach)[None, :]
-        self._near[k] = (near | (fz == 0), pad)
+        self._near[k] = near | (fz == 0)
         jj, ii = np.nonzero(near & (fz != 0))
         keep = (ii >= pad) & (ii <= t.nx + pad)                    # faces in the array's columns
         jj, ii = jj[keep], ii[keep]
         return jj - pad, ii - pad, fz[jj, ii]
 
-    def _complete(self, k, row, col):
-        """Whether every z-face that can reach node (row, col) of array k was assembled."""
-        (near, pad), M = self._near[k], self.arrays[k].order // 2
-        return bool(near[row - M + pad:row + M + pad, col + pad].all())
+    def _complete(self, k):
+        """[nz1, nx1] bool of array k: every z-face that can reach the node (its 2M faces in its
+        column, the padding M being the stencil's reach) was assembled."""
+        M = self.arrays[k].order // 2
+        near = self._near[k]
+        return np.lib.stride_tricks.sliding_window_view(near, 2 * M, axis=0).all(axis=-1)[:, M:near.shape[1] - M]
 
     def node_weights(self, faces, pads):
-        """−m₁ᶻ = −Σ_f w_f G_fk (z_f − z_k) of every node k near a patch, over the z-faces near the
-        patches (as in an unbounded domain: no mirrors at the scene's sides), as {(array, row,
-        col): m₁}: G = D V with D the faces' differences of each array's nodes and V its nodes'
-        values in the unknowns (own nodes themselves, band nodes their interpolation)."""
+        """m₁ᶻ = Σ_f w_f G_fk (z_f − z_k) of every node k, per array [nz1, nx1], over the z-faces near
+        the patches (as in an unbounded domain: no mirrors at the scene's sides; 0 where no face
+        was assembled): G = D V with D the faces' differences of each array's nodes and V its
+        nodes' values in the unknowns (own nodes themselves, band nodes their interpolation)."""
         sizes = [(t.nz + 1) * (t.nx + 1) for t in self.arrays]
         base = np.concatenate([[0], np.cumsum(sizes)])
         gid = lambda k, row, col: base[k] + row * (self.arrays[k].nx + 1) + col
         N = int(base[-1])
-        vr, vc, vv = [np.arange(N)], [np.arange(N)], [np.ones(N)]
-        for p in self.patches:                        # band rows of V: the interpolation
+        diag = np.ones(N)                             # own nodes: themselves
+        vr, vc, vv = [np.arange(N)], [np.arange(N)], [diag]
+        for p in self.patches:                        # band nodes: their interpolation
             k = p.index
             for row, col in zip(*np.nonzero(self._band_mask(p))):
                 d = self._value(k, int(row), int(col))
                 keys = [kk for kk in d if kk[0] != "virtual"]
+                diag[gid(k, row, col)] = 0.0
                 vr.append(np.full(len(keys), gid(k, row, col)))
                 vc.append(np.array([gid(*kk) for kk in keys], dtype=np.int64))
-                vv.append(np.array([d[kk] for kk in keys]) - 0.0)
-                vr.append([gid(k, row, col)])          # the identity entry of a band node removed
-                vc.append([gid(k, row, col)])
-                vv.append([-1.0])
+                vv.append(np.array([d[kk] for kk in keys]))
         V = sp.csr_matrix((np.concatenate(vv), (np.concatenate(vr), np.concatenate(vc))), shape=(N, N))
         zall = np.concatenate([np.repeat(self._zn[k], t.nx + 1) for k, t in enumerate(self.arrays)])
         Gw = np.zeros(N)
@@ -525,13 +498,7 @@ class _Builder:
             Gw += G.T @ wf
             Gwz += G.T @ (wf * zf)
         m1 = Gwz - zall * Gw
-        out = {}
-        for k, t in enumerate(self.arrays):
-            part = m1[base[k]:base[k + 1]].reshape(t.nz + 1, t.nx + 1)
-            rows, cols = np.nonzero(part != 0.0)
-            for row, col in zip(rows, cols):
-                out[(k, int(row), int(col))] = float(part[row, col])
-        return out
+        return [m1[base[k]:base[k + 1]].reshape(t.nz + 1, t.nx + 1) for k, t in enumerate(self.arrays)]
 
     def _band_mask(self, p):
         e = p.ext
@@ -548,27 +515,20 @@ class _Builder:
 
     # ---------------------------------------------------------------- the coupling
     def coupling(self) -> StackCoupling:
-        cfx, cfz = self.coarse_factors()
-        xf, zf = [cfx], [cfz]
-        for p in self.patches:
-            a, b = self.fine_factors(p)
-            xf.append(a)
-            zf.append(b)
+        pads = [t.order // 2 for t in self.arrays]              # the z-faces' moments see beyond the sides
+        padded = [self.coarse_factors(pads[0])] + [self.fine_factors(p, pads[p.index]) for p in self.patches]
+        xf = [fx[m:-m, m:-m] for (fx, _), m in zip(padded, pads)]
+        zf = [fz[m:-m, m:-m] for (_, fz), m in zip(padded, pads)]
         node = [np.ones((t.nz + 1, t.nx + 1)) for t in self.arrays]
         band = [np.zeros((t.nz + 1, t.nx + 1), dtype=bool) for t in self.arrays]
         dead = [np.zeros((t.nz + 1, t.nx + 1), dtype=bool) for t in self.arrays]
         for p in self.patches:                         # the coarse nodes a patch owns
             dead[0][p.J[0]:p.J[1] + 1, p.I[0]:p.I[1] + 1] = True
             band[p.index] = self._band_mask(p)
-        pads = [t.order // 2 for t in self.arrays]
-        m1 = self.node_weights([self.coarse_factors(pads[0])[1]] +
-                               [self.fine_factors(p, pads[p.index])[1] for p in self.patches], pads)
-        for (k, row, col), v in m1.items():
-            if self._complete(k, row, col):
-                node[k][row, col] = -v / self.arrays[k].dz ** 2
-        # the mass floor next to each corner of two coupled sides
-        self.floored = 0
-        for p in self.patches:
+        m1 = self.node_weights([fz for _, fz in padded], pads)
+        for k, t in enumerate(self.arrays):
+            node[k] = np.where(self._complete(k) & (m1[k] != 0.0), -m1[k] / t.dz ** 2, node[k])
+        for p in self.patches:                         # the mass floor next to each corner of two coupled sides
             for name in corners(p):
                 sz, sx = name.split("-")
                 xc = p.own.x[0] if sx == "left" else p.own.x[1]
@@ -592,14 +552,13 @@ class _Builder:
                              gather_owners=owners, edge_maps=tuple(edge_maps), rest=rest)
 
     def _floor(self, xc, zc, node, band, dead):
+        """W = 1 on the unknowns within (M_c + 6) coarse cells of the corner point (xc, zc) whose
+        W is below :data:`MASS_FLOOR` of their own cell."""
         C = self.C
         reach = (C.order // 2 + 6) * C.dx
         for k, t in enumerate(self.arrays):
-            zn = t.z[0] + t.dz * np.arange(t.nz + 1)
-            xn = t.x[0] + t.dx * np.arange(t.nx + 1)
-            d = np.hypot(xn[None, :] - xc, zn[:, None] - zc)
+            d = np.hypot(t.x_nodes()[None, :] - xc, self._zn[k][:, None] - zc)
             low = (d < reach) & (node[k] < MASS_FLOOR) & ~band[k] & ~dead[k]
-            self.floored += int(low.sum())
             node[k] = np.where(low, 1.0, node[k])
 
     def _edge_maps(self, n, buffers):
@@ -608,26 +567,24 @@ class _Builder:
         over the patch's whole width: the corner blocks' columns read nothing there (no taps
         along, the fine rows masked), so the fill leaves 0 in them for the corner gathers of
         :meth:`_maps` to overwrite, and the scatter hands nothing back from them."""
-        from .interface import EdgeMap
+        from .interface import separable_map
 
         out = []
         jmax, below, r = self.nc.jmax, self.below, self.r
         C = self.C
-        Mc = C.order // 2
         sign = {side: MIRROR_SIGN[kind] for side, kind in self.sides[0].items()}
         wc = trapezoid_weights(C.nx + 1, sign["left"], sign["right"])
         for p in self.patches:
             t, k, Mf = p.tile, p.index, p.tile.order // 2
             fs = {side: MIRROR_SIGN[kind] for side, kind in self.sides[k].items()}
             wf = trapezoid_weights(t.nx + 1, fs["left"], fs["right"])
-            mass = (t.dx / C.dx) ** 2
             el = p.ext.get("left", 0)
             for s in ("top", "bottom"):
                 if s not in p.coupled:
                     continue
                 top = s == "top"
                 edge = p.ext.get("top", 0) + (0 if top else p.own.nz)        # the patch's edge row
-                crow = [(p.J[0] - J if top else p.J[1] + J) + Mc for J in range(1, jmax + 1)]
+                crow = [(p.J[0] - J if top else p.J[1] + J) + C.order // 2 for J in range(1, jmax + 1)]
                 frow = [(edge + m * r if top else edge - m * r) + Mf for m in range(below + 1)]
                 P, mask = [], np.zeros(t.nx + 1)
                 for ic in range(t.nx + 1):
@@ -637,32 +594,14 @@ class _Builder:
                         held = (ic == 0 and fs["left"] < 0) or (ic == t.nx and fs["right"] < 0)
                         mask[ic] = 0.0 if held else 1.0
                         for T, wT in self._along(i / r + p.I[0]):
-                            for (src, _, sc), v in self.coarse(*self._lattice(p, s, 1, T)).items():
-                                taps[sc + Mc] = taps.get(sc + Mc, 0.0) + wT * v
+                            for (_, _, col), v in self.coarse(*self._lattice(p, s, 1, T)).items():
+                                taps[col] = taps.get(col, 0.0) + wT * v
                     P.append(taps)
-                nb = len(self.nc.band)
-                kJ = lambda J: J if J >= 0 else jmax - J
-                nu = np.zeros((nb, jmax + 1 + below))
-                for b in range(1, nb + 1):
-                    for J, w in self._nu(b / r):
-                        nu[b - 1, kJ(J)] += w
-                brow = np.array([(edge - b if top else edge + b) + Mf for b in range(1, nb + 1)])
-                order = np.argsort(brow)
-                PT = [dict() for _ in range(C.nx + 1)]
-                for ic, taps in enumerate(P):
-                    for I, w in taps.items():
-                        PT[I - Mc][ic] = PT[I - Mc].get(ic, 0.0) + w * mass * wf[ic] / wc[I - Mc]
-                ptr = lambda rows: np.concatenate([[0], np.cumsum([len(x) for x in rows])]).astype(np.int32)
-                idx = lambda rows: np.array([c for x in rows for c in sorted(x)], dtype=np.int32)
-                val = lambda rows: np.array([x[c] for x in rows for c in sorted(x)], dtype=float)
+                brow = [(edge - b if top else edge + b) + Mf for b in range(1, len(self.nc.band) + 1)]
                 rb, sb = n + len(buffers), n + len(buffers) + 1
                 buffers += [(jmax + 1 + below, t.nx + 1)] * 2
-                out.append(EdgeMap(fine=k, coarse=0, r_buffer=rb, s_buffer=sb,
-                                   coarse_rows=np.array(crow, dtype=np.int32), coarse_signs=np.ones(jmax),
-                                   fine_rows=np.array(frow, dtype=np.int32), along_ptr=ptr(P), along_cols=idx(P),
-                                   along_weights=val(P), restrict_ptr=ptr(PT), restrict_cols=idx(PT),
-                                   restrict_weights=val(PT), normal=nu[order], band_rows=brow[order].astype(np.int32),
-                                   fine_mask=mask))
+                out.append(separable_map(k, 0, rb, sb, crow, np.ones(jmax), frow, P, mask, self.nc.normal, brow,
+                                         (t.dx / C.dx) ** 2, wf, wc, C.order // 2))
         return out
 
     def _maps(self, band, n, buffers, skip=()):
@@ -704,7 +643,7 @@ class _Builder:
             from_c, from_f, final = {}, {}, {}
             c_adj, f_adj, s_adj = {}, {}, {}
 
-            def coarse_entry(target, d, w):
+            def enter(target, d, w):
                 """d's unknowns into ``target`` (from_c / from_f by array), and their transposes."""
                 for (src, sr, sc), v in d.items():
                     if src not in (0, k):
@@ -719,7 +658,7 @@ class _Builder:
             for s in sides:                             # 1. the lattice rows along each side
                 for J in range(1, jmax + 1):
                     for ti in range(n_t[s]):
-                        coarse_entry((off[s] + J - 1, ti), self.lattice_value(p, s, J, ti), 1.0)
+                        enter((off[s] + J - 1, ti), self.lattice_value(p, s, J, ti), 1.0)
             for b, (row, col) in enumerate(zip(rows, cols)):
                 i, j = col - p.ext.get("left", 0), row - p.ext.get("top", 0)
                 tgt = (row + M, col + M)
@@ -732,7 +671,7 @@ class _Builder:
                         for part, kk in (({u: v for u, v in what.items() if u[0] == 0}, (cd, b)),
                                          ({u: v for u, v in what.items() if u[0] != 0}, (fp, b))):
                             if part:
-                                coarse_entry(kk, part, w)
+                                enter(kk, part, w)
                                 fin[kk] = 1.0
                                 s_adj.setdefault(kk, {})[tgt] = tw[k][row, col]
                         continue

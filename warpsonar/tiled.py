@@ -323,7 +323,7 @@ class TiledSimulation:
         cp = self.coupling
         separable = cpu and cp.separable        # every map separable (a stack)
         rows_form = cpu and (separable or bool(cp.edge_maps))
-        self._scatter_owners = []
+        self._fill_targets, self._scatter_owners = [], []    # the tile each fill works for; a patch's scatters
         if rows_form:                           # the separable row form, one launch per edge and pass
             ek = edge_kernels(self.scene.grid.dtype)
             for kern in (ek.fill, ek.scatter, ek.copy_rows):
@@ -353,21 +353,22 @@ class TiledSimulation:
                     src, _ = arrays(cm.source, "cur", par)
                     fills[par].append(wp.launch(ek.copy_rows, dim=1, inputs=[dst, src, cm.dst_row, cm.src_row,
                                                                            cm.rows, M], device=dev, record_cmd=True))
-            self._fill_targets = [em.fine for em in self.coupling.edge_maps] + [cm.target for cm in
-                                                                                self.coupling.copy_maps]
+            self._fill_targets += [em.fine for em in cp.edge_maps] + [cm.target for cm in cp.copy_maps]
             if not separable:                   # a patch's scatters all on its head (they meet at its corners)
-                self._scatter_owners = [em.fine for em in cp.edge_maps]
+                self._scatter_owners += [em.fine for em in cp.edge_maps]
+        gathers = ()
         if not separable:                       # the gathers: one thread per target node, or on the CPU one loop
             for kern in ((hk.fill_rows, hk.scatter_rows) if cpu else (hk.fill, hk.scatter)):
                 kern.module.load(dev, 1 if dev.is_cpu else 256)
-            if not rows_form:
-                self._fill_targets = []
-        targets = {"fills": [g.target for g in cp.fills], "scatters": [g.target for g in cp.scatters]}
-        g_fills, g_scatters, owners = (cp.rest if rows_form and cp.rest else
-                                       (cp.fills, cp.scatters, cp.gather_owners or targets))
-        todo = () if separable else (("fills", g_fills, fills), ("scatters", g_scatters, scatters))
-        for name, gathers, out in todo:
-            for gth, owner in zip(gathers, owners[name]):
+            if rows_form and cp.rest:           # the gathers the separable maps leave
+                g_fills, g_scatters, owners = cp.rest
+            else:
+                g_fills, g_scatters = cp.fills, cp.scatters
+                owners = cp.gather_owners or {"fills": [g.target for g in g_fills],
+                                              "scatters": [g.target for g in g_scatters]}
+            gathers = (("fills", g_fills, fills), ("scatters", g_scatters, scatters))
+        for name, group, out in gathers:
+            for gth, owner in zip(group, owners[name]):
                 if len(gth.rows) == 0:
                     continue
                 (self._fill_targets if name == "fills" else self._scatter_owners).append(owner)

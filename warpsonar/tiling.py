@@ -136,25 +136,24 @@ def single_tile(scene, order: int | None = None) -> Tile:
     return tile
 
 
-def join_side_by_side(tiles) -> tuple[tuple[Tile, ...], tuple[tuple[str, ...], ...]]:
-    """Tiles of one spacing and order that sit side by side over the same depths are one array.
+def join_runs(tiles, axis: str = "x") -> tuple[list[Tile], list[list[Tile]]]:
+    """Tiles of one spacing and order in a row along ``axis`` ("x": side by side over the same
+    depths; "z": stacked over the same ranges), each meeting the next, joined into one tile
+    named ``'a+b'`` whose absorbing layers are those of the outer sides: (the tiles, the
+    members of each), in the order of the runs' first tiles along the axis."""
+    along = (lambda t: t.z) if axis == "z" else (lambda t: t.x)
+    across = (lambda t: t.x) if axis == "z" else (lambda t: t.z)
+    same = slice(2, 4) if axis == "z" else slice(0, 2)   # the layers of the sides along the run: equal
+    end = 1 if axis == "z" else 3                        # the layer at the run's far end: the last tile's
 
-    Two such tiles sharing a vertical edge discretise their union exactly as one tile does: the
-    same nodes, the same stencil, the same materials. So they are joined (left to right, into
-    a tile named ``'a+b'``, its absorbing layers those of the outer sides) before the tiles are
-    coupled, and the interface never sees the edge between them: a T-junction whose lower (or
-    upper) tiles are of one kind is a straight edge. Returns (the tiles, in the order of their
-    first member; the member names of each)."""
-    tiles = list(tiles)
-
-    def continues(left: Tile, right: Tile) -> bool:
-        tol = 1e-9 * max(left.dx, left.dz)
-        return (left.order == right.order and abs(left.dx - right.dx) <= tol and abs(left.dz - right.dz) <= tol
-                and abs(left.z[0] - right.z[0]) <= tol and abs(left.z[1] - right.z[1]) <= tol
-                and left.pml[:2] == right.pml[:2] and abs(left.x[1] - right.x[0]) <= tol)
+    def continues(a: Tile, b: Tile) -> bool:
+        tol = 1e-9 * max(a.dx, a.dz)
+        return (a.order == b.order and abs(a.dx - b.dx) <= tol and abs(a.dz - b.dz) <= tol
+                and abs(across(a)[0] - across(b)[0]) <= tol and abs(across(a)[1] - across(b)[1]) <= tol
+                and a.pml[same] == b.pml[same] and abs(along(a)[1] - along(b)[0]) <= tol)
 
     groups: list[list[Tile]] = []
-    for t in sorted(tiles, key=lambda t: t.x[0]):       # a tile's left neighbour comes before it
+    for t in sorted(tiles, key=lambda t: along(t)[0]):  # a tile's neighbour before it comes first
         g = next((g for g in groups if continues(g[-1], t)), None)
         if g is None:
             groups.append([t])
@@ -166,9 +165,29 @@ def join_side_by_side(tiles) -> tuple[tuple[Tile, ...], tuple[tuple[str, ...], .
             out.append(g[0])
             continue
         first, last = g[0], g[-1]
-        out.append(Tile(x=(first.x[0], last.x[1]), z=first.z, nx=sum(t.nx for t in g), nz=first.nz,
-                        order=first.order, name="+".join(t.name for t in g),
-                        pml=(first.pml[0], first.pml[1], first.pml[2], last.pml[3])))
+        pml = list(first.pml)
+        pml[end] = last.pml[end]
+        name = "+".join(t.name for t in g)
+        if axis == "z":
+            out.append(Tile(x=first.x, z=(first.z[0], last.z[1]), nx=first.nx, nz=sum(t.nz for t in g),
+                            order=first.order, name=name, pml=tuple(pml)))
+        else:
+            out.append(Tile(x=(first.x[0], last.x[1]), z=first.z, nx=sum(t.nx for t in g), nz=first.nz,
+                            order=first.order, name=name, pml=tuple(pml)))
+    return out, groups
+
+
+def join_side_by_side(tiles) -> tuple[tuple[Tile, ...], tuple[tuple[str, ...], ...]]:
+    """Tiles of one spacing and order that sit side by side over the same depths are one array.
+
+    Two such tiles sharing a vertical edge discretise their union exactly as one tile does: the
+    same nodes, the same stencil, the same materials. So they are joined (left to right, into
+    a tile named ``'a+b'``, its absorbing layers those of the outer sides; :func:`join_runs`)
+    before the tiles are coupled, and the interface never sees the edge between them: a
+    T-junction whose lower (or upper) tiles are of one kind is a straight edge. Returns (the
+    tiles, in the order of their first member; the member names of each)."""
+    tiles = list(tiles)
+    out, groups = join_runs(tiles, "x")
     order = {t.name: k for k, t in enumerate(tiles)}
     pairs = sorted(zip(out, groups), key=lambda p: min(order[t.name] for t in p[1]))
     return tuple(t for t, _ in pairs), tuple(tuple(t.name for t in g) for _, g in pairs)
