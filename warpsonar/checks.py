@@ -122,15 +122,17 @@ def check_string(value: Any, key: str, choices: tuple[str, ...] | None = None) -
 
 
 
-def check_order(value: Any, key: str) -> int:
-    """A stencil order: 2, 4, 6 or 8 (an integer, not a bool)."""
-    from .stencils import ORDERS
+def check_order(value: Any, key: str, time: bool = False) -> int:
+    """A stencil order: 2, 4, 6 or 8; ``time``: a time order, 2 (the leapfrog) or 4 (its
+    modified-equation correction). An integer, not a bool."""
+    from .stencils import ORDERS, TIME_ORDERS
 
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) or value not in ORDERS:
+    allowed, what = (TIME_ORDERS, "time order") if time else (ORDERS, "stencil order")
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) or value not in allowed:
         shown = f"'{value}'" if isinstance(value, str) else (
             str(value).lower() if isinstance(value, (bool, np.bool_, int, float)) else describe_value(value))
-        raise SceneError(f"{key} = {shown} is not a valid stencil order: choose one of "
-                         f"{', '.join(str(o) for o in ORDERS)}")
+        raise SceneError(f"{key} = {shown} is not a valid {what}: choose one of "
+                         f"{', '.join(str(o) for o in allowed)}")
     return int(value)
 
 

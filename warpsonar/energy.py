@@ -11,6 +11,10 @@ is exactly constant (it is positive below the CFL limit). warpsonar's two operat
 * variable density, A = K D⁻(B D⁺): κ = K, and ⟨pⁿ⁺¹, A pⁿ⟩ = −Σ_faces B (G pⁿ⁺¹)(G pⁿ) with G
   the staggered gradient (narrowed next to rigid bodies, kernels/density.py).
 
+A tile of time order 4 adds the modified-equation correction C pⁿ (kernels/correction.py) to the
+update; C/κ is symmetric, so the same E with ⟨pⁿ⁺¹, (A + C/Δt²) pⁿ⟩ is conserved (the term
+:func:`correction_energy` adds).
+
 w = ½ on the nodes of rigid sides (the trapezoid rule: the even mirror makes A symmetric with
 these weights), and on the faces that lie along a rigid side; 1 elsewhere; nodes held at
 p = 0 do not count. Sides must be pressure release
@@ -91,6 +95,26 @@ def _side_weights(shape, signs) -> tuple[np.ndarray, np.ndarray]:
     return trapezoid_weights(nz1, signs[0], signs[1]), trapezoid_weights(nx1, signs[2], signs[3])
 
 
+def _five_point(u: np.ndarray, inv) -> np.ndarray:
+    """The correction's five-point Laplacian of a node array, zero beyond it."""
+    U = np.pad(u, 1)
+    c = U[1:-1, 1:-1]
+    return (inv[0] * (U[1:-1, 2:] + U[1:-1, :-2] - 2 * c) + inv[1] * (U[2:, 1:-1] + U[:-2, 1:-1] - 2 * c))
+
+
+def correction_energy(stepper, a: np.ndarray, b: np.ndarray, kt: np.ndarray) -> float:
+    """−Σ b C(a)/Kt: the correction's part of −⟨pⁿ⁺¹, A pⁿ⟩ for a stepper of time order 4
+    (0 for any other), with Kt = Δt² K per node, the correction C(a) = tg Δ(tc Δ a)
+    recomputed from the stepper's tables."""
+    cp = getattr(stepper, "_corr", None)
+    if cp is None:
+        return 0.0
+    inv = [float(v) for v in cp.inv]
+    corr = cp.tg * _five_point(cp.tc * _five_point(a, inv), inv)
+    on = cp.tg != 0
+    return float(-np.sum(b[on] * corr[on] / kt[on]))
+
+
 def discrete_energy(stepper) -> float:
     """E^{n+½} of a :class:`~warpsonar.stepper.TileStepper`'s current state (see the module
     docstring). Raises ValueError for a tile with absorbing layers or lossy media."""
@@ -119,7 +143,7 @@ def discrete_energy(stepper) -> float:
     wrow, wcol = _side_weights(t.shape, signs)     # faces along a rigid side: half weight, as its nodes
     pot = (np.sum(wrow[:, None] * med.bx / t.dx ** 2 * ga[0] * gb[0])
            + np.sum(wcol[None, :] * med.bz / t.dz ** 2 * ga[1] * gb[1]))
-    return 0.5 * (kin + pot)
+    return 0.5 * (kin + pot + correction_energy(stepper, a, b, K * dt ** 2))
 
 
 def side_signs(boundary) -> tuple[float, float, float, float]:
@@ -166,5 +190,5 @@ def tiled_energy(ts) -> float:
         zc = fa.z_count[:, None] if fa.z_count is not None else 1.0    # a copy edge's faces: counted once
         pot = (np.sum(wrow[:, None] * st.medium.bx / t.dx ** 2 * ga[0] * gb[0])
                + np.sum(zc * wcol[None, :] * st.medium.bz / t.dz ** 2 * ga[1] * gb[1]))
-        e += t.dx * t.dz * (kin + pot)
+        e += t.dx * t.dz * (kin + pot + correction_energy(st, a, b, kt))
     return 0.5 * e

@@ -648,7 +648,7 @@ def stack_coupling(tiles, side_kinds, nb: int = 4, q: int = 5, qt: int = 5,
     new = []
     for t, et, eb in zip(tiles, ext_top, ext_bot):
         new.append(Tile(x=t.x, z=(t.z[0] - et * t.dz, t.z[1] + eb * t.dz), nx=t.nx, nz=t.nz + et + eb,
-                        order=t.order, name=t.name, pml=t.pml))
+                        order=t.order, name=t.name, pml=t.pml, time_order=t.time_order))
     factors = []
     for k, t in enumerate(new):
         nz1 = t.nz + 1

@@ -66,7 +66,7 @@ _GEOM = 1e-9
 #: The ppw snapping looks for a base spacing down to this fraction of the finest target.
 _BASE_SEARCH = 2
 _NAME = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_.\-]*$")
-_TILE_KEYS = ("name", "x", "z", "dx", "dz", "ppw", "order")
+_TILE_KEYS = ("name", "x", "z", "dx", "dz", "ppw", "order", "time_order")
 _PPW_WARN = 4.0
 #: auto_layout takes square cells when a spacing this close below the target divides both extents.
 _SQUARE = 0.02
@@ -157,9 +157,11 @@ class TileSpec:
     of ``dx`` (the node spacing, m) and ``ppw`` (points per wavelength at the scene's highest
     frequency and slowest sound speed; snapped by :func:`resolve_layout`). ``dz`` (m, only with
     ``dx``) gives a different spacing along z; by default the cells are square. ``order``: the
-    finite-difference order, 2, 4, 6 or 8. A given spacing must divide the extent into a whole
-    number of cells (to 1e-6 relative); the error names the nearest spacings that do. ``name``:
-    letters, digits, ``_``, ``.`` and ``-``.
+    finite-difference order, 2, 4, 6 or 8. ``time_order``: 2 (the leapfrog) or 4 (with its
+    modified-equation correction, kernels/correction.py); None: the scene's ``[grid]
+    time_order``. A given spacing must divide the extent into a whole number of cells (to 1e-6
+    relative); the error names the nearest spacings that do. ``name``: letters, digits, ``_``,
+    ``.`` and ``-``.
     """
 
     name: str
@@ -170,6 +172,7 @@ class TileSpec:
     dx: float | None = None
     ppw: float | None = None
     dz: float | None = None
+    time_order: int | None = None
 
     def __post_init__(self):
         nk = key_name(self, "name")
@@ -179,6 +182,8 @@ class TileSpec:
         _set(self, "x", _pair(self.x, self._key("x")))
         _set(self, "z", _pair(self.z, self._key("z")))
         _set(self, "order", check_order(self.order, self._key("order")))
+        if self.time_order is not None:
+            _set(self, "time_order", check_order(self.time_order, self._key("time_order"), time=True))
         dk, pk, zk = self._key("dx"), self._key("ppw"), self._key("dz")
         if self.dx is not None and self.ppw is not None:
             raise SceneError(f"{dk} and {pk} cannot both be given: choose a node spacing in m ({dk}) "
@@ -304,14 +309,18 @@ class TileLayout:
                 lines.append(f"dz = {t.dz!r}")
             if t.ppw is not None:
                 lines.append(f"ppw = {t.ppw!r}")
-            lines += [f"order = {t.order}", ""]
+            lines.append(f"order = {t.order}")
+            if t.time_order is not None:
+                lines.append(f"time_order = {t.time_order}")
+            lines.append("")
         return "\n".join(lines)
 
     def describe(self) -> str:
         parts = []
         for t in self.tiles:
             h = f"dx = {_h(t.dx)} m" if t.dx is not None else f"ppw = {t.ppw:g}"
-            parts.append(f"'{t.name}' x = {_iv(t.x)}, z = {_iv(t.z)} m, {h}, order {t.order}")
+            when = f", time order {t.time_order}" if t.time_order is not None else ""
+            parts.append(f"'{t.name}' x = {_iv(t.x)}, z = {_iv(t.z)} m, {h}, order {t.order}{when}")
         return f"{len(self.tiles)} tile{'s' if len(self.tiles) != 1 else ''}: " + "; ".join(parts)
 
 
@@ -670,7 +679,7 @@ def resolve_layout(layout: TileLayout, scene) -> tuple[Tile, ...]:
     tiles = []
     for t, (dx, dz) in zip(specs, spacings):
         tiles.append(Tile(x=t.x, z=t.z, nx=_cells(t.width, dx), nz=_cells(t.depth, dz), order=t.order,
-                          name=t.name))
+                          name=t.name, time_order=scene.grid.time_order if t.time_order is None else t.time_order))
     tol = _tol(tiles)
     contacts = _contacts(tiles, tol)
     for i, j, side_i, _side_j, start, end in contacts:
@@ -732,7 +741,7 @@ def _add_absorbing(tiles: list[Tile], scene, tol: float) -> list[Tile]:
         x = (new_edge["left"] if left else t.x[0], new_edge["right"] if right else t.x[1])
         z = (new_edge["top"] if top else t.z[0], new_edge["bottom"] if bottom else t.z[1])
         out.append(Tile(x=x, z=z, nx=t.nx + left + right, nz=t.nz + top + bottom, order=t.order,
-                        name=t.name, pml=pml))
+                        name=t.name, pml=pml, time_order=t.time_order))
     return out
 
 

@@ -127,6 +127,10 @@ def patch_coupling(tiles, boundary, nb: int = 4, q: int = 5, qt: int = 5) -> Sta
                          f"square cells")
     r = int(round(H / h))
     Oc, Of = coarse_t[0].order, fine_t[0].order
+    if len({t.time_order for t in coarse_t}) > 1:
+        names = ", ".join(f"'{t.name}' ({t.time_order})" for t in coarse_t)
+        raise ValueError(f"the coarse tiles {names} have different time orders: they run as one array, so give "
+                         f"them one time_order")
     tol = 1e-9 * H
     x0, x1 = min(t.x[0] for t in tiles), max(t.x[1] for t in tiles)
     z0, z1 = min(t.z[0] for t in tiles), max(t.z[1] for t in tiles)
@@ -136,7 +140,7 @@ def patch_coupling(tiles, boundary, nb: int = 4, q: int = 5, qt: int = 5) -> Sta
           "top": lambda a: _close(a, z0, tol), "bottom": lambda a: _close(a, z1, tol)}
     cpml = tuple(max((t.pml[k] for t in coarse_t), default=0) for k in range(4))
     C = Tile(x=(cx0, cx1), z=(cz0, cz1), nx=int(round((cx1 - cx0) / H)), nz=int(round((cz1 - cz0) / H)),
-             order=Oc, name="+".join(t.name for t in coarse_t), pml=cpml)
+             order=Oc, name="+".join(t.name for t in coarse_t), pml=cpml, time_order=coarse_t[0].time_order)
     nc = closure(r, Oc, Of, nb, q)
     nbr = len(nc.band)
     need_c, need_f = edge_cells(r, Oc, Of, nb, q)
@@ -176,7 +180,8 @@ def patch_coupling(tiles, boundary, nb: int = 4, q: int = 5, qt: int = 5) -> Sta
         tile = Tile(x=(f.x[0] - ext.get("left", 0) * h, f.x[1] + ext.get("right", 0) * h),
                     z=(f.z[0] - ext.get("top", 0) * h, f.z[1] + ext.get("bottom", 0) * h),
                     nx=f.nx + ext.get("left", 0) + ext.get("right", 0),
-                    nz=f.nz + ext.get("top", 0) + ext.get("bottom", 0), order=Of, name=f.name, pml=f.pml)
+                    nz=f.nz + ext.get("top", 0) + ext.get("bottom", 0), order=Of, name=f.name, pml=f.pml,
+                    time_order=f.time_order)
         patches.append(Patch(len(patches) + 1, tile, f, I, J, tuple(coupled), ext))
     # the coarse tiles around each patch: its blend must end inside them, and no two patches' maps meet
     reach = need_c         # each patch's blend, weights and maps end within this many coarse cells of it

@@ -63,7 +63,8 @@ class Plan:
         for k, tp in enumerate(self.tiles):
             t = tp.tile
             out.append(f"tile {k} ({t.name}): x = [{t.x[0]:.6g}, {t.x[1]:.6g}] m, z = [{t.z[0]:.6g}, {t.z[1]:.6g}] m, "
-                       f"{t.nx + 1} x {t.nz + 1} nodes, dx = {t.dx:.4g} m, dz = {t.dz:.4g} m, order {t.order}")
+                       f"{t.nx + 1} x {t.nz + 1} nodes, dx = {t.dx:.4g} m, dz = {t.dz:.4g} m, order {t.order}"
+                       + (f", time order {t.time_order}" if t.time_order != 2 else ""))
             out.append(f"  {tp.ppw:.1f} points per wavelength at the highest frequency; courant {tp.courant:.3f} of "
                        f"the CFL limit (r = {tp.courant * cfl_limit(t.order):.4f}); {tp.device_bytes / 2**20:.2f} MiB "
                        f"on the device ({tp.layer_bytes / 2**20:.2f} MiB of absorbing layers)")
@@ -131,16 +132,25 @@ def _density_bytes(tile: Tile, it: int, medium) -> int:
     return total
 
 
+def _correction(tile, region, it: int) -> tuple[int, int]:
+    """(nodes in χ, device bytes) of a tile's time correction (TileStepper._correction_plan:
+    s with ghost nodes, tc and tg); (0, 0) without one."""
+    n = region.nodes if region is not None and tile.time_order == 4 else 0
+    rows, cols = tile.padded_shape
+    return n, (it * (rows * cols + 2 * tile.cells) if n else 0)
+
+
+def _correction_kernel(n: int, cells: int, m: int, dtype: str) -> str:
+    return (f"time correction h{m} {dtype} (cell and row forms): the modified-equation leapfrog on {n} of "
+            f"{cells} nodes (not on absorbing layers, a band's interpolated rows, density changes, rigid walls "
+            f"or lossy media)")
+
+
 def _wall_node_count(medium, m: int) -> int:
     """Nodes whose divergence reads a narrowed face (as TileStepper._wall_lists)."""
-    ox = np.pad(medium.x_reach, ((0, 0), (m, m)), mode="symmetric") < m
-    oz = np.pad(medium.z_reach, ((m, m), (0, 0)), mode="symmetric") < m
-    nz1, nx1 = medium.k_unrelaxed.shape
-    node = np.zeros((nz1, nx1), dtype=bool)
-    for k in range(1, m + 1):
-        node |= ox[:, m + k - 1:m + k - 1 + nx1] | ox[:, m - k:m - k + nx1]
-        node |= oz[m + k - 1:m + k - 1 + nz1, :] | oz[m - k:m - k + nz1, :]
-    return int(np.count_nonzero(node & (medium.k_unrelaxed > 0)))
+    from .stepper import wall_nodes
+
+    return int(np.count_nonzero(wall_nodes(medium, m)))
 
 
 def plan_scene(scene, device: str = "cpu", calibrate: bool = True, courant: float | None = None) -> Plan:
@@ -153,7 +163,7 @@ def plan_scene(scene, device: str = "cpu", calibrate: bool = True, courant: floa
     tile = single_tile(scene)
     r = g.courant if courant is None else courant
     medium = None
-    if needs_density(scene):
+    if needs_density(scene) or tile.time_order == 4:
         from .media import medium_grid
 
         medium = medium_grid(scene, tile, averaging=g.averaging)
@@ -198,6 +208,14 @@ def plan_scene(scene, device: str = "cpu", calibrate: bool = True, courant: floa
             kernels.append(f"rigid walls: {_wall_node_count(medium, m)} nodes next to narrowed stencils")
         else:
             left_out.append("rigid-wall corrections: no rigid body")
+        from .energy import side_signs
+        from .stepper import correction_region
+
+        region = correction_region(tile, medium, side_signs(scene.boundary)) if tile.time_order == 4 else None
+        n_corr, corr_bytes = _correction(tile, region, it)
+        nbytes += corr_bytes
+        if n_corr:
+            kernels.append(_correction_kernel(n_corr, tile.cells, m, g.dtype))
     else:
         kernels = [f"update o{tile.order} {g.dtype} {kind} (cell and row forms)", f"ghost fill h{m}",
                    f"sources and receivers {g.dtype}"]
@@ -274,10 +292,10 @@ def plan_layout(scene, layout, device: str = "cpu", calibrate: bool = True) -> P
                    f"array '{'+'.join(names)}'" for names in members if len(names) > 1)
     g = scene.grid
     if len(tiles) == 1:
-        sc = scene.with_grid(dx=tiles[0].dx, order=tiles[0].order)
+        sc = scene.with_grid(dx=tiles[0].dx, order=tiles[0].order, time_order=tiles[0].time_order)
         plan = plan_scene(sc, device=device, calibrate=calibrate)
         return dataclasses.replace(plan, notes=joined + plan.notes)
-    from .tiled import couple, place, tile_sides, tiled_courant, weighted_media
+    from .tiled import correction_regions, couple, place, tile_sides, tiled_courant, weighted_media
 
     cp = couple(scene, tiles)
     it = 4 if g.dtype == "float32" else 8
@@ -287,7 +305,8 @@ def plan_layout(scene, layout, device: str = "cpu", calibrate: bool = True) -> P
     sides = tile_sides(scene.boundary, len(cp.tiles), cp)     # sources and receivers: as the run places them
     owners_s = [place(cp, sides, s.position, g.interpolation, s.name) for s in scene.sources]
     owners_r = [place(cp, sides, r.position, g.interpolation, r.name) for r in scene.receivers]
-    tplans, total = [], 0
+    tplans, total, corrections = [], 0, []
+    regions = correction_regions(scene, cp, sides)
     f_max = scene.max_frequency()
     for k, (t, m) in enumerate(zip(cp.tiles, media)):
         nz1, nx1 = t.shape
@@ -304,6 +323,10 @@ def plan_layout(scene, layout, device: str = "cpu", calibrate: bool = True) -> P
                                      receiver_points=max((len(s.rows) for s in rec), default=1),
                                      layer_bytes=layer, seabed=False, density=True))
         nbytes += _density_bytes(t, it, m)
+        n_corr, corr_bytes = _correction(t, regions[k], it)
+        nbytes += corr_bytes
+        if n_corr:
+            corrections.append(f"tile '{t.name}': " + _correction_kernel(n_corr, t.cells, t.halo, g.dtype))
         total += nbytes
         ppw = scene.min_sound_speed() / (f_max * max(t.dx, t.dz))
         tplans.append(TilePlan(tile=t, ppw=ppw, courant=dt / limits[k], device_bytes=nbytes, layer_bytes=layer,
@@ -320,6 +343,7 @@ def plan_layout(scene, layout, device: str = "cpu", calibrate: bool = True) -> P
                 "interface: band fill and scatter (separable row loops along top and bottom edges; gathers, one "
                 "loop each, for vertical edges and corners)" if cpu else
                 "interface: band fill and scatter (gathers, one thread per node)",)
+    kernels += tuple(corrections)
     left_out = ("the constant-density update: every tile of a tiled layout uses the flux form",)
     notes = joined + (f"interface maps: {maps / 2 ** 20:.2f} MiB",) + tuple(f"interface: {e}" for e in edges)
     rate, how = None, ""

@@ -725,7 +725,9 @@ class GridSpec:
     :meth:`Scene.max_frequency`, and slowest sound speed) and ``dx`` (node spacing, m); if
     neither is given, ``ppw = 20``. ``order`` of the space stencil: 2, 4, 6 or 8. ``courant``:
     the time step as a fraction of the CFL limit, in (0, 1). ``dtype``: "float32" or
-    "float64". ``averaging`` of materials where an interface cuts the cells of a
+    "float64". ``time_order``: 2, the leapfrog, or 4, the leapfrog with its modified-equation
+    correction (fourth order in time where the buoyancy is constant, kernels/correction.py;
+    the variable-density operator runs). ``averaging`` of materials where an interface cuts the cells of a
     variable-density tile: "harmonic" (the interface at its exact position, warpsonar/media.py)
     or "staircase" (each node and face takes the material at its own point, for comparison).
     ``interpolation`` of sources/receivers off the nodes: "bilinear", "cubic" or
@@ -739,6 +741,7 @@ class GridSpec:
     dtype: str = "float32"
     interpolation: str = "bilinear"
     averaging: str = "harmonic"
+    time_order: int = 2
 
     def __post_init__(self):
         pk, dk = key_name(self, "ppw"), key_name(self, "dx")
@@ -754,6 +757,7 @@ class GridSpec:
             log.warning("%s = %g points per wavelength is below %g: dispersion error will dominate "
                         "the result (10 to 20 is usual for order 4)", pk, ppw, _PPW_WARN)
         _set(self, "order", check_order(self.order, key_name(self, "order")))
+        _set(self, "time_order", check_order(self.time_order, key_name(self, "time_order"), time=True))
         ck = key_name(self, "courant")
         courant = check_number(self.courant, ck)
         limit = CFL_LIMITS_2D[self.order]

@@ -35,7 +35,7 @@ _KEYS = {
                      "delays", "steer", "name"),
     "receiver": ("position", "name"),
     "receiver_array": ("centre", "count", "spacing", "orientation", "name"),
-    "grid": ("ppw", "dx", "order", "courant", "dtype", "interpolation", "averaging"),
+    "grid": ("ppw", "dx", "order", "time_order", "courant", "dtype", "interpolation", "averaging"),
     "time": ("duration",),
     "output": ("file", "snapshot_interval"),
     "tiles": ("water_ppw", "water_order", "fine_ppw", "fine_order", "band", "band_wavelengths"),

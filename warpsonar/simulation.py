@@ -190,7 +190,10 @@ class Simulation:
         if variable_density is False and needs_density(scene):
             raise SceneError("variable_density = False, but the scene needs the variable-density operator "
                              "(a fluid or rigid seabed, objects or losses)")
-        if variable_density or needs_density(scene):
+        if variable_density is False and t.time_order == 4:
+            raise SceneError("variable_density = False, but grid.time_order = 4 runs its correction with the "
+                             "variable-density operator: give time_order = 2 or leave variable_density out")
+        if variable_density or needs_density(scene) or t.time_order == 4:
             from .media import medium_grid
 
             self.medium = medium_grid(scene, t, averaging=averaging or g.averaging)

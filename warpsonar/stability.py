@@ -84,13 +84,13 @@ SILENT = Ricker(40e3, amplitude=0.0)
 
 
 def _box(order, dtype="float64", n=(40, 32), h=1e-3, courant=0.9, seabed=None, objects=(), water=None,
-         sides=("pressure-release", "rigid", "rigid", "pressure-release")) -> Scene:
+         sides=("pressure-release", "rigid", "rigid", "pressure-release"), time_order=2) -> Scene:
     L, D = n[0] * h, n[1] * h
     return Scene(domain=Domain((0.0, L), (0.0, D)), water=water or Water(1500.0),
                  boundary=Boundary(top=sides[0], bottom=sides[1], left=sides[2], right=sides[3]),
                  sources=(PointSource((0.2 * L, 0.2 * D), SILENT, "silent"),), receivers=(Receiver((0.8 * L, 0.2 * D), "rx"),),
-                 grid=GridSpec(dx=h, order=order, courant=courant, dtype=dtype), time=TimeSpec(1.0),
-                 output=OutputSpec("unused.h5"), seabed=seabed, objects=objects)
+                 grid=GridSpec(dx=h, order=order, courant=courant, dtype=dtype, time_order=time_order),
+                 time=TimeSpec(1.0), output=OutputSpec("unused.h5"), seabed=seabed, objects=objects)
 
 
 def _random_water(n=(40, 32), h=1e-3, seed=0) -> Water:
@@ -103,16 +103,16 @@ def _courant(order):
     return lambda quick: (_box(order, courant=0.99, water=_random_water(seed=order)), {})
 
 
-def _contrast(order):
+def _contrast(order, time_order=2, water=None):
     def build(quick):
         sb = SeabedSpec(FractalSeabed(0.02, 1.5, 0.002, 0.02, (0.0, 0.04), seed=order), kind="fluid",
                         sediment=Fluid(5000.0, 2700.0))
         air = (Circle((0.02, 0.009), 0.004, Fluid(340.0, 1.2), name="air"),)
-        return _box(order, courant=0.99, seabed=sb, objects=air), {}
+        return _box(order, courant=0.99, seabed=sb, objects=air, time_order=time_order, water=water), {}
     return build
 
 
-def _open(order, ppw, seabed, quick, corner=False, dtype="float32"):
+def _open(order, ppw, seabed, quick, corner=False, dtype="float32", time_order=2):
     """A pulse in a domain with absorbing sides (the top pressure release at a corner case)."""
     src = Ricker(75e3)
     h = 1500.0 / (src.max_frequency() * ppw)
@@ -121,17 +121,17 @@ def _open(order, ppw, seabed, quick, corner=False, dtype="float32"):
     pos = (0.1 * L, 0.1 * D) if corner else (0.5 * L, 0.3 * D)
     return Scene(domain=Domain((0.0, L), (0.0, D)), water=Water(1500.0), boundary=Boundary(**sides),
                  sources=(PointSource(pos, src, "tx"),), receivers=(Receiver((0.7 * L, 0.2 * D), "rx"),),
-                 grid=GridSpec(dx=h, order=order, courant=0.9, dtype=dtype), time=TimeSpec(1.0),
-                 output=OutputSpec("unused.h5"), seabed=seabed(L, D) if seabed else None), {}
+                 grid=GridSpec(dx=h, order=order, courant=0.9, dtype=dtype, time_order=time_order),
+                 time=TimeSpec(1.0), output=OutputSpec("unused.h5"), seabed=seabed(L, D) if seabed else None), {}
 
 
-def _fractal_pml(kind):
+def _fractal_pml(kind, time_order=2):
     def seabed(L, D):
         shape = FractalSeabed(0.7 * D, 1.6, 0.08 * D, 0.5 * L, (0.0, L), seed=7)
         if kind == "fluid":
             return SeabedSpec(shape, kind="fluid", sediment=Fluid(1700.0, 1900.0, 0.5))
         return SeabedSpec(shape, kind="pressure-release")
-    return lambda quick: _open(4, 12, seabed, quick)
+    return lambda quick: _open(4, 12, seabed, quick, time_order=time_order)
 
 
 def _float_precision(dtype):
@@ -231,6 +231,12 @@ CASES: tuple[StabilityCase, ...] = (
                   _fractal_pml("pressure-release"), 50_000, 5_000, False, "lower [grid] courant"),
     StabilityCase("fractal-sediment-pml", "a rough lossy sediment (0.5 dB/λ) running into the absorbing sides and bottom",
                   _fractal_pml("fluid"), 50_000, 5_000, False, "lower [grid] courant"),
+    *(StabilityCase(f"time-order-4-order-{o}", f"the modified-equation correction (time order 4) at courant 0.99: "
+                    f"random c (1400–1800 m/s), an air pocket, a rough rock seabed, closed, order {o}",
+                    _contrast(o, 4, _random_water(seed=o)), 100_000, 10_000, True, "use [grid] time_order = 2")
+      for o in (2, 8)),
+    StabilityCase("time-order-4-pml", "the correction beside a rough lossy sediment running into the absorbing "
+                  "sides and bottom", _fractal_pml("fluid", 4), 50_000, 5_000, False, "use [grid] time_order = 2"),
     StabilityCase("float64-1e6", "closed box, random c, float64, 10⁶ steps", _float_precision("float64"),
                   1_000_000, 100_000, True, "use float64"),
     StabilityCase("float32-1e6", "the same box in float32 over 10⁶ steps (round-off must not grow)",

@@ -22,6 +22,9 @@ from math import factorial, sqrt
 import numpy as np
 
 ORDERS = (2, 4, 6, 8)
+#: Orders in time: the leapfrog (2) and the leapfrog with its modified-equation correction (4,
+#: warpsonar/kernels/correction.py).
+TIME_ORDERS = (2, 4)
 
 
 @lru_cache(maxsize=None)

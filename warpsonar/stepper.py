@@ -34,6 +34,7 @@ import warp as wp
 from .interpolation import MIRROR_SIGN, PointStencil
 from .kernels import warp_dtype
 from .kernels.boundary import mirror_kernels
+from .kernels.correction import correction_kernels
 from .kernels.density import density_kernels
 from .kernels.mask import seabed_mask_kernels
 from .kernels.pml import pml_kernels
@@ -110,6 +111,81 @@ def _runs(mask: np.ndarray, a: int, b: int):
     return out
 
 
+def wall_nodes(medium, M: int) -> np.ndarray:
+    """[nz1, nx1] bool: the live nodes whose divergence reads a face narrowed next to a rigid
+    body (kernels/density.py; none without rigid bodies)."""
+    nz1, nx1 = medium.k_unrelaxed.shape
+    node = np.zeros((nz1, nx1), dtype=bool)
+    if medium.x_reach is None:
+        return node
+    ox = np.pad(medium.x_reach, ((0, 0), (M, M)), mode="symmetric") < M
+    oz = np.pad(medium.z_reach, ((M, M), (0, 0)), mode="symmetric") < M
+    for m in range(1, M + 1):            # node (j, i) reads x-faces i+m−1 and i−m (padded: +M)
+        node |= ox[:, M + m - 1:M + m - 1 + nx1] | ox[:, M - m:M - m + nx1]
+        node |= oz[M + m - 1:M + m - 1 + nz1, :] | oz[M - m:M - m + nz1, :]
+    return node & (medium.k_unrelaxed > 0)
+
+
+@dataclass(frozen=True)
+class CorrectionRegion:
+    """Where a tile of time order 4 adds the modified-equation correction (kernels/correction.py),
+    [nz1, nx1] arrays: ``chi`` (χ, pass 1's nodes), ``ring`` (pass 2's: χ and its neighbours)
+    and ``kb`` = K b, the physical (c/…)² that the correction's (c Δt)² = Δt² K b is made of."""
+
+    chi: np.ndarray
+    ring: np.ndarray
+    kb: np.ndarray
+
+    @property
+    def nodes(self) -> int:
+        return int(self.chi.sum())
+
+
+def correction_region(tile, medium, signs, rows=None, owned=None) -> CorrectionRegion:
+    """The :class:`CorrectionRegion` of a tile from its physical ``medium`` (without interface
+    weights). Plain nodes: unknowns (node rows ``rows`` = [lo, hi), among ``owned`` where given)
+    off the tile's sides and at least M nodes beyond its absorbing layers (``tile.pml``), with
+    one buoyancy on their four faces (a density change: the two node rows beside it are not
+    plain), away from rigid walls (M + 1 nodes) and lossless. χ: the plain nodes whose four
+    neighbours are plain or held at zero (a side of sign −1 in ``signs``, top, bottom, left,
+    right); ring: the plain nodes in χ or next to it."""
+    from scipy.ndimage import maximum_filter, minimum_filter
+
+    M = tile.halo
+    nz1, nx1 = tile.shape
+    lo, hi = rows or (0, nz1)
+    ok = np.zeros((nz1, nx1), dtype=bool)
+    ok[max(lo, 1):min(hi, nz1 - 1), 1:nx1 - 1] = True
+    top, bottom, left, right = tile.pml
+    ok[:top + M if top else 0] = False
+    ok[nz1 - bottom - M if bottom else nz1:] = False
+    ok[:, :left + M if left else 0] = False
+    ok[:, nx1 - right - M if right else nx1:] = False
+    bx, bz = np.asarray(medium.bx, dtype=float), np.asarray(medium.bz, dtype=float)
+    same = lambda a, c: np.abs(a - c) <= 1e-9 * np.maximum(np.abs(a), np.abs(c))
+    inner = (slice(1, -1), slice(1, -1))
+    flat = np.zeros_like(ok)                       # one buoyancy on the node's four faces
+    flat[inner] = (same(bx[1:-1, :-1], bx[1:-1, 1:]) & same(bx[1:-1, 1:], bz[:-1, 1:-1])
+                   & same(bz[:-1, 1:-1], bz[1:, 1:-1]))
+    ok &= flat & (minimum_filter(medium.k_unrelaxed, 3, mode="nearest") > 0)
+    if medium.mechanisms:
+        ok &= ~np.any(medium.weights != 0, axis=0)
+    walls = wall_nodes(medium, M)
+    if walls.any():
+        ok &= ~maximum_filter(walls, 2 * M + 3, mode="constant")
+    if owned is not None:
+        ok &= np.asarray(owned, dtype=bool)
+    zero = np.zeros_like(ok)                       # pressure-release sides: their nodes stay 0
+    for side, sign in enumerate(signs):
+        if sign == -1.0:
+            zero[(0, -1, slice(None), slice(None))[side], (slice(None), slice(None), 0, -1)[side]] = True
+    near = np.pad(ok | zero, 1)
+    chi = ok & near[:-2, 1:-1] & near[2:, 1:-1] & near[1:-1, :-2] & near[1:-1, 2:]
+    c = np.pad(chi, 1)
+    ring = ok & (chi | c[:-2, 1:-1] | c[2:, 1:-1] | c[1:-1, :-2] | c[1:-1, 2:])
+    b = np.pad(bx, ((0, 0), (0, 1)), mode="edge")                   # face i+½ → node i (its value on plain nodes)
+    return CorrectionRegion(chi, ring, medium.k_unrelaxed * b)
+
 class TileStepper:
     """A tile's device arrays and the prepared launches of a time step. ``threads``: CPU
     workers sharing the update's rows (default :func:`default_threads`). ``pool=False`` builds
@@ -119,14 +195,19 @@ class TileStepper:
     which a neighbour fills every step, so the update leaves them alone and computes the
     fluxes only within the stencil's reach of the unknowns (default: every row). ``fold``:
     the variable-density update folds its two passes into one where b is constant
-    (:meth:`_fold_plan`; None: for the orders in :data:`FOLD_ORDERS`, True: any order)."""
+    (:meth:`_fold_plan`; None: for the orders in :data:`FOLD_ORDERS`, True: any order).
+    A tile of ``time_order`` 4 adds the modified-equation correction where its medium allows
+    (:meth:`_correction_plan`); ``correction``: its region (:func:`correction_region`) from the
+    physical medium, which a tiled run gives since ``medium`` carries the interface's weights
+    (default: from ``medium``)."""
 
     def __init__(self, tile, boundary, sound_speed, dt: float, n_samples: int,
                  sources: SourceOperator | None, receivers: tuple[PointStencil, ...],
                  dtype: str = "float32", device: str = "cpu", threads: int | None = None,
                  form: str | None = None, layers: dict | None = None, seabed_rows: np.ndarray | None = None,
                  medium=None, face_layers: dict | None = None, pool: bool = True,
-                 rows: tuple[int, int] | None = None, fold: bool | None = None):
+                 rows: tuple[int, int] | None = None, fold: bool | None = None,
+                 correction: "CorrectionRegion | None" = None):
         self.tile, self.dt, self.dtype = tile, dt, dtype
         nz1 = tile.shape[0]
         lo, hi = (0, nz1) if rows is None else (int(rows[0]), int(rows[1]))
@@ -135,6 +216,10 @@ class TileStepper:
                              "and only for a variable-density tile")
         self.rows = (lo, hi)
         self._fold_wanted = (tile.order in FOLD_ORDERS) if fold is None else bool(fold)
+        if tile.time_order != 2 and medium is None:
+            raise ValueError(f"tile '{tile.name}' has time_order {tile.time_order}: the correction runs with the "
+                             "variable-density operator only (give the stepper a medium)")
+        self._region = correction
         self.medium = medium
         self.device = wp.get_device(device)
         self.n_samples = n_samples
@@ -293,12 +378,7 @@ class TileStepper:
                     (medium.x_reach < M) & (medium.x_reach > 0)))]
         faces += [(1, j, i, medium.z_reach[j, i]) for j, i in zip(*np.nonzero(
                     (medium.z_reach < M) & (medium.z_reach > 0)))]
-        rx, rz = ox < M, oz < M
-        node = np.zeros((nz1, nx1), dtype=bool)
-        for m in range(1, M + 1):            # node (j, i) reads x-faces i+m−1 and i−m (padded: +M)
-            node |= rx[:, M + m - 1:M + m - 1 + nx1] | rx[:, M - m:M - m + nx1]
-            node |= rz[M + m - 1:M + m - 1 + nz1, :] | rz[M - m:M - m + nz1, :]
-        node &= medium.k_unrelaxed > 0
+        node = wall_nodes(medium, M)
         beta = [staggered_coefficients(2 * m) for m in range(1, M + 1)]
         table = np.zeros((M + 1, M))
         for m in range(1, M + 1):
@@ -415,6 +495,7 @@ class TileStepper:
         lo, hi = self.rows
         M = tile.halo
         self._fold = self._fold_plan()
+        self._corr = self._correction_plan()
         roles = self._row_roles()
         split = self._row_split(nz1, D.band, margin=1) if not cell else [lo, hi]
         nthreads = len(split) - 1
@@ -463,7 +544,8 @@ class TileStepper:
                         ghosts.append(rec(D.ghost_faces, (M, nx1), [self.fx, self.fz, side, self._np(sign),
                                                                     nz1, nx1, 0]))
                 wall_f, wall_n = self._wall_launches(rec, cur, prev, f0, f1)
-                per_worker[w][parity] = [flux + faces + wall_f + ghosts, upd + nodes + wall_n]
+                corr_s, corr_q = self._correction_launches(rec, cur, prev, r0, r1)
+                per_worker[w][parity] = [flux + faces + wall_f + ghosts + corr_s, upd + nodes + wall_n + corr_q]
             self._record_inject(rec, prev)
         self._finish_prepare(rec, per_worker)
 
@@ -508,6 +590,61 @@ class TileStepper:
         self.fold_bx.assign(bx0)
         self.fold_bz.assign(bz0)
         return SimpleNamespace(rows=rows, c0=int(c0), c1=int(c1), bx0=self.fold_bx, bz0=self.fold_bz)
+
+    def _correction_plan(self):
+        """The correction's tables (None: time order 2, or no node to correct): on the region's
+        χ, tc = (Δt² K b)² / (Kt γ₀), on its ring tg = Kt γ₀ / 12, with Kt this tile's own
+        (interface weights included) and γ₀ one constant (the largest Δt² K b / Kt of the ring).
+        So (1/Kt) tg Δ (tc Δ ·) = (γ₀/12) Δᵀ diag(tc) Δ is symmetric, and where the weights are 1
+        and b is constant tc = g and tg = g/12, g = (c Δt)² (kernels/correction.py)."""
+        t = self.tile
+        if t.time_order != 4:
+            return None
+        region = self._region
+        if region is None:
+            region = correction_region(t, self.medium, self._sign_list, self.rows)
+        chi, ring = region.chi, region.ring
+        if not chi.any():
+            return None
+        kt = self.kt.numpy().astype(float)
+        g0 = self.dt ** 2 * region.kb                       # (c Δt)² of the physical medium
+        gamma = float(np.max(np.where(ring, g0 / np.where(kt > 0, kt, 1.0), 0.0)))
+        tc = np.where(chi, g0 ** 2 / np.where(chi, kt * gamma, 1.0), 0.0)
+        tg = np.where(ring, kt * gamma / 12.0, 0.0)
+        dev, T = self.device, self.p.dtype
+        arr = lambda a: wp.array(a.astype(self._np), dtype=T, device=dev)
+        self.corr_s = wp.zeros(t.padded_shape, dtype=T, device=dev)
+        self.corr_tc, self.corr_tg = arr(tc), arr(tg)
+        rows_chi, rows_ring = np.nonzero(chi.any(axis=1))[0], np.nonzero(ring.any(axis=1))[0]
+        cols = np.nonzero(ring.any(axis=0))[0]
+        K = correction_kernels(self.dtype, t.halo)
+        for kern in K.all():
+            kern.module.load(dev, 1 if dev.is_cpu else 256)
+        return SimpleNamespace(kernels=K, tc=tc, tg=tg, nodes=region.nodes,
+                               laplace_rows=(int(rows_chi[0]), int(rows_chi[-1]) + 1),
+                               apply_rows=(int(rows_ring[0]), int(rows_ring[-1]) + 1),
+                               cols=(int(cols[0]), int(cols[-1]) + 1),
+                               inv=(self._np(1.0 / t.dx ** 2), self._np(1.0 / t.dz ** 2)))
+
+    def _correction_launches(self, rec, cur, prev, r0: int, r1: int) -> tuple[list, list]:
+        """The correction's two passes over node rows [r0, r1) (pass 1 with the fluxes, pass 2
+        after the update; none: two empty lists)."""
+        cp = self._corr
+        if cp is None:
+            return [], []
+        K, (c0, c1), cell = cp.kernels, cp.cols, self.form == "cell"
+        out = []
+        for (a, b), src, dst, coef, name in ((cp.laplace_rows, cur, self.corr_s, self.corr_tc, "laplace"),
+                                             (cp.apply_rows, self.corr_s, prev, self.corr_tg, "apply")):
+            a, b = max(a, r0), min(b, r1)
+            if a >= b:
+                out.append([])
+            elif cell:
+                out.append([rec(getattr(K, f"{name}_cell"), (b - a, c1 - c0), [src, dst, coef, *cp.inv, a, c0])])
+            else:
+                out.append([rec(getattr(K, f"{name}_rows"), -(-(b - a) // K.band),
+                                [src, dst, coef, *cp.inv, a, b, c0, c1, self.tile.shape[1]])])
+        return out[0], out[1]
 
     def _row_roles(self) -> tuple[np.ndarray, np.ndarray]:
         """(node rows folded, face rows whose fluxes a two-pass node row reads across the whole

@@ -84,6 +84,24 @@ def per_node(a) -> np.ndarray:
     return a[:, None] if a.ndim == 1 else a
 
 
+def correction_regions(scene, coupling, sides) -> list:
+    """Per tile of a coupling, where its time correction runs (``stepper.correction_region``
+    of its physical medium, on the unknowns it owns; None for a tile of time order 2)."""
+    from .interpolation import MIRROR_SIGN
+    from .media import medium_grid
+    from .stepper import correction_region
+
+    out = []
+    for k, t in enumerate(coupling.tiles):
+        if t.time_order != 4:
+            out.append(None)
+            continue
+        signs = [MIRROR_SIGN[getattr(sides[k], s)] for s in ("top", "bottom", "left", "right")]
+        out.append(correction_region(t, medium_grid(scene, t, averaging=scene.grid.averaging), signs,
+                                     coupling.update_rows[k], owned=coupling.owned(k)))
+    return out
+
+
 def weighted_media(scene, coupling):
     """Per tile of a coupling, its materials with the interface's weights folded in (B·θ or
     B·τ on the faces, K/W and the relaxed moduli /W on the unknowns, 0 on band and edge rows),
@@ -277,13 +295,14 @@ class TiledSimulation:
                 k, st = place(cp, sides, item.position, g.interpolation, f"'{item.name}'", source=owned is src)
                 owned[k].append((i, st))
         self.steppers = []
+        regions = correction_regions(sc, cp, sides)
         for k, (t, m) in enumerate(zip(self.tiles, media)):
             srcs = tuple(st for _, st in src[k])
             sig = self.source_signal[[i for i, _ in src[k]]] if srcs else None
             stp = TileStepper(t, sides[k], None, self.dt, self.n_samples,
                               SourceOperator(srcs, sig) if srcs else None, tuple(st for _, st in rec[k]),
                               dtype=g.dtype, device=self.device, threads=self.workers if split else 1, form=form,
-                              pool=False, rows=cp.update_rows[k], fold=self._fold,
+                              pool=False, rows=cp.update_rows[k], fold=self._fold, correction=regions[k],
                               layers=layer_profiles(sc, t, self.dt, self.c_max),
                               medium=m, face_layers=layer_profiles(sc, t, self.dt, self.c_max, "faces"))
             kt = stp.kt.numpy()

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import SceneError
-from .stencils import ORDERS, cfl_limit
+from .stencils import ORDERS, TIME_ORDERS, cfl_limit
 
 log = logging.getLogger("warpsonar")
 
@@ -37,10 +37,14 @@ class Tile:
     name: str = "tile0"
     #: absorbing-layer cells outside the domain on each side: (top, bottom, left, right)
     pml: tuple[int, int, int, int] = (0, 0, 0, 0)
+    #: 2: the leapfrog; 4: with its modified-equation correction (kernels/correction.py)
+    time_order: int = 2
 
     def __post_init__(self):
         if self.order not in ORDERS:
             raise SceneError(f"tile '{self.name}': order = {self.order} is not one of {ORDERS}")
+        if self.time_order not in TIME_ORDERS:
+            raise SceneError(f"tile '{self.name}': time_order = {self.time_order} is not one of {TIME_ORDERS}")
         if self.nx < 1 or self.nz < 1:
             raise SceneError(f"tile '{self.name}' needs at least one cell on each axis, got {self.nx} x {self.nz}")
         if not (self.x[1] > self.x[0] and self.z[1] > self.z[0]):
@@ -130,7 +134,8 @@ def single_tile(scene, order: int | None = None) -> Tile:
     n = absorbing_cells(scene) if b.sides("absorbing") else 0
     t_, b_, l_, r_ = (n if getattr(b, s) == "absorbing" else 0 for s in ("top", "bottom", "left", "right"))
     tile = Tile(x=(d.x[0] - l_ * dx, d.x[1] + r_ * dx), z=(d.z[0] - t_ * dz, d.z[1] + b_ * dz),
-                nx=nx + l_ + r_, nz=nz + t_ + b_, order=order or scene.grid.order, pml=(t_, b_, l_, r_))
+                nx=nx + l_ + r_, nz=nz + t_ + b_, order=order or scene.grid.order, pml=(t_, b_, l_, r_),
+                time_order=scene.grid.time_order)
     log.debug("tile %s: %d x %d nodes, dx = %.6g m, dz = %.6g m, order %d, CFL r_max = %.4f",
               tile.name, *tile.shape[::-1], tile.dx, tile.dz, tile.order, cfl_limit(tile.order))
     return tile
@@ -148,7 +153,8 @@ def join_runs(tiles, axis: str = "x") -> tuple[list[Tile], list[list[Tile]]]:
 
     def continues(a: Tile, b: Tile) -> bool:
         tol = 1e-9 * max(a.dx, a.dz)
-        return (a.order == b.order and abs(a.dx - b.dx) <= tol and abs(a.dz - b.dz) <= tol
+        return (a.order == b.order and a.time_order == b.time_order
+                and abs(a.dx - b.dx) <= tol and abs(a.dz - b.dz) <= tol
                 and abs(across(a)[0] - across(b)[0]) <= tol and abs(across(a)[1] - across(b)[1]) <= tol
                 and a.pml[same] == b.pml[same] and abs(along(a)[1] - along(b)[0]) <= tol)
 
@@ -170,10 +176,10 @@ def join_runs(tiles, axis: str = "x") -> tuple[list[Tile], list[list[Tile]]]:
         name = "+".join(t.name for t in g)
         if axis == "z":
             out.append(Tile(x=first.x, z=(first.z[0], last.z[1]), nx=first.nx, nz=sum(t.nz for t in g),
-                            order=first.order, name=name, pml=tuple(pml)))
+                            order=first.order, name=name, pml=tuple(pml), time_order=first.time_order))
         else:
             out.append(Tile(x=(first.x[0], last.x[1]), z=first.z, nx=sum(t.nx for t in g), nz=first.nz,
-                            order=first.order, name=name, pml=tuple(pml)))
+                            order=first.order, name=name, pml=tuple(pml), time_order=first.time_order))
     return out, groups
 
 

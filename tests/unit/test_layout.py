@@ -104,6 +104,16 @@ def test_to_toml_reads_back_equal():
     assert again.tiles == layout.tiles
 
 
+def test_a_tiles_time_order_reads_back_and_defaults_to_the_scenes():
+    from warpsonar.layout import resolve_layout
+
+    layout = parse_layout(EXAMPLE.replace("order = 4", "order = 4\ntime_order = 4"))
+    assert [t.time_order for t in layout.tiles] == [None, 4]
+    assert parse_layout(layout.to_toml()).tiles == layout.tiles
+    assert "time order 4" in layout.describe()
+    assert [t.time_order for t in resolve_layout(layout, scene(grid="dx = 1e-3"))] == [2, 4]
+
+
 def test_api_layout_gets_its_text_and_names_the_tile():
     layout = TileLayout((TileSpec("only", (0.0, 1.2), (0.0, 0.2), 4, dx=1e-3),))
     assert parse_layout(layout.text).tiles == layout.tiles
@@ -120,6 +130,8 @@ def test_api_layout_gets_its_text_and_names_the_tile():
     (EXAMPLE.replace("dx = 1e-3", "dx = -1e-3"), ["tile[1].dx = -0.001 m must be positive"]),
     (EXAMPLE.replace("order = 4", "order = 3"), ["tile[1].order = 3 is not a valid stencil order", "2, 4, 6, 8"]),
     (EXAMPLE.replace("order = 4", ""), ["tile[1].order is required"]),
+    (EXAMPLE.replace("order = 4", "order = 4\ntime_order = 3"),
+     ["tile[1].time_order = 3 is not a valid time order: choose one of 2, 4"]),
     (EXAMPLE.replace("z = [0.15, 0.2]", "z = [0.2, 0.15]"), ["tile[1].z = [0.2, 0.15] must be increasing"]),
     (EXAMPLE.replace("x = [0.0, 1.2]\nz = [0.15", "x = [0.0]\nz = [0.15"), ["tile[1].x must be an array of two"]),
     (EXAMPLE.replace('name = "water"', 'name = "a b"'), ["tile[0].name must be a non-empty string of letters"]),

@@ -136,3 +136,42 @@ def test_plan_of_a_patch_layout_counts_what_the_run_allocates():
     assert ("fine tile patch (h = 0.001 m, order 4) in water+west+east (h = 0.003 m, order 4, ratio 3): coupled on "
             "its top, left, right sides; corners top-left, top-right (the tensor band)") in out
     assert "separable row loops along top and bottom edges; gathers, one loop each, for vertical edges" in out
+
+
+@pytest.mark.parametrize("layout", [None, "stack", "patch"])
+def test_plan_of_time_order_4_counts_the_correction_as_the_run(layout):
+    """[grid] time_order = 4: the plan names the correction's nodes and counts its three arrays
+    as the run allocates them, on one tile (a rigid cylinder, a lossy fluid seabed, absorbing
+    sides), a stack and a patch layout."""
+    from warpsonar.layout import parse_layout
+    from warpsonar.plan import plan_layout
+    from warpsonar.tiled import TiledSimulation
+
+    text = scene_text(x=(0.0, 0.108), z=(0.0, 0.108), top="pressure-release", bottom="absorbing", left="absorbing",
+                      right="rigid", sources=[(0.054, 0.02, TONE)], receivers=[(0.03, 0.03), (0.054, 0.09)],
+                      grid="dx = 1e-3", duration=2e-5).replace("[grid]", "[grid]\ntime_order = 4")
+    t = lambda n, x, z, dx, o: f"[[tile]]\nname = '{n}'\nx = {list(x)}\nz = {list(z)}\ndx = {dx}\norder = {o}\n"
+    if layout is None:
+        scene = parse_scene(text + FLUID.replace("0.08", "0.095"))
+        plan, sim = plan_scene(scene, calibrate=False), Simulation(scene)
+        steppers = [sim.stepper]
+    else:
+        scene = parse_scene(text)
+        lay = parse_layout(t("water", (0.0, 0.108), (0.0, 0.054), 3e-3, 8) + t("band", (0.0, 0.108), (0.054, 0.108),
+                                                                               1e-3, 4)
+                           if layout == "stack" else
+                           t("water", (0.0, 0.108), (0.0, 0.054), 3e-3, 4)
+                           + t("west", (0.0, 0.039), (0.054, 0.108), 3e-3, 4)
+                           + t("patch", (0.039, 0.069), (0.054, 0.108), 1e-3, 4)
+                           + t("east", (0.069, 0.108), (0.054, 0.108), 3e-3, 4))
+        plan, sim = plan_layout(scene, lay, calibrate=False), TiledSimulation(scene, lay)
+        steppers = sim.steppers
+    try:
+        assert plan.device_bytes == (sim.stepper.device_bytes() if layout is None else sim.device_bytes())
+        nodes = [st._corr.nodes for st in steppers if st._corr is not None]
+        assert nodes and all(n > 0 for n in nodes)
+        named = " ".join(k for k in plan.kernels if "time correction" in k)
+        assert all(f"on {n} of" in named for n in nodes)
+        assert "time order 4" in plan.format()
+    finally:
+        sim.close()

@@ -108,7 +108,7 @@ def test_unknown_key_with_suggestion():
 def test_unknown_key_without_close_match_lists_valid_keys():
     msg = refused(edit("ppw = 20", "mesh = 20"))
     assert "unknown key 'grid.mesh'" in msg
-    assert "ppw, dx, order, courant, dtype, interpolation, averaging" in msg
+    assert "ppw, dx, order, time_order, courant, dtype, interpolation, averaging" in msg
 
 
 def test_wrong_type_or_unit():
@@ -265,6 +265,17 @@ def test_courant_at_or_above_1_refused_naming_the_limit(order, limit):
 def test_order_invalid(value):
     msg = refused(edit("order = 4", f"order = {value}"))
     assert msg.startswith("grid.order = ") and "choose one of 2, 4, 6, 8" in msg
+
+
+@pytest.mark.parametrize("value", ["3", "6", "4.0", '"4"', "true"])
+def test_time_order_invalid(value):
+    msg = refused(edit("order = 4", f"order = 4\ntime_order = {value}"))
+    assert msg.startswith("grid.time_order = ") and msg.endswith("is not a valid time order: choose one of 2, 4")
+
+
+def test_time_order_reads():
+    assert parse_scene(edit("order = 4", "order = 4\ntime_order = 4")).grid.time_order == 4
+    assert parse_scene(edit("order = 4", "order = 4")).grid.time_order == 2
 
 
 def test_grid_other_choices():
