@@ -95,11 +95,17 @@ def _side_weights(shape, signs) -> tuple[np.ndarray, np.ndarray]:
     return trapezoid_weights(nz1, signs[0], signs[1]), trapezoid_weights(nx1, signs[2], signs[3])
 
 
-def _five_point(u: np.ndarray, inv) -> np.ndarray:
-    """The correction's five-point Laplacian of a node array, zero beyond it."""
-    U = np.pad(u, 1)
-    c = U[1:-1, 1:-1]
-    return (inv[0] * (U[1:-1, 2:] + U[1:-1, :-2] - 2 * c) + inv[1] * (U[2:, 1:-1] + U[:-2, 1:-1] - 2 * c))
+def _correction_laplacian(u: np.ndarray, inv, signs, order: int) -> np.ndarray:
+    """The correction's Laplacian (kernels/correction.py) of a node array, mirrored beyond the
+    sides with ``signs`` (0: zero beyond; the correction reads only odd sides' images)."""
+    a = d2_coefficients(order)
+    R = len(a) - 1
+    U = _mirrored(u, R, signs)
+    nz1, nx1 = u.shape
+    at = lambda dj, di: U[R + dj:R + dj + nz1, R + di:R + di + nx1]
+    lx = a[0] * u + sum(a[m] * (at(0, m) + at(0, -m)) for m in range(1, R + 1))
+    lz = a[0] * u + sum(a[m] * (at(m, 0) + at(-m, 0)) for m in range(1, R + 1))
+    return inv[0] * lx + inv[1] * lz
 
 
 def correction_energy(stepper, a: np.ndarray, b: np.ndarray, kt: np.ndarray) -> float:
@@ -110,7 +116,9 @@ def correction_energy(stepper, a: np.ndarray, b: np.ndarray, kt: np.ndarray) -> 
     if cp is None:
         return 0.0
     inv = [float(v) for v in cp.inv]
-    corr = cp.tg * _five_point(cp.tc * _five_point(a, inv), inv)
+    sg = stepper._sign_list
+    lap = lambda u: _correction_laplacian(u, inv, sg, cp.order)
+    corr = cp.tg * lap(cp.tc * lap(a))
     on = cp.tg != 0
     return float(-np.sum(b[on] * corr[on] / kt[on]))
 

@@ -25,6 +25,8 @@ ORDERS = (2, 4, 6, 8)
 #: Orders in time: the leapfrog (2) and the leapfrog with its modified-equation correction (4,
 #: warpsonar/kernels/correction.py).
 TIME_ORDERS = (2, 4)
+#: The order of the correction's Laplacian (its coefficients: d2_coefficients(CORRECTION_ORDER)).
+CORRECTION_ORDER = 4
 
 
 @lru_cache(maxsize=None)

@@ -40,7 +40,7 @@ from .kernels.mask import seabed_mask_kernels
 from .kernels.pml import pml_kernels
 from .kernels.points import point_kernels
 from .kernels.update import update_kernels
-from .stencils import staggered_coefficients
+from .stencils import CORRECTION_ORDER, staggered_coefficients
 from .workers import StepPool
 
 log = logging.getLogger("warpsonar")
@@ -111,6 +111,12 @@ def _runs(mask: np.ndarray, a: int, b: int):
     return out
 
 
+def correction_order(order: int) -> int:
+    """The order of a tile's correction Laplacian: CORRECTION_ORDER, or the tile's own order
+    where that is lower (its reach must stay within the M ghost nodes)."""
+    return min(CORRECTION_ORDER, order)
+
+
 def wall_nodes(medium, M: int) -> np.ndarray:
     """[nz1, nx1] bool: the live nodes whose divergence reads a face narrowed next to a rigid
     body (kernels/density.py; none without rigid bodies)."""
@@ -146,9 +152,10 @@ def correction_region(tile, medium, signs, rows=None, owned=None) -> CorrectionR
     weights). Plain nodes: unknowns (node rows ``rows`` = [lo, hi), among ``owned`` where given)
     off the tile's sides and at least M nodes beyond its absorbing layers (``tile.pml``), with
     one buoyancy on their four faces (a density change: the two node rows beside it are not
-    plain), away from rigid walls (M + 1 nodes) and lossless. χ: the plain nodes whose four
-    neighbours are plain or held at zero (a side of sign −1 in ``signs``, top, bottom, left,
-    right); ring: the plain nodes in χ or next to it."""
+    plain), away from rigid walls (M + 1 nodes) and lossless. χ: the plain nodes whose
+    neighbours along the axes within the correction Laplacian's reach R are plain, held at zero
+    or their odd images (the nodes of a side of sign −1 in ``signs``, top, bottom, left, right,
+    and the ghost nodes beyond it); ring: the plain nodes in χ or within R of it along an axis."""
     from scipy.ndimage import maximum_filter, minimum_filter
 
     M = tile.halo
@@ -179,10 +186,16 @@ def correction_region(tile, medium, signs, rows=None, owned=None) -> CorrectionR
     for side, sign in enumerate(signs):
         if sign == -1.0:
             zero[(0, -1, slice(None), slice(None))[side], (slice(None), slice(None), 0, -1)[side]] = True
-    near = np.pad(ok | zero, 1)
-    chi = ok & near[:-2, 1:-1] & near[2:, 1:-1] & near[1:-1, :-2] & near[1:-1, 2:]
-    c = np.pad(chi, 1)
-    ring = ok & (chi | c[:-2, 1:-1] | c[2:, 1:-1] | c[1:-1, :-2] | c[1:-1, 2:])
+    R = correction_order(tile.order) // 2          # the correction Laplacian's reach
+    readable = np.pad(ok | zero, R)                # and beyond an odd side its odd images, p's and s's
+    for side, sign in enumerate(signs):
+        if sign == -1.0:
+            readable[((slice(0, R), slice(-R, None), slice(None), slice(None))[side],
+                      (slice(None), slice(None), slice(0, R), slice(-R, None))[side])] = True
+    cross = lambda a: [a[R + dj:R + dj + nz1, R + di:R + di + nx1]
+                       for m in range(1, R + 1) for dj, di in ((m, 0), (-m, 0), (0, m), (0, -m))]
+    chi = ok & np.logical_and.reduce(cross(readable))
+    ring = ok & np.logical_or.reduce([chi] + cross(np.pad(chi, R)))
     b = np.pad(bx, ((0, 0), (0, 1)), mode="edge")                   # face i+½ → node i (its value on plain nodes)
     return CorrectionRegion(chi, ring, medium.k_unrelaxed * b)
 
@@ -617,10 +630,10 @@ class TileStepper:
         self.corr_tc, self.corr_tg = arr(tc), arr(tg)
         rows_chi, rows_ring = np.nonzero(chi.any(axis=1))[0], np.nonzero(ring.any(axis=1))[0]
         cols = np.nonzero(ring.any(axis=0))[0]
-        K = correction_kernels(self.dtype, t.halo)
+        K = correction_kernels(self.dtype, t.halo, correction_order(t.order))
         for kern in K.all():
             kern.module.load(dev, 1 if dev.is_cpu else 256)
-        return SimpleNamespace(kernels=K, tc=tc, tg=tg, nodes=region.nodes,
+        return SimpleNamespace(kernels=K, tc=tc, tg=tg, nodes=region.nodes, order=correction_order(t.order),
                                laplace_rows=(int(rows_chi[0]), int(rows_chi[-1]) + 1),
                                apply_rows=(int(rows_ring[0]), int(rows_ring[-1]) + 1),
                                cols=(int(cols[0]), int(cols[-1]) + 1),
@@ -633,6 +646,8 @@ class TileStepper:
         if cp is None:
             return [], []
         K, (c0, c1), cell = cp.kernels, cp.cols, self.form == "cell"
+        nz1, nx1 = self.tile.shape
+        tail = [nz1, nx1, *(int(sg == -1.0) for sg in self._sign_list)]       # the odd sides
         out = []
         for (a, b), src, dst, coef, name in ((cp.laplace_rows, cur, self.corr_s, self.corr_tc, "laplace"),
                                              (cp.apply_rows, self.corr_s, prev, self.corr_tg, "apply")):
@@ -640,10 +655,10 @@ class TileStepper:
             if a >= b:
                 out.append([])
             elif cell:
-                out.append([rec(getattr(K, f"{name}_cell"), (b - a, c1 - c0), [src, dst, coef, *cp.inv, a, c0])])
+                out.append([rec(getattr(K, f"{name}_cell"), (b - a, c1 - c0), [src, dst, coef, *cp.inv, a, c0, *tail])])
             else:
                 out.append([rec(getattr(K, f"{name}_rows"), -(-(b - a) // K.band),
-                                [src, dst, coef, *cp.inv, a, b, c0, c1, self.tile.shape[1]])])
+                                [src, dst, coef, *cp.inv, a, b, c0, c1, *tail])])
         return out[0], out[1]
 
     def _row_roles(self) -> tuple[np.ndarray, np.ndarray]:

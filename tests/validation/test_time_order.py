@@ -16,7 +16,8 @@ from warpsonar.scene import (Boundary, Domain, Fluid, GridSpec, OutputSpec, Poin
 from warpsonar.seabed import FlatSeabed
 from warpsonar.signals import Ricker
 from warpsonar.simulation import Simulation
-from warpsonar.stencils import staggered_coefficients
+from warpsonar.stencils import d2_coefficients, staggered_coefficients
+from warpsonar.stepper import correction_order
 from warpsonar.tiled import TiledSimulation
 
 C = 1500.0
@@ -34,8 +35,10 @@ def box(h, order=8, time_order=4, courant=0.8, sides="pressure-release", seabed=
 
 def one_step_cosine(h, time_order):
     """cos(ω̃ Δt) of the (1, 1) mode of a pressure-release box, from one step of the solver
-    (the mode is an eigenvector of the operator and of the correction: a₊ + a₋ = 2 cos(ω̃Δt) a₀),
-    the step Δt, and the semi-discrete prediction 1 − (Δt² λ − Δt⁴ λ₅²/12 [time order 4]) / 2."""
+    (the mode is an eigenvector of the operator and of the correction, whose Laplacian's odd
+    images beyond the pressure-release sides the pass writes: a₊ + a₋ = 2 cos(ω̃Δt) a₀), the step
+    Δt, and the semi-discrete prediction 1 − (Δt² λ − Δt⁴ λ_c²/12 [time order 4]) / 2, λ_c the
+    mode's eigenvalue of the correction's Laplacian."""
     sim = Simulation(box(h, time_order=time_order), check_interval=0)
     t = sim.tile
     X, Z = np.meshgrid(t.x_nodes(), t.z_nodes())
@@ -46,12 +49,13 @@ def one_step_cosine(h, time_order):
     a1 = float(np.sum(st.pressure() * mode) / np.sum(mode * mode))
     dt = sim.dt
     beta = staggered_coefficients(t.order)
-    lam = lam5 = 0.0
+    a = d2_coefficients(correction_order(t.order))
+    lam = lam_c = 0.0
     for k, hh in ((np.pi / L, t.dx), (np.pi / D, t.dz)):
         lam += (2 * sum(b * math.sin((m - 0.5) * k * hh) for m, b in enumerate(beta, 1)) / hh) ** 2
-        lam5 += 4 * math.sin(k * hh / 2) ** 2 / hh ** 2
-    lam, lam5 = C * C * lam, C * C * lam5
-    mu = dt * dt * lam - (dt ** 4 * lam5 ** 2 / 12 if time_order == 4 else 0.0)
+        lam_c -= (a[0] + 2 * sum(a[m] * math.cos(m * k * hh) for m in range(1, len(a)))) / hh ** 2
+    lam, lam_c = C * C * lam, C * C * lam_c
+    mu = dt * dt * lam - (dt ** 4 * lam_c ** 2 / 12 if time_order == 4 else 0.0)
     sim.close()
     return (a1 + 1.0) / 2.0, dt, 1.0 - mu / 2.0
 

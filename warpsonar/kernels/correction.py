@@ -2,31 +2,35 @@
 
 The leapfrog pⁿ⁺¹ − 2pⁿ + pⁿ⁻¹ = Δt² L pⁿ has the truncation error (Δt⁴/12) ∂⁴p/∂t⁴ + O(Δt⁶);
 since ∂⁴p/∂t⁴ = L²p, adding (Δt⁴/12) L² pⁿ to the update makes the scheme fourth order in time
-(Dablain 1986). The correction only needs to be second-order accurate in space: it is
-multiplied by Δt⁴, so the error it leaves is O(Δt² h²) on top of the stencil's own. Where the
-buoyancy b is constant (the water: Δt² L = g Δ with g = Kt b = (c Δt)² per node), it is two
-passes of the five-point Laplacian Δ (coefficients :func:`warpsonar.stencils.d2_coefficients`
-of order 2) over the nodes the stepper chose (``TileStepper._correction_plan``):
+(Dablain 1986). The correction is multiplied by Δt⁴, so a second-order L² would already leave
+only O(Δt² h²) on top of the stencil's own error; the order-4 Laplacian used here (R = 2; the
+order-2 one, R = 1, in an order-2 tile, whose ghost nodes reach one node) leaves O(Δt² h⁴).
+Where the buoyancy b is constant (the water: Δt² L = g Δ with g = Kt b = (c Δt)² per node), it
+is two passes of that Laplacian Δ (coefficients a_m of
+:func:`warpsonar.stencils.d2_coefficients`, ``CORRECTION_ORDER``) over the nodes the stepper
+chose (``TileStepper._correction_plan``):
 
     pass 1 (``laplace``, with the fluxes):  s[j, i] = tc[j, i] Δ p[j, i],      tc = χ g
     pass 2 (``apply``, after the update):   q[j, i] += tg[j, i] Δ s[j, i],     tg = g / 12
 
-    Δ u[j, i] = a₁ (u[j, i+1] + u[j, i−1]) / Δx² + a₁ (u[j+1, i] + u[j−1, i]) / Δz²
-                + a₀ (1/Δx² + 1/Δz²) u[j, i],     (a₀, a₁) = (−2, 1)
+    Δ u[j, i] = a₀ (1/Δx² + 1/Δz²) u[j, i] + Σ_{m=1..R} a_m ((u[j, i+m] + u[j, i−m]) / Δx²
+                                                          + (u[j+m, i] + u[j−m, i]) / Δz²)
 
-with p = pⁿ and q = pⁿ⁺¹ (the leapfrog's result), χ the nodes whose four neighbours are plain
-nodes (or held at zero), and s zero elsewhere. In general (a tiled run's interface weights W in
+with p = pⁿ and q = pⁿ⁺¹ (the leapfrog's result), χ the nodes whose neighbours along the axes
+within R are plain nodes, held at zero or the odd images beyond a pressure-release side, and s
+zero elsewhere. Pass 1 writes s's odd images beyond the odd sides too (the ghost nodes pass 2
+reads there, as the update reads p's), so the correction reaches a pressure-release surface. In general (a tiled run's interface weights W in
 Kt = Δt² K / W, a slowly varying b) the tables are tc = χ (Δt² K b)² / (Kt γ₀) and
 tg = Kt γ₀ / 12, γ₀ one constant per tile (``TileStepper._correction_plan``): tg tc is the
 physical (c Δt)⁴ and in the 1/Kt-weighted inner product of the energy the correction is
 (γ₀/12) Δᵀ diag(tc) Δ, symmetric and negative semi-definite: the scheme keeps a
 discrete energy (warpsonar/energy.py) and, since it only lowers the operator's spectrum by
-(c Δt)² Δ²/12 — at the CFL limit at most 1/3 of it at order 2, 0.18 at order 4, 0.12 at order
-8 — the leapfrog's limit.
+(c Δt)² Δ²/12 — at the CFL limit at most 1/3 of it at orders 2 and 4, 0.25 at order 6, 0.22 at
+order 8 — the leapfrog's limit.
 
-For a Fourier mode the correction removes all but κ²/6 of the leapfrog's phase error on an axis
-(κ = k h; 7.6 % at 9.3 points per wavelength, 17 % at 6.2), the five-point Δ² being short of L²
-by that much.
+For a Fourier mode along an axis the correction leaves 1 − λ_c²/λ² of the leapfrog's phase
+error (λ, λ_c: the mode's eigenvalues of the stencil and of Δ): with an order-8 stencil 0.44 %
+at 9.3 points per wavelength and 2.1 % at 6.2 (the order-2 Δ would leave 7.4 % and 16 %).
 
 Forms: ``*_cell`` over ``(rows, columns)`` from (row0, col0), one thread per node (CUDA);
 ``*_rows`` over bands of ROW_BAND rows, each a native loop over its rows' columns [c0, c1)
@@ -39,22 +43,23 @@ from functools import lru_cache
 
 import warp as wp
 
-from ..stencils import d2_coefficients
+from ..stencils import CORRECTION_ORDER, d2_coefficients
 from . import c_type, warp_dtype
 
 #: Rows per CPU work item of the row form.
 ROW_BAND = 32
 
-#: The spatial order of the correction's Laplacian (its coefficient table, d2_coefficients).
-CORRECTION_ORDER = 2
 
 
 @dataclass(frozen=True)
 class CorrectionKernels:
     """Both passes of the correction for one precision and ghost width, in both forms.
 
-    Arguments: cell forms ``src, dst, coef, cx, cz, row0, col0``; row forms ``src, dst, coef,
-    cx, cz, row0, row1, c0, c1, nx1`` (cx = 1/Δx², cz = 1/Δz²). ``laplace``: dst = coef · Δ src;
+    Arguments: cell forms ``src, dst, coef, cx, cz, row0, col0, nz1, nx1, ot, ob, ol, or``; row
+    forms ``src, dst, coef, cx, cz, row0, row1, c0, c1, nz1, nx1, ot, ob, ol, or`` (cx = 1/Δx²,
+    cz = 1/Δz²; ot … or: 1 where the top, bottom, left, right side is odd, a pressure-release
+    side). ``laplace``: dst = coef · Δ src, and dst's ghost nodes beyond the odd sides the odd
+    images of its first R rows or columns (pass 2 reads them, as the update reads p's);
     ``apply``: dst += coef · Δ src.
     """
 
@@ -70,27 +75,38 @@ class CorrectionKernels:
         return (self.laplace_cell, self.laplace_rows, self.apply_cell, self.apply_rows)
 
 
-def _row_snippet(ctype: str, halo: int, accumulate: bool) -> str:
-    a0, a1 = (float(v) for v in d2_coefficients(CORRECTION_ORDER))
+def _row_snippet(ctype: str, halo: int, coef: tuple, accumulate: bool) -> str:
     lit = (lambda v: f"({v!r}f)") if ctype == "float" else (lambda v: f"({v!r})")
-    T, M = ctype, halo
-    store = "o[i] += k[i] * l;" if accumulate else "o[i] = k[i] * l;"
+    T, M, R = ctype, halo, len(coef) - 1
+    lx = " + ".join(f"{lit(coef[m])} * (a[i + {m}] + a[i - {m}])" for m in range(1, R + 1))
+    lz = " + ".join(f"{lit(coef[m])} * (a[i + {m} * s] + a[i - {m} * s])" for m in range(1, R + 1))
+    if accumulate:
+        store, ghosts = "o[i] += k[i] * l;", ""
+    else:            # pass 1 also mirrors s oddly beyond the odd sides, as p is (pass 2 reads it there)
+        store = "o[i] = k[i] * l;"
+        ghosts = f"""
+        if (ol) for (int m = 1; m <= {R}; ++m) o[-m] = -o[m];
+        if (orr) for (int m = 1; m <= {R}; ++m) o[nx1 - 1 + m] = -o[nx1 - 1 - m];
+        if ((ot && r >= 1 && r <= {R}) || (ob && r >= nz1 - 1 - {R} && r <= nz1 - 2)) {{
+            const long g = (ot && r <= {R}) ? -r : 2L * (nz1 - 1) - r;
+            {T}* __restrict__ og = ({T}*)dst.data + (g + {M}) * s + {M};
+            for (int i = c0; i < c1; ++i) og[i] = -o[i];
+        }}"""
     return f"""
 #if defined(__x86_64__) || defined(__i386__)
     const unsigned int mxcsr = __builtin_ia32_stmxcsr();
     __builtin_ia32_ldmxcsr(mxcsr | 0x8040u);   // flush-to-zero + denormals-are-zero for this loop
 #endif
     const long s = src.shape[1];
-    const {T} c00 = {lit(a0)} * (cx + cz);
+    const {T} c00 = {lit(coef[0])} * (cx + cz);
     for (int r = r0; r < r1; ++r) {{
         const {T}* __restrict__ a = (const {T}*)src.data + (long)(r + {M}) * s + {M};
         {T}* __restrict__ o = ({T}*)dst.data + (long)(r + {M}) * s + {M};
         const {T}* __restrict__ k = (const {T}*)coef.data + (long)r * nx1;
         for (int i = c0; i < c1; ++i) {{
-            const {T} l = c00 * a[i] + {lit(a1)} * cx * (a[i + 1] + a[i - 1])
-                        + {lit(a1)} * cz * (a[i + s] + a[i - s]);
+            const {T} l = c00 * a[i] + cx * ({lx}) + cz * ({lz});
             {store}
-        }}
+        }}{ghosts}
     }}
 #if defined(__x86_64__) || defined(__i386__)
     __builtin_ia32_ldmxcsr(mxcsr);
@@ -98,36 +114,50 @@ def _row_snippet(ctype: str, halo: int, accumulate: bool) -> str:
 """
 
 
-def _pass(T, M: int, a0: float, a1: float, accumulate: bool, name: str, tag: str, ctype: str) -> dict:
+def _pass(T, M: int, coef: tuple, accumulate: bool, name: str, tag: str, ctype: str) -> dict:
     """The cell and row kernels of one pass (its own closure: ``accumulate`` is static)."""
     opts = dict(enable_backward=False, module="unique")
+    R = len(coef) - 1
 
-    def cell(src: wp.array2d(dtype=T), dst: wp.array2d(dtype=T), coef: wp.array2d(dtype=T), cx: T, cz: T,
-             row0: int, col0: int):
+    def cell(src: wp.array2d(dtype=T), dst: wp.array2d(dtype=T), coef_: wp.array2d(dtype=T), cx: T, cz: T,
+             row0: int, col0: int, nz1: int, nx1: int, ot: int, ob: int, ol: int, orr: int):
         jj, ii = wp.tid()
         j = jj + row0
         i = ii + col0
         r = j + M
         c = i + M
-        lap = (T(wp.static(a0)) * (cx + cz) * src[r, c] + T(wp.static(a1)) * cx * (src[r, c + 1] + src[r, c - 1])
-               + T(wp.static(a1)) * cz * (src[r + 1, c] + src[r - 1, c]))
+        lx = T(0.0)
+        lz = T(0.0)
+        for m in range(1, wp.static(R + 1)):
+            lx += T(wp.static(coef[m])) * (src[r, c + m] + src[r, c - m])
+            lz += T(wp.static(coef[m])) * (src[r + m, c] + src[r - m, c])
+        lap = T(wp.static(coef[0])) * (cx + cz) * src[r, c] + cx * lx + cz * lz
         if wp.static(accumulate):
-            dst[r, c] = dst[r, c] + coef[j, i] * lap
+            dst[r, c] = dst[r, c] + coef_[j, i] * lap
         else:
-            dst[r, c] = coef[j, i] * lap
+            v = coef_[j, i] * lap
+            dst[r, c] = v
+            if ol != 0 and i >= 1 and i <= R:                  # odd images beyond the odd sides
+                dst[r, M - i] = -v
+            if orr != 0 and i >= nx1 - 1 - R and i <= nx1 - 2:
+                dst[r, M + 2 * (nx1 - 1) - i] = -v
+            if ot != 0 and j >= 1 and j <= R:
+                dst[M - j, c] = -v
+            if ob != 0 and j >= nz1 - 1 - R and j <= nz1 - 2:
+                dst[M + 2 * (nz1 - 1) - j, c] = -v
 
     def native(src: wp.array2d(dtype=T), dst: wp.array2d(dtype=T), coef: wp.array2d(dtype=T), cx: T, cz: T,
-               r0: int, r1: int, c0: int, c1: int, nx1: int):
+               r0: int, r1: int, c0: int, c1: int, nz1: int, nx1: int, ot: int, ob: int, ol: int, orr: int):
         ...
 
     native.__name__ = native.__qualname__ = f"correction_native_{tag}"
-    loop = wp.func_native(_row_snippet(ctype, M, accumulate))(native)
+    loop = wp.func_native(_row_snippet(ctype, M, coef, accumulate))(native)
 
     def rows(src: wp.array2d(dtype=T), dst: wp.array2d(dtype=T), coef: wp.array2d(dtype=T), cx: T, cz: T,
-             row0: int, row1: int, c0: int, c1: int, nx1: int):
+             row0: int, row1: int, c0: int, c1: int, nz1: int, nx1: int, ot: int, ob: int, ol: int, orr: int):
         r0 = row0 + wp.tid() * wp.static(ROW_BAND)
         r1 = wp.min(r0 + wp.static(ROW_BAND), row1)
-        loop(src, dst, coef, cx, cz, r0, r1, c0, c1, nx1)
+        loop(src, dst, coef, cx, cz, r0, r1, c0, c1, nz1, nx1, ot, ob, ol, orr)
 
     out = {}
     for fn, form in ((cell, "cell"), (rows, "rows")):
@@ -137,13 +167,14 @@ def _pass(T, M: int, a0: float, a1: float, accumulate: bool, name: str, tag: str
 
 
 @lru_cache(maxsize=None)
-def correction_kernels(dtype: str = "float32", halo: int = 2) -> CorrectionKernels:
-    """Build (once per process) the correction's kernels for a precision and ghost width M."""
-    a0, a1 = (float(v) for v in d2_coefficients(CORRECTION_ORDER))
+def correction_kernels(dtype: str = "float32", halo: int = 2, order: int = CORRECTION_ORDER) -> CorrectionKernels:
+    """Build (once per process) the correction's kernels for a precision, ghost width M and the
+    order of its Laplacian (at most 2M: its reach stays within the ghost nodes)."""
+    coef = tuple(float(v) for v in d2_coefficients(order))
     T = warp_dtype(dtype)
     M = int(halo)
-    tag = f"m{M}_{dtype}"
+    tag = f"m{M}_o{order}_{dtype}"
     k = {}
     for accumulate, name in ((False, "laplace"), (True, "apply")):
-        k.update(_pass(T, M, a0, a1, accumulate, name, f"{name}_{tag}", c_type(dtype)))
+        k.update(_pass(T, M, coef, accumulate, name, f"{name}_{tag}", c_type(dtype)))
     return CorrectionKernels(dtype=dtype, halo=M, **k)
