@@ -36,6 +36,12 @@ Run it::
 
     python examples/tiled_column.py            # full: 0.7 ms, every echo (about 20 s)
     python examples/tiled_column.py --quick    # 0.45 ms: direct, surface and seabed echoes
+    python examples/tiled_column.py --time-order 4 --courant 0.8   # both with the fourth-order
+                                               # time correction, at four times the time step
+
+``--time-order`` and ``--courant`` set the scene's ``[grid] time_order`` and ``courant`` for
+both runs (docs/numerics.md: the leapfrog's time error, which dominates the tiled run's at
+courant 0.2, falls as Δt⁴ with the correction).
 
 Both write ``tiled_column.png``, ``tiled_column_uniform.h5`` and ``tiled_column_tiled.h5``
 to ``--out`` (default ``examples/output``).
@@ -112,17 +118,23 @@ def main(argv=None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--quick", action="store_true", help="a shorter run: the first echoes only")
     parser.add_argument("--out", default="examples/output", help="folder for the PNG and HDF5")
+    parser.add_argument("--time-order", type=int, choices=(2, 4), help="[grid] time_order of both runs "
+                        "(default: the scene's, 2)")
+    parser.add_argument("--courant", type=float, help="[grid] courant of both runs (default: the scene's, 0.2)")
     args = parser.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     scene = load_scene(SCENE)
     scene = dataclasses.replace(scene, time=dataclasses.replace(scene.time,
                                                                  duration=DURATION["quick" if args.quick else "full"]))
+    grid = {k: v for k, v in (("time_order", args.time_order), ("courant", args.courant)) if v is not None}
+    scene = dataclasses.replace(scene, grid=dataclasses.replace(scene.grid, **grid))
     runs = run_both(scene, load_layout(LAYOUT))
     exact_fn, how = exact_traces(scene)
     exact = {name: exact_fn(res.time) for name, (res, _) in runs.items()}
     names = tuple(r.name for r in scene.receivers)
-    figures = {"reference": how, "receivers": names}
+    figures = {"reference": how, "receivers": names, "time_order": scene.grid.time_order,
+               "courant": scene.grid.courant}
     for name, (res, owners) in runs.items():
         ref = exact[name]
         err = np.abs(res.receiver_pressure - ref).max(axis=1) / np.abs(ref).max(axis=1)
@@ -134,7 +146,8 @@ def main(argv=None) -> dict:
     png = out / "tiled_column.png"
     make_figure(runs, exact, names, png)
     figures["png"] = str(png)
-    print(f"tiled column ({'quick' if args.quick else 'full'}), against the {how}:")
+    print(f"tiled column ({'quick' if args.quick else 'full'}; time order {scene.grid.time_order}, courant "
+          f"{scene.grid.courant:g}), against the {how}:")
     for name in ("uniform", "tiled"):
         f = figures[name]
         errs = ", ".join(f"{r} {100 * e:.2f} % (tile {o})" for r, e, o in zip(names, f["error"], f["owners"]))

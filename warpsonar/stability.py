@@ -196,12 +196,12 @@ def _patch(open_=False):
     return build
 
 
-def _thin_copy(quick):
+def _thin_copy(quick, time_order=2):
     """Three order-8 tiles of one spacing (copy edges), the middle one 8 cells thick (the least a
     copy of 7 rows each way allows), closed, random c: (scene, kw, layout)."""
     from .layout import parse_layout
 
-    scene = _box(8, n=(39, 40), courant=0.9, water=_random_water((39, 40), seed=8))
+    scene = _box(8, n=(39, 40), courant=0.9, water=_random_water((39, 40), seed=8), time_order=time_order)
     z = (0.0, 0.016, 0.024, 0.04)
     lay = parse_layout("".join(f"[[tile]]\nname = 't{k}'\nx = [0.0, 0.039]\nz = [{z[k]!r}, {z[k + 1]!r}]\n"
                                f"dx = 1e-3\norder = 8\n" for k in range(3)))
@@ -237,6 +237,9 @@ CASES: tuple[StabilityCase, ...] = (
       for o in (2, 8)),
     StabilityCase("time-order-4-pml", "the correction beside a rough lossy sediment running into the absorbing "
                   "sides and bottom", _fractal_pml("fluid", 4), 50_000, 5_000, False, "use [grid] time_order = 2"),
+    StabilityCase("time-order-4-copies", "the correction across two copy edges (three order-8 tiles of one "
+                  "spacing, the middle one 8 cells thick), closed, random c, courant 0.9",
+                  lambda quick: _thin_copy(quick, 4), 50_000, 5_000, True, "use [grid] time_order = 2"),
     StabilityCase("float64-1e6", "closed box, random c, float64, 10⁶ steps", _float_precision("float64"),
                   1_000_000, 100_000, True, "use float64"),
     StabilityCase("float32-1e6", "the same box in float32 over 10⁶ steps (round-off must not grow)",

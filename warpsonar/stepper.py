@@ -136,10 +136,12 @@ def wall_nodes(medium, M: int) -> np.ndarray:
 class CorrectionRegion:
     """Where a tile of time order 4 adds the modified-equation correction (kernels/correction.py),
     [nz1, nx1] arrays: ``chi`` (χ, pass 1's nodes), ``ring`` (pass 2's: χ and its neighbours)
-    and ``kb`` = K b, the physical (c/…)² that the correction's (c Δt)² = Δt² K b is made of."""
+    and the physical ``k`` = K and ``kb`` = K b, c² = K b being what the correction's
+    (c Δt)² = Δt² K b is made of."""
 
     chi: np.ndarray
     ring: np.ndarray
+    k: np.ndarray
     kb: np.ndarray
 
     @property
@@ -147,22 +149,27 @@ class CorrectionRegion:
         return int(self.chi.sum())
 
 
-def correction_region(tile, medium, signs, rows=None, owned=None) -> CorrectionRegion:
+def correction_region(tile, medium, signs, rows=None, owned=None, copies=(False, False)) -> CorrectionRegion:
     """The :class:`CorrectionRegion` of a tile from its physical ``medium`` (without interface
     weights). Plain nodes: unknowns (node rows ``rows`` = [lo, hi), among ``owned`` where given)
     off the tile's sides and at least M nodes beyond its absorbing layers (``tile.pml``), with
     one buoyancy on their four faces (a density change: the two node rows beside it are not
-    plain), away from rigid walls (M + 1 nodes) and lossless. χ: the plain nodes whose
-    neighbours along the axes within the correction Laplacian's reach R are plain, held at zero
-    or their odd images (the nodes of a side of sign −1 in ``signs``, top, bottom, left, right,
-    and the ghost nodes beyond it); ring: the plain nodes in χ or within R of it along an axis."""
+    plain), away from rigid walls (M + 1 nodes) and lossless. The rows outside [lo, hi) are a
+    copy edge's ghost rows, exact copies of a neighbour's unknowns. Where ``copies`` (above,
+    below) says the neighbour there corrects too, and the 2M − 1 rows a copy holds reach 2R
+    (orders 6 and 8), they are readable and, where they meet the same conditions, in χ: s is
+    computed there as the neighbour computes it, and they are never updated. Otherwise the
+    correction stops R rows short of the edge, on both sides of it, and stays symmetric. χ: those nodes whose neighbours along the axes within the correction Laplacian's
+    reach R are readable: plain, copies, held at zero or their odd images (the nodes of a side of
+    sign −1 in ``signs``, top, bottom, left, right, and the ghost nodes beyond it); ring: the
+    plain nodes in χ or within R of it along an axis."""
     from scipy.ndimage import maximum_filter, minimum_filter
 
     M = tile.halo
     nz1, nx1 = tile.shape
     lo, hi = rows or (0, nz1)
     ok = np.zeros((nz1, nx1), dtype=bool)
-    ok[max(lo, 1):min(hi, nz1 - 1), 1:nx1 - 1] = True
+    ok[1:nz1 - 1, 1:nx1 - 1] = True
     top, bottom, left, right = tile.pml
     ok[:top + M if top else 0] = False
     ok[nz1 - bottom - M if bottom else nz1:] = False
@@ -180,24 +187,32 @@ def correction_region(tile, medium, signs, rows=None, owned=None) -> CorrectionR
     walls = wall_nodes(medium, M)
     if walls.any():
         ok &= ~maximum_filter(walls, 2 * M + 3, mode="constant")
-    if owned is not None:
-        ok &= np.asarray(owned, dtype=bool)
+    R = correction_order(tile.order) // 2          # the correction Laplacian's reach
+    unknown = np.zeros_like(ok)
+    unknown[lo:hi] = True
+    copy = ok & ~unknown
+    enough = 2 * M - 1 >= 2 * R                    # the copies reach far enough for both sides' s
+    if not (copies[0] and enough):
+        copy[:lo] = False
+    if not (copies[1] and enough):
+        copy[hi:] = False
+    ok &= unknown if owned is None else unknown & np.asarray(owned, dtype=bool)
     zero = np.zeros_like(ok)                       # pressure-release sides: their nodes stay 0
     for side, sign in enumerate(signs):
         if sign == -1.0:
             zero[(0, -1, slice(None), slice(None))[side], (slice(None), slice(None), 0, -1)[side]] = True
-    R = correction_order(tile.order) // 2          # the correction Laplacian's reach
-    readable = np.pad(ok | zero, R)                # and beyond an odd side its odd images, p's and s's
+    readable = np.pad(ok | copy | zero, R)         # and beyond an odd side its odd images, p's and s's
     for side, sign in enumerate(signs):
         if sign == -1.0:
             readable[((slice(0, R), slice(-R, None), slice(None), slice(None))[side],
                       (slice(None), slice(None), slice(0, R), slice(-R, None))[side])] = True
     cross = lambda a: [a[R + dj:R + dj + nz1, R + di:R + di + nx1]
                        for m in range(1, R + 1) for dj, di in ((m, 0), (-m, 0), (0, m), (0, -m))]
-    chi = ok & np.logical_and.reduce(cross(readable))
+    chi = (ok | copy) & np.logical_and.reduce(cross(readable))
     ring = ok & np.logical_or.reduce([chi] + cross(np.pad(chi, R)))
     b = np.pad(bx, ((0, 0), (0, 1)), mode="edge")                   # face i+½ → node i (its value on plain nodes)
-    return CorrectionRegion(chi, ring, medium.k_unrelaxed * b)
+    return CorrectionRegion(chi, ring, medium.k_unrelaxed, medium.k_unrelaxed * b)
+
 
 class TileStepper:
     """A tile's device arrays and the prepared launches of a time step. ``threads``: CPU
@@ -606,10 +621,10 @@ class TileStepper:
 
     def _correction_plan(self):
         """The correction's tables (None: time order 2, or no node to correct): on the region's
-        χ, tc = (Δt² K b)² / (Kt γ₀), on its ring tg = Kt γ₀ / 12, with Kt this tile's own
-        (interface weights included) and γ₀ one constant (the largest Δt² K b / Kt of the ring).
-        So (1/Kt) tg Δ (tc Δ ·) = (γ₀/12) Δᵀ diag(tc) Δ is symmetric, and where the weights are 1
-        and b is constant tc = g and tg = g/12, g = (c Δt)² (kernels/correction.py)."""
+        χ, tc = (Δt² K b)² / Kt, on its ring tg = Kt / 12, with Kt this tile's own (interface
+        weights included). So (1/Kt) tg Δ (tc Δ ·) = Δᵀ diag(tc) Δ / 12 is symmetric, and where
+        the weights are 1, tg tc = g²/12, g = (c Δt)² (kernels/correction.py). Neighbours at a
+        copy edge compute the same s on the rows they share."""
         t = self.tile
         if t.time_order != 4:
             return None
@@ -620,10 +635,11 @@ class TileStepper:
         if not chi.any():
             return None
         kt = self.kt.numpy().astype(float)
+        # a copy's ghost rows carry no Kt of their own: the neighbour's, Δt² K (as it stores it)
+        kt = np.where(kt > 0, kt, (region.k * self.dt * self.dt).astype(self._np).astype(float))
         g0 = self.dt ** 2 * region.kb                       # (c Δt)² of the physical medium
-        gamma = float(np.max(np.where(ring, g0 / np.where(kt > 0, kt, 1.0), 0.0)))
-        tc = np.where(chi, g0 ** 2 / np.where(chi, kt * gamma, 1.0), 0.0)
-        tg = np.where(ring, kt * gamma / 12.0, 0.0)
+        tc = np.where(chi, g0 ** 2 / np.where(chi, kt, 1.0), 0.0)
+        tg = np.where(ring, kt / 12.0, 0.0)
         dev, T = self.device, self.p.dtype
         arr = lambda a: wp.array(a.astype(self._np), dtype=T, device=dev)
         self.corr_s = wp.zeros(t.padded_shape, dtype=T, device=dev)
@@ -649,9 +665,11 @@ class TileStepper:
         nz1, nx1 = self.tile.shape
         tail = [nz1, nx1, *(int(sg == -1.0) for sg in self._sign_list)]       # the odd sides
         out = []
+        lo, hi = self.rows
         for (a, b), src, dst, coef, name in ((cp.laplace_rows, cur, self.corr_s, self.corr_tc, "laplace"),
                                              (cp.apply_rows, self.corr_s, prev, self.corr_tg, "apply")):
-            a, b = max(a, r0), min(b, r1)
+            # pass 1 also on a copy edge's ghost rows beyond [lo, hi): the first and last workers'
+            a, b = max(a, r0 if r0 > lo else 0), min(b, r1 if r1 < hi else nz1)
             if a >= b:
                 out.append([])
             elif cell:

@@ -92,13 +92,16 @@ def correction_regions(scene, coupling, sides) -> list:
     from .stepper import correction_region
 
     out = []
-    for k, t in enumerate(coupling.tiles):
+    tiles = coupling.tiles
+    for k, t in enumerate(tiles):
         if t.time_order != 4:
             out.append(None)
             continue
         signs = [MIRROR_SIGN[getattr(sides[k], s)] for s in ("top", "bottom", "left", "right")]
+        copies = (any(e.copy and e.lower == k and tiles[e.upper].time_order == 4 for e in coupling.edges),
+                  any(e.copy and e.upper == k and tiles[e.lower].time_order == 4 for e in coupling.edges))
         out.append(correction_region(t, medium_grid(scene, t, averaging=scene.grid.averaging), signs,
-                                     coupling.update_rows[k], owned=coupling.owned(k)))
+                                     coupling.update_rows[k], owned=coupling.owned(k), copies=copies))
     return out
 
 

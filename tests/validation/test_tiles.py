@@ -152,18 +152,21 @@ def test_the_coupled_limit_is_not_below_the_tiles_own(hc, oc, r, of, sides):
     assert COUPLING_MARGIN < 1.0
 
 
-@pytest.mark.parametrize("order, sides", [(4, "absorbing"), (8, "absorbing"), (4, "rigid")])
-def test_tiles_of_one_spacing_and_order_are_the_single_tile(order, sides):
+@pytest.mark.parametrize("order, sides, time_order", [(4, "absorbing", 2), (8, "absorbing", 2), (4, "rigid", 2),
+                                                      (6, "absorbing", 4), (8, "rigid", 4)])
+def test_tiles_of_one_spacing_and_order_are_the_single_tile(order, sides, time_order):
     """Four tiles at 1 mm and one order (copy edges: 2·halo − 1 rows each way), absorbing sides
     and bottom crossing every edge (or rigid sides), a fluid seabed in the last tile, float32,
-    one and two workers: bit-identical to the scene on one tile (the variable-density operator)."""
+    one and two workers: bit-identical to the scene on one tile (the variable-density operator);
+    with time order 4 too at orders 6 and 8 (the correction's s computed on the ghost rows as the
+    neighbour computes it)."""
     sc = Scene(domain=Domain((0.0, 0.048), (0.0, 0.12)), water=Water(1500.0),
                boundary=Boundary(top="pressure-release", bottom="absorbing", left=sides, right=sides),
                seabed=SeabedSpec(FlatSeabed(0.1), kind="fluid", sediment=Fluid(1700.0, 1900.0)),
                sources=(PointSource((0.021, 0.03), Ricker(75e3), "s"),),
                receivers=(Receiver((0.03, 0.02), "a"), Receiver((0.017, 0.06), "b"), Receiver((0.025, 0.105), "c")),
-               grid=GridSpec(dx=1e-3, order=order, courant=0.5, dtype="float32"), time=TimeSpec(6e-5),
-               output=OutputSpec("unused.h5"))
+               grid=GridSpec(dx=1e-3, order=order, courant=0.5, dtype="float32", time_order=time_order),
+               time=TimeSpec(6e-5), output=OutputSpec("unused.h5"))
     lay = parse_layout("".join(f"[[tile]]\nx = [0.0, 0.048]\nz = [{z0}, {z1}]\ndx = 1e-3\norder = {order}\n"
                                for z0, z1 in [(0.0, 0.03), (0.03, 0.05), (0.05, 0.09), (0.09, 0.12)]))
     one = None

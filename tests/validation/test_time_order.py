@@ -110,17 +110,21 @@ def stack(hc, oc, r, of, zi=0.06, depth=0.096):
 
 
 @pytest.mark.parametrize("hc, oc, r, of, sides, zi, depth", [(2e-3, 8, 2, 4, "rigid", 0.06, 0.096),
-                                                             (4e-3, 4, 4, 4, "pressure-release", 0.096, 0.144)])
+                                                             (4e-3, 4, 4, 4, "pressure-release", 0.096, 0.144),
+                                                             (1e-3, 4, 1, 4, "pressure-release", 0.03, 0.048),
+                                                             (1e-3, 8, 1, 8, "rigid", 0.03, 0.048)])
 def test_a_stack_with_a_corrected_tile_conserves_energy(hc, oc, r, of, sides, zi, depth):
-    """The coarse tile of time order 4 (the scene's), the fine one 2 (its layout's key): the
-    correction runs on the coarse tile's unknowns, those the interface weights among them, and
-    the coupled energy is conserved."""
+    """The upper tile of time order 4 (the scene's), the lower one 2 (its layout's key): the
+    correction runs on the upper tile's unknowns, those the interface weights among them, and
+    the coupled energy is conserved; at a copy edge (ratio 1, one order) too, whether the
+    correction stops short of it (order 4: three copied rows) or reads the copies (order 8)."""
     ts = TiledSimulation(box(1e-3, sides=sides, depth=depth), stack(hc, oc, r, of, zi, depth), check_interval=0)
     coarse, fine = ts.steppers
     assert coarse.tile.time_order == 4 and fine.tile.time_order == 2 and fine._corr is None
     node = np.broadcast_to(np.asarray(ts.coupling.factors[0].node)[:, None], coarse.tile.shape)
     on = coarse._corr.tg != 0
-    assert coarse._corr.nodes > 0 and np.all(ts.coupling.owned(0)[on]) and np.any(node[on] != 1.0)
+    assert coarse._corr.nodes > 0 and np.all(ts.coupling.owned(0)[on])
+    assert np.any(node[on] != 1.0) == (r > 1)
     rng = np.random.default_rng(r)
     for st, fa in zip(ts.steppers, ts.coupling.factors):
         p0 = rng.standard_normal(st.tile.shape) * (fa.node > 0)[:, None]

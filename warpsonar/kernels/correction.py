@@ -5,25 +5,24 @@ since ∂⁴p/∂t⁴ = L²p, adding (Δt⁴/12) L² pⁿ to the update makes th
 (Dablain 1986). The correction is multiplied by Δt⁴, so a second-order L² would already leave
 only O(Δt² h²) on top of the stencil's own error; the order-4 Laplacian used here (R = 2; the
 order-2 one, R = 1, in an order-2 tile, whose ghost nodes reach one node) leaves O(Δt² h⁴).
-Where the buoyancy b is constant (the water: Δt² L = g Δ with g = Kt b = (c Δt)² per node), it
-is two passes of that Laplacian Δ (coefficients a_m of
+Where the buoyancy b is constant (the water: Δt² L = g Δ with g = (c Δt)² per node), L² is
+g Δ (g Δ), and the correction is two passes of that Laplacian Δ (coefficients a_m of
 :func:`warpsonar.stencils.d2_coefficients`, ``CORRECTION_ORDER``) over the nodes the stepper
-chose (``TileStepper._correction_plan``):
+chose (``TileStepper._correction_plan``), with tables tc and tg whose product is g²/12:
 
-    pass 1 (``laplace``, with the fluxes):  s[j, i] = tc[j, i] Δ p[j, i],      tc = χ g
-    pass 2 (``apply``, after the update):   q[j, i] += tg[j, i] Δ s[j, i],     tg = g / 12
+    pass 1 (``laplace``, with the fluxes):  s[j, i] = tc[j, i] Δ p[j, i],    tc = χ (Δt² K b)² / Kt
+    pass 2 (``apply``, after the update):   q[j, i] += tg[j, i] Δ s[j, i],   tg = Kt / 12
 
     Δ u[j, i] = a₀ (1/Δx² + 1/Δz²) u[j, i] + Σ_{m=1..R} a_m ((u[j, i+m] + u[j, i−m]) / Δx²
                                                           + (u[j+m, i] + u[j−m, i]) / Δz²)
 
-with p = pⁿ and q = pⁿ⁺¹ (the leapfrog's result), χ the nodes whose neighbours along the axes
-within R are plain nodes, held at zero or the odd images beyond a pressure-release side, and s
-zero elsewhere. Pass 1 writes s's odd images beyond the odd sides too (the ghost nodes pass 2
-reads there, as the update reads p's), so the correction reaches a pressure-release surface. In general (a tiled run's interface weights W in
-Kt = Δt² K / W, a slowly varying b) the tables are tc = χ (Δt² K b)² / (Kt γ₀) and
-tg = Kt γ₀ / 12, γ₀ one constant per tile (``TileStepper._correction_plan``): tg tc is the
-physical (c Δt)⁴ and in the 1/Kt-weighted inner product of the energy the correction is
-(γ₀/12) Δᵀ diag(tc) Δ, symmetric and negative semi-definite: the scheme keeps a
+with p = pⁿ and q = pⁿ⁺¹ (the leapfrog's result), Kt = Δt² K / W the tile's own (W: a tiled
+run's interface weight, else 1), χ the nodes whose neighbours along the axes within R are plain
+nodes, copies of a neighbour's (a copy edge's ghost rows), held at zero or the odd images
+beyond a pressure-release side, and s zero elsewhere. Pass 1 writes s's odd images beyond the
+odd sides too (the ghost nodes pass 2 reads there, as the update reads p's), so the correction
+reaches a pressure-release surface. In the 1/Kt-weighted inner product of the energy the
+correction is Δᵀ diag(tc) Δ / 12, symmetric and negative semi-definite: the scheme keeps a
 discrete energy (warpsonar/energy.py) and, since it only lowers the operator's spectrum by
 (c Δt)² Δ²/12 — at the CFL limit at most 1/3 of it at orders 2 and 4, 0.25 at order 6, 0.22 at
 order 8 — the leapfrog's limit.
