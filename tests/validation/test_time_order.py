@@ -79,6 +79,24 @@ def test_the_correction_is_fourth_order_in_time():
     assert np.all(corr * 300 < leap), (leap, corr)
 
 
+def random_start(stepper, rng, sides, live=1.0):
+    """Random pⁿ = pⁿ⁻¹ on a stepper's nodes (times ``live``), 0 on the pressure-release sides."""
+    p0 = rng.standard_normal(stepper.tile.shape) * live
+    p0[0] = p0[-1] = 0.0
+    if sides == "pressure-release":
+        p0[:, 0] = p0[:, -1] = 0.0
+    stepper.set_fields(p0, p0)
+
+
+def drift(step, energy, steps: int) -> tuple[float, float]:
+    """(E after one step, |E/E₀ − 1| after ``steps`` more)."""
+    step()
+    e0 = energy()
+    for _ in range(steps):
+        step()
+    return e0, abs(energy() / e0 - 1)
+
+
 SEABED = SeabedSpec(FlatSeabed(0.55 * D + 0.3e-3), kind="fluid", sediment=Fluid(1700.0, 1900.0))
 
 
@@ -90,16 +108,9 @@ def test_the_corrected_energy_is_conserved(order, sides, seabed):
     sim = Simulation(box(1e-3, order=order, courant=0.9, sides=sides, seabed=seabed), check_interval=0)
     st = sim.stepper
     assert st._corr is not None and st._corr.nodes > 0.3 * sim.tile.cells
-    p0 = np.random.default_rng(order).standard_normal(sim.tile.shape)
-    p0[0] = p0[-1] = 0.0
-    if sides == "pressure-release":
-        p0[:, 0] = p0[:, -1] = 0.0
-    st.set_fields(p0, p0)
-    st.step()
-    e0 = discrete_energy(st)
-    for _ in range(3000):
-        st.step()
-    assert e0 > 0 and abs(discrete_energy(st) / e0 - 1) <= 1e-10
+    random_start(st, np.random.default_rng(order), sides)
+    e0, moved = drift(st.step, lambda: discrete_energy(st), 3000)
+    assert e0 > 0 and moved <= 1e-10
     sim.close()
 
 
@@ -127,16 +138,9 @@ def test_a_stack_with_a_corrected_tile_conserves_energy(hc, oc, r, of, sides, zi
     assert np.any(node[on] != 1.0) == (r > 1)
     rng = np.random.default_rng(r)
     for st, fa in zip(ts.steppers, ts.coupling.factors):
-        p0 = rng.standard_normal(st.tile.shape) * (fa.node > 0)[:, None]
-        p0[0] = p0[-1] = 0.0
-        if sides == "pressure-release":
-            p0[:, 0] = p0[:, -1] = 0.0
-        st.set_fields(p0, p0)
-    ts.step()
-    e0 = tiled_energy(ts)
-    for _ in range(2000):
-        ts.step()
-    assert e0 > 0 and abs(tiled_energy(ts) / e0 - 1) <= 1e-10
+        random_start(st, rng, sides, (fa.node > 0)[:, None])
+    e0, moved = drift(ts.step, lambda: tiled_energy(ts), 2000)
+    assert e0 > 0 and moved <= 1e-10
     ts.close()
 
 

@@ -18,6 +18,21 @@ _DTYPES = {"float32": wp.float32, "float64": wp.float64}
 _CTYPES = {"float32": "float", "float64": "double"}
 
 
+#: The head and tail of a native CPU loop: flush-to-zero and denormals-are-zero while it runs
+#: (x86; denormals in the decaying tails of a field cost up to 100x per operation).
+FTZ_ON = """
+#if defined(__x86_64__) || defined(__i386__)
+    const unsigned int mxcsr = __builtin_ia32_stmxcsr();
+    __builtin_ia32_ldmxcsr(mxcsr | 0x8040u);   // flush-to-zero + denormals-are-zero for this loop
+#endif
+"""
+FTZ_OFF = """
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_ldmxcsr(mxcsr);
+#endif
+"""
+
+
 def warp_dtype(name: str):
     """The Warp scalar type for a precision name ("float32" or "float64")."""
     return _DTYPES[name]

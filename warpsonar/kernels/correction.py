@@ -43,7 +43,7 @@ from functools import lru_cache
 import warp as wp
 
 from ..stencils import CORRECTION_ORDER, d2_coefficients
-from . import c_type, warp_dtype
+from . import FTZ_OFF, FTZ_ON, c_type, warp_dtype
 
 #: Rows per CPU work item of the row form.
 ROW_BAND = 32
@@ -91,11 +91,7 @@ def _row_snippet(ctype: str, halo: int, coef: tuple, accumulate: bool) -> str:
             {T}* __restrict__ og = ({T}*)dst.data + (g + {M}) * s + {M};
             for (int i = c0; i < c1; ++i) og[i] = -o[i];
         }}"""
-    return f"""
-#if defined(__x86_64__) || defined(__i386__)
-    const unsigned int mxcsr = __builtin_ia32_stmxcsr();
-    __builtin_ia32_ldmxcsr(mxcsr | 0x8040u);   // flush-to-zero + denormals-are-zero for this loop
-#endif
+    return f"""{FTZ_ON}
     const long s = src.shape[1];
     const {T} c00 = {lit(coef[0])} * (cx + cz);
     for (int r = r0; r < r1; ++r) {{
@@ -107,10 +103,7 @@ def _row_snippet(ctype: str, halo: int, coef: tuple, accumulate: bool) -> str:
             {store}
         }}{ghosts}
     }}
-#if defined(__x86_64__) || defined(__i386__)
-    __builtin_ia32_ldmxcsr(mxcsr);
-#endif
-"""
+{FTZ_OFF}"""
 
 
 def _pass(T, M: int, coef: tuple, accumulate: bool, name: str, tag: str, ctype: str) -> dict:

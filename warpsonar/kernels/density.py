@@ -60,22 +60,10 @@ import numpy as np
 import warp as wp
 
 from ..stencils import staggered_coefficients
-from . import c_type, warp_dtype
+from . import FTZ_OFF, FTZ_ON, c_type, warp_dtype
 
 #: Rows per CPU work item of the row form.
 ROW_BAND = 32
-
-_FTZ_ON = """
-#if defined(__x86_64__) || defined(__i386__)
-    const unsigned int mxcsr = __builtin_ia32_stmxcsr();
-    __builtin_ia32_ldmxcsr(mxcsr | 0x8040u);   // flush-to-zero + denormals-are-zero for this loop
-#endif
-"""
-_FTZ_OFF = """
-#if defined(__x86_64__) || defined(__i386__)
-    __builtin_ia32_ldmxcsr(mxcsr);
-#endif
-"""
 
 
 @dataclass(frozen=True)
@@ -138,7 +126,7 @@ def _flux_snippet(order: int, ctype: str) -> str:
     dz = " + ".join(f"{lit(b)} * (pc[i + {m} * s] - pc[i - {m - 1} * s])" for m, b in enumerate(beta, 1))
     T = ctype
     return f"""
-{_FTZ_ON}
+{FTZ_ON}
     const long s = p.shape[1];
     const long sx = fx.shape[1], sz = fz.shape[1];
     for (int r = r0; r < r1; ++r) {{
@@ -158,7 +146,7 @@ def _flux_snippet(order: int, ctype: str) -> str:
             }}
         }}
     }}
-{_FTZ_OFF}
+{FTZ_OFF}
 """
 
 
@@ -210,7 +198,7 @@ def _update_snippet(order: int, ctype: str, mechanisms: int, folded: bool = Fals
     else:            # the columns outside [s0, s1)
         body = loop("0", "s0", div) + loop("s1", "nx1", div)
     return f"""
-{_FTZ_ON}
+{FTZ_ON}
     const long s = p.shape[1];
     const long sx = fx.shape[1], sz = fz.shape[1];
     const long plane = (long)nz1 * nx1;
@@ -224,7 +212,7 @@ def _update_snippet(order: int, ctype: str, mechanisms: int, folded: bool = Fals
         const {T}* __restrict__ kr = (const {T}*)kt.data + (long)r * nx1;
         {body}
     }}
-{_FTZ_OFF}
+{FTZ_OFF}
 """
 
 
@@ -248,7 +236,7 @@ def _strip_snippets(order: int, ctype: str, mechanisms: int) -> dict[str, str]:
             {{ const {T} v = ((const {T}*)w.data)[{l}L * plane + idx] * e;
               (({T}*)xi.data)[{l}L * plane + idx] += (({T})1 + ((const {T}*)decay.data)[{l}]) * v; acc -= v; }}"""
         for l in range(mechanisms))
-    psi_x = f"""{_FTZ_ON}{coef}
+    psi_x = f"""{FTZ_ON}{coef}
     const long sp = p.shape[1], sf = fx.shape[1];
     for (int j = o0; j < o1; ++j) {{
         const {T}* __restrict__ pr = (const {T}*)p.data + (long)(j + {M}) * sp + {M} + start;
@@ -262,8 +250,8 @@ def _strip_snippets(order: int, ctype: str, mechanisms: int) -> dict[str, str]:
             fr[f] = br[f] * (kk[f] * d + v);
         }}
     }}
-{_FTZ_OFF}"""
-    psi_z = f"""{_FTZ_ON}{coef}
+{FTZ_OFF}"""
+    psi_z = f"""{FTZ_ON}{coef}
     const long sp = p.shape[1], sf = fz.shape[1];
     const int nx1 = fz.shape[1];
     for (int f = 0; f < n; ++f) {{
@@ -280,8 +268,8 @@ def _strip_snippets(order: int, ctype: str, mechanisms: int) -> dict[str, str]:
             fr[i] = br[i] * (kf * d + v);
         }}
     }}
-{_FTZ_OFF}"""
-    zeta_x = f"""{_FTZ_ON}{coef}
+{FTZ_OFF}"""
+    zeta_x = f"""{FTZ_ON}{coef}
     const long sf = fx.shape[1], sq = q.shape[1];
     const int nz1 = kt.shape[0], nx1 = kt.shape[1];
     const long plane = (long)nz1 * nx1;
@@ -302,8 +290,8 @@ def _strip_snippets(order: int, ctype: str, mechanisms: int) -> dict[str, str]:
             qr[k] += acc;
         }}
     }}
-{_FTZ_OFF}"""
-    zeta_z = f"""{_FTZ_ON}{coef}
+{FTZ_OFF}"""
+    zeta_z = f"""{FTZ_ON}{coef}
     const long sf = fz.shape[1], sq = q.shape[1];
     const int nz1 = kt.shape[0], nx1 = kt.shape[1];
     const long plane = (long)nz1 * nx1;
@@ -326,7 +314,7 @@ def _strip_snippets(order: int, ctype: str, mechanisms: int) -> dict[str, str]:
             qr[i] += acc;
         }}
     }}
-{_FTZ_OFF}"""
+{FTZ_OFF}"""
     return dict(psi_x=psi_x, psi_z=psi_z, zeta_x=zeta_x, zeta_z=zeta_z)
 
 

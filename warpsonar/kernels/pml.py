@@ -24,19 +24,7 @@ from functools import lru_cache
 import warp as wp
 
 from ..stencils import d1_coefficients, d2_coefficients
-from . import c_type, warp_dtype
-
-_FTZ_ON = """
-#if defined(__x86_64__) || defined(__i386__)
-    const unsigned int mxcsr = __builtin_ia32_stmxcsr();
-    __builtin_ia32_ldmxcsr(mxcsr | 0x8040u);
-#endif
-"""
-_FTZ_OFF = """
-#if defined(__x86_64__) || defined(__i386__)
-    __builtin_ia32_ldmxcsr(mxcsr);
-#endif
-"""
+from . import FTZ_OFF, FTZ_ON, c_type, warp_dtype
 
 
 @dataclass(frozen=True)
@@ -96,7 +84,7 @@ def _snippets(order: int, ctype: str, uniform: bool) -> dict[str, str]:
     const {T}* __restrict__ ik = (const {T}*)inv_kappa.data;
     const {T}* __restrict__ dk = (const {T}*)dkappa.data;
 """
-    psi_z = head + _FTZ_ON + f"""
+    psi_z = head + FTZ_ON + f"""
     for (int l = 0; l < n; ++l) {{
         const {T}* __restrict__ pr = (const {T}*)p.data + (long)(start + l + {M}) * s + {M};
         {T}* __restrict__ ps = ({T}*)psi.data + (long)(l + {M}) * sp;
@@ -110,8 +98,8 @@ def _snippets(order: int, ctype: str, uniform: bool) -> dict[str, str]:
         {T}* to = ({T}*)psi.data + (long)(2 * wall - src + {M}) * sp;
         for (int i = o0; i < o1; ++i) to[i] = from[i];
     }}
-""" + _FTZ_OFF
-    apply_z = apply_head + _FTZ_ON + f"""
+""" + FTZ_OFF
+    apply_z = apply_head + FTZ_ON + f"""
     for (int l = 0; l < n; ++l) {{
         const {T}* __restrict__ pr = (const {T}*)p.data + (long)(start + l + {M}) * s + {M};
         {T}* __restrict__ qr = ({T}*)q.data + (long)(start + l + {M}) * s + {M};
@@ -128,8 +116,8 @@ def _snippets(order: int, ctype: str, uniform: bool) -> dict[str, str]:
             qr[i] += {k2z} * (ikl * g + zz - d2p);
         }}
     }}
-""" + _FTZ_OFF
-    fused_x = apply_head + _FTZ_ON + f"""
+""" + FTZ_OFF
+    fused_x = apply_head + FTZ_ON + f"""
     const int wall = start == 0 ? 0 : n - 1;           // left strip: outer edge first
     for (int j = o0; j < o1; ++j) {{
         const {T}* __restrict__ pr = (const {T}*)p.data + (long)(j + {M}) * s + start + {M};
@@ -147,7 +135,7 @@ def _snippets(order: int, ctype: str, uniform: bool) -> dict[str, str]:
             qr[l] += {k2x} * (ik[l] * g + zz - d2p);
         }}
     }}
-""" + _FTZ_OFF
+""" + FTZ_OFF
     return dict(psi_z=psi_z, apply_z=apply_z, fused_x=fused_x)
 
 

@@ -19,7 +19,7 @@ from functools import lru_cache
 import warp as wp
 
 from ..stencils import d2_coefficients
-from . import c_type, warp_dtype
+from . import FTZ_OFF, FTZ_ON, c_type, warp_dtype
 
 #: Rows per CPU work item: a band is one thread of the row kernel's 1-D launch.
 ROW_BAND = 32
@@ -51,11 +51,7 @@ def _row_snippet(order: int, ctype: str, uniform: bool) -> str:
     lx = " + ".join(f"{lit(a[k])} * (pc[i + {k}] + pc[i - {k}])" for k in range(1, m + 1))
     lz = " + ".join(f"{lit(a[k])} * (pc[i + {k} * s] + pc[i - {k} * s])" for k in range(1, m + 1))
     k2 = "k2" if uniform else "kr[i]"
-    return f"""
-#if defined(__x86_64__) || defined(__i386__)
-    const unsigned int mxcsr = __builtin_ia32_stmxcsr();
-    __builtin_ia32_ldmxcsr(mxcsr | 0x8040u);   // flush-to-zero + denormals-are-zero for this loop
-#endif
+    return f"""{FTZ_ON}
     const long s = p.shape[1];
     const {ctype} c0 = {lit(a[0])} * (inv_dx2 + inv_dz2);
     for (int r = r0; r < r1; ++r) {{
@@ -68,10 +64,7 @@ def _row_snippet(order: int, ctype: str, uniform: bool) -> str:
             out[i] = ({ctype})2 * pc[i] - out[i] + {k2} * lap;
         }}
     }}
-#if defined(__x86_64__) || defined(__i386__)
-    __builtin_ia32_ldmxcsr(mxcsr);
-#endif
-    """
+{FTZ_OFF}"""
 
 
 @lru_cache(maxsize=None)
