@@ -159,10 +159,11 @@ def correction_region(tile, medium, signs, rows=None, owned=None, copies=(False,
     below) says the neighbour there corrects too, and the 2M − 1 rows a copy holds reach 2R
     (orders 6 and 8), they are readable and, where they meet the same conditions, in χ: s is
     computed there as the neighbour computes it, and they are never updated. Otherwise the
-    correction stops R rows short of the edge, on both sides of it, and stays symmetric. χ: those nodes whose neighbours along the axes within the correction Laplacian's
-    reach R are readable: plain, copies, held at zero or their odd images (the nodes of a side of
-    sign −1 in ``signs``, top, bottom, left, right, and the ghost nodes beyond it); ring: the
-    plain nodes in χ or within R of it along an axis."""
+    correction stops R rows short of the edge, on both sides of it, and stays symmetric.
+    χ: those nodes whose neighbours along the axes within the correction Laplacian's reach R are
+    readable: plain, copies, held at zero or their odd images (the nodes of a side of sign −1 in
+    ``signs``, top, bottom, left, right, and the ghost nodes beyond it); ring: the plain nodes in
+    χ or within R of it along an axis."""
     from scipy.ndimage import maximum_filter, minimum_filter
 
     M = tile.halo
@@ -210,7 +211,7 @@ def correction_region(tile, medium, signs, rows=None, owned=None, copies=(False,
                        for m in range(1, R + 1) for dj, di in ((m, 0), (-m, 0), (0, m), (0, -m))]
     chi = (ok | copy) & np.logical_and.reduce(cross(readable))
     ring = ok & np.logical_or.reduce([chi] + cross(np.pad(chi, R)))
-    b = np.pad(bx, ((0, 0), (0, 1)), mode="edge")                   # face i+½ → node i (its value on plain nodes)
+    b = np.pad(bx, ((0, 0), (0, 1)), mode="edge")      # face i+½ → node i (its value on plain nodes)
     return CorrectionRegion(chi, ring, medium.k_unrelaxed, medium.k_unrelaxed * b)
 
 
@@ -397,7 +398,6 @@ class TileStepper:
         """Faces with a reduced stencil next to rigid bodies, the nodes whose divergence reads
         them, and the reach of every face in the fluxes' index space (kernels/density.py)."""
         t, dev = self.tile, self.device
-        nz1, nx1 = t.shape
         M = t.halo
         # ghost faces mirror the inner ones (face −1−k ↔ k), their reach with them
         ox = np.pad(medium.x_reach.astype(np.int32), ((0, 0), (M, M)), mode="symmetric")

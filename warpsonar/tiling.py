@@ -153,10 +153,14 @@ def join_runs(tiles, axis: str = "x") -> tuple[list[Tile], list[list[Tile]]]:
 
     def continues(a: Tile, b: Tile) -> bool:
         tol = 1e-9 * max(a.dx, a.dz)
-        return (a.order == b.order and a.time_order == b.time_order
-                and abs(a.dx - b.dx) <= tol and abs(a.dz - b.dz) <= tol
-                and abs(across(a)[0] - across(b)[0]) <= tol and abs(across(a)[1] - across(b)[1]) <= tol
-                and a.pml[same] == b.pml[same] and abs(along(a)[1] - along(b)[0]) <= tol)
+        joins = (a.order == b.order and abs(a.dx - b.dx) <= tol and abs(a.dz - b.dz) <= tol
+                 and abs(across(a)[0] - across(b)[0]) <= tol and abs(across(a)[1] - across(b)[1]) <= tol
+                 and a.pml[same] == b.pml[same] and abs(along(a)[1] - along(b)[0]) <= tol)
+        if joins and a.time_order != b.time_order:
+            raise SceneError(f"tiles '{a.name}' (time order {a.time_order}) and '{b.name}' (time order "
+                             f"{b.time_order}) have one spacing and order and meet along their whole side, so "
+                             f"they run as one array: give them one time_order")
+        return joins
 
     groups: list[list[Tile]] = []
     for t in sorted(tiles, key=lambda t: along(t)[0]):  # a tile's neighbour before it comes first

@@ -156,3 +156,23 @@ def test_one_tile_of_time_order_4_through_the_tiled_path_is_the_core_solver():
     sim.close()
     assert np.abs(b.receiver_pressure).max() > 0
     assert np.array_equal(a.receiver_pressure, b.receiver_pressure)
+
+
+def test_tiles_that_run_as_one_array_need_one_time_order():
+    """Tiles of one kind side by side (joined into one array) and the coarse tiles around a
+    fine patch (one array) are refused, naming the tiles, when their time orders differ."""
+    from warpsonar.errors import SceneError
+
+    t = lambda n, x, z, dx, to="": (f"[[tile]]\nname = '{n}'\nx = {list(x)}\nz = {list(z)}\ndx = {dx}\norder = 4\n"
+                                     + (f"time_order = {to}\n" if to else ""))
+    side_by_side = parse_layout(t("water", (0.0, L), (0.0, 0.03), 1e-3) + t("a", (0.0, 0.032), (0.03, D), 1e-3, 2)
+                                + t("b", (0.032, L), (0.03, D), 1e-3))
+    with pytest.raises(SceneError, match="tiles 'a' \\(time order 2\\) and 'b' \\(time order 4\\) have one spacing "
+                                         "and order and meet along their whole side"):
+        TiledSimulation(box(1e-3, order=4), side_by_side)
+    around = parse_layout(t("top", (0.0, 0.096), (0.0, 0.048), 3e-3, 2) + t("west", (0.0, 0.036), (0.048, 0.096), 3e-3)
+                          + t("patch", (0.036, 0.066), (0.048, 0.096), 1e-3)
+                          + t("east", (0.066, 0.096), (0.048, 0.096), 3e-3))
+    sc = dataclasses.replace(box(1e-3, order=4), domain=Domain((0.0, 0.096), (0.0, 0.096)))
+    with pytest.raises(SceneError, match="have different time orders: they run as one array"):
+        TiledSimulation(sc, around)
