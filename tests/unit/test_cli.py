@@ -161,3 +161,31 @@ def test_a_scene_with_a_tiles_rule_runs_on_its_automatic_layout(tmp_path):
     bad = cli("run", "bad.toml", "-o", "bad.h5", cwd=tmp_path)
     assert bad.returncode == 2 and "unknown key 'tiles.water_ppm' (did you mean 'tiles.water_ppw'?)" in bad.stderr
     assert "Traceback" not in bad.stderr and not (tmp_path / "bad.h5").exists()
+
+
+def test_time_order_4_through_run_and_plan_and_a_bad_time_order(tmp_path):
+    """[grid] time_order = 4: run writes a complete file, plan names the correction and the
+    tile's time order; a layout's tile of another time order; time_order = 3 is one sentence."""
+    scene = scene_text(x=(0.0, 0.048), z=(0.0, 0.096), top="pressure-release", bottom="absorbing",
+                       left="absorbing", right="absorbing", sources=[(0.024, 0.02, TONE)],
+                       receivers=[(0.03, 0.03), (0.02, 0.07)], grid="dx = 1e-3", courant=0.8, duration=2e-5)
+    scene = scene.replace("[grid]", "[grid]\ntime_order = 4")
+    (tmp_path / "s.toml").write_text(scene)
+    r = cli("run", "s.toml", "-o", "t4.h5", "--quiet", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    with h5py.File(tmp_path / "t4.h5") as f:
+        assert f.attrs["status"] == "complete" and np.abs(f["receivers/pressure"][...]).max() > 0
+    plan = cli("plan", "s.toml", "--no-calibrate", cwd=tmp_path)
+    assert plan.returncode == 0, plan.stderr
+    assert "time order 4" in plan.stdout and "time correction" in plan.stdout
+    (tmp_path / "t.toml").write_text("[[tile]]\nx = [0.0, 0.048]\nz = [0.0, 0.06]\ndx = 3e-3\norder = 8\n"
+                                     "[[tile]]\nx = [0.0, 0.048]\nz = [0.06, 0.096]\ndx = 1e-3\norder = 4\n"
+                                     "time_order = 2\n")
+    plan = cli("plan", "s.toml", "--tiles", "t.toml", "--no-calibrate", cwd=tmp_path)
+    assert plan.returncode == 0, plan.stderr
+    assert "tile 'tile0': time correction" in plan.stdout and "tile 'tile1': time correction" not in plan.stdout
+    (tmp_path / "bad.toml").write_text(scene.replace("time_order = 4", "time_order = 3"))
+    bad = cli("run", "bad.toml", "-o", "bad.h5", cwd=tmp_path)
+    assert bad.returncode == 2 and "grid.time_order = 3 is not a valid time order: choose one of 2, 4" in bad.stderr
+    assert "Traceback" not in bad.stderr and len(bad.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "bad.h5").exists()
