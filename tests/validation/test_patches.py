@@ -106,20 +106,25 @@ def test_the_patch_step_is_the_prototypes_operator(hc, oc, r, of):
     assert np.abs((Wm - S.W) / cell)[inner].max() <= 1e-12
 
 
-@pytest.mark.parametrize("layout, hc, oc, r, of, sides, threads", [
-    ("inner", 3e-3, 4, 3, 4, "pressure-release", 1), ("inner", 4e-3, 4, 4, 2, "rigid", 1),
-    ("side", 2e-3, 8, 2, 4, "rigid", 1), ("side", 3e-3, 6, 3, 8, "rigid", 2),
-    ("corner", 3e-3, 4, 3, 4, "rigid", 2), ("corner", 2e-3, 8, 2, 4, "pressure-release", 1)])
-def test_patch_energy_is_conserved(layout, hc, oc, r, of, sides, threads):
+@pytest.mark.parametrize("layout, hc, oc, r, of, sides, threads, time_order", [
+    ("inner", 3e-3, 4, 3, 4, "pressure-release", 1, 2), ("inner", 4e-3, 4, 4, 2, "rigid", 1, 2),
+    ("side", 2e-3, 8, 2, 4, "rigid", 1, 2), ("side", 3e-3, 6, 3, 8, "rigid", 2, 2),
+    ("corner", 3e-3, 4, 3, 4, "rigid", 2, 2), ("corner", 2e-3, 8, 2, 4, "pressure-release", 1, 2),
+    ("inner", 3e-3, 4, 3, 4, "pressure-release", 1, 4), ("corner", 2e-3, 8, 2, 4, "rigid", 2, 4)])
+def test_patch_energy_is_conserved(layout, hc, oc, r, of, sides, threads, time_order):
     """Random data in a closed box with a fine patch coupled on four, three or two sides (one to
     four corners), rigid sides meeting the bands, float64, 2000 steps: the discrete energy to
-    1e-10 (measured ≤ 4.4e-16)."""
+    1e-10 (measured ≤ 4.4e-16); with time order 4 in both arrays too (the correction on the
+    coarse array's live nodes and the patch's own)."""
     if layout == "corner":
         L = 40 * hc
         lay = corner_layout(hc, oc, r, of, L, L, 20 * hc, 20 * hc)
     else:
         lay, L = (inner_layout if layout == "inner" else side_layout)(hc, oc, r, of)
-    ts = TiledSimulation(sided(box(L=L, D=L), sides), lay, check_interval=0, threads=threads)
+    sc = sided(box(L=L, D=L), sides)
+    sc = dataclasses.replace(sc, grid=dataclasses.replace(sc.grid, time_order=time_order))
+    ts = TiledSimulation(sc, lay, check_interval=0, threads=threads)
+    assert all((st._corr is not None) == (time_order == 4) for st in ts.steppers)
     random_start(ts, np.random.default_rng(3))
     ts.step()
     e0 = tiled_energy(ts)
