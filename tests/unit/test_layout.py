@@ -451,3 +451,21 @@ def test_auto_layout_puts_fine_patches_around_objects_in_the_water():
     assert "around 'mine' and 'buoy'" in auto_layout(pair).text
     alone = dataclasses.replace(sc, seabed=None)                    # no seabed: coarse water and the patch
     assert set(auto_layout(alone).names) == {"water0", "water1", "patch0", "water2", "water3"}
+
+
+@pytest.mark.parametrize("path", sorted((Path(__file__).resolve().parents[2] / "tiles").glob("*.toml")),
+                         ids=lambda p: p.stem)
+def test_every_shipped_layout_resolves_against_its_scene(path):
+    """Each tiles/*.toml covers the scene tiles/README.md names for it, and passes every check."""
+    from warpsonar.layout import resolve_layout
+    from warpsonar.scene import load_scene
+
+    root = Path(__file__).resolve().parents[2]
+    scenes = {"seabed_column_deep": "examples/scenes/seabed_column_deep.toml",
+              "seabed_column": "examples/scenes/seabed_column.toml",
+              "seabed_target": "examples/scenes/seabed_target.toml",
+              "reference_seabed.toml": "warpsonar/scenes/reference.toml",
+              "reference_seabed": "examples/scenes/tiled_seabed.toml"}
+    key = next(k for k in scenes if path.name == k or (not k.endswith(".toml") and path.stem.startswith(k)))
+    tiles = resolve_layout(load_layout(path), load_scene(root / scenes[key]))
+    assert len(tiles) >= 1
