@@ -295,18 +295,20 @@ def plan_layout(scene, layout, device: str = "cpu", calibrate: bool = True) -> P
         sc = scene.with_grid(dx=tiles[0].dx, order=tiles[0].order, time_order=tiles[0].time_order)
         plan = plan_scene(sc, device=device, calibrate=calibrate)
         return dataclasses.replace(plan, notes=joined + plan.notes)
-    from .tiled import correction_regions, couple, place, tile_sides, tiled_courant, weighted_media
+    from .tiled import (correction_regions, couple, physical_media, place, tile_sides, tiled_courant,
+                        weighted_media)
 
     cp = couple(scene, tiles)
     it = 4 if g.dtype == "float32" else 8
-    media, limits = weighted_media(scene, cp)
+    physical = physical_media(scene, cp)
+    media, limits = weighted_media(scene, cp, physical)
     dt = tiled_courant(g.courant) * min(limits)
     steps = max(1, int(np.ceil(scene.time.duration / dt * (1 - 1e-12))))
     sides = tile_sides(scene.boundary, len(cp.tiles), cp)     # sources and receivers: as the run places them
     owners_s = [place(cp, sides, s.position, g.interpolation, s.name) for s in scene.sources]
     owners_r = [place(cp, sides, r.position, g.interpolation, r.name) for r in scene.receivers]
     tplans, total, corrections = [], 0, []
-    regions = correction_regions(scene, cp, sides)
+    regions = correction_regions(scene, cp, sides, physical)
     f_max = scene.max_frequency()
     for k, (t, m) in enumerate(zip(cp.tiles, media)):
         nz1, nx1 = t.shape

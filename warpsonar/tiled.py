@@ -84,9 +84,17 @@ def per_node(a) -> np.ndarray:
     return a[:, None] if a.ndim == 1 else a
 
 
-def correction_regions(scene, coupling, sides) -> list:
+def physical_media(scene, coupling) -> list:
+    """Per tile of a coupling, its materials as the scene gives them (no interface weights)."""
+    from .media import medium_grid
+
+    return [medium_grid(scene, t, averaging=scene.grid.averaging) for t in coupling.tiles]
+
+
+def correction_regions(scene, coupling, sides, physical=None) -> list:
     """Per tile of a coupling, where its time correction runs (``stepper.correction_region``
-    of its physical medium, on the unknowns it owns; None for a tile of time order 2)."""
+    of its physical medium, on the unknowns it owns; None for a tile of time order 2).
+    ``physical``: the tiles' :func:`physical_media`, where the caller has them."""
     from .interpolation import MIRROR_SIGN
     from .media import medium_grid
     from .stepper import correction_region
@@ -100,21 +108,23 @@ def correction_regions(scene, coupling, sides) -> list:
         signs = [MIRROR_SIGN[getattr(sides[k], s)] for s in ("top", "bottom", "left", "right")]
         copies = (any(e.copy and e.lower == k and tiles[e.upper].time_order == 4 for e in coupling.edges),
                   any(e.copy and e.upper == k and tiles[e.lower].time_order == 4 for e in coupling.edges))
-        out.append(correction_region(t, medium_grid(scene, t, averaging=scene.grid.averaging), signs,
-                                     coupling.update_rows[k], owned=coupling.owned(k), copies=copies))
+        medium = physical[k] if physical is not None else medium_grid(scene, t, averaging=scene.grid.averaging)
+        out.append(correction_region(t, medium, signs, coupling.update_rows[k], owned=coupling.owned(k),
+                                     copies=copies))
     return out
 
 
-def weighted_media(scene, coupling):
+def weighted_media(scene, coupling, physical=None):
     """Per tile of a coupling, its materials with the interface's weights folded in (B·θ or
     B·τ on the faces, K/W and the relaxed moduli /W on the unknowns, 0 on band and edge rows),
     and the stable time step of each (before ``courant``; the bound of W^{1/2} L W^{−1/2},
-    :meth:`~warpsonar.media.MediumGrid.max_time_step`)."""
-    from .media import MediumGrid, medium_grid
+    :meth:`~warpsonar.media.MediumGrid.max_time_step`). ``physical``: the tiles'
+    :func:`physical_media`, where the caller has them."""
+    from .media import MediumGrid
 
     media, limits = [], []
-    for t, fa in zip(coupling.tiles, coupling.factors):
-        m = medium_grid(scene, t, averaging=scene.grid.averaging)
+    physical = physical if physical is not None else physical_media(scene, coupling)
+    for t, fa, m in zip(coupling.tiles, coupling.factors, physical):
         fn = per_node(fa.node)
         live = fn > 0
         node = np.where(live, fn, 1.0)
@@ -275,7 +285,8 @@ class TiledSimulation:
         rows = (form or ("cell" if self.device.is_cuda else "rows")) != "cell"
         self.workers = (threads or default_threads(sum(t.cells for t in self.tiles))) if rows else 1
         self._heads, split = balance(self.tiles, self.workers)
-        media, limits = weighted_media(sc, cp)
+        physical = physical_media(sc, cp)          # weighted for the run, as they are for the correction
+        media, limits = weighted_media(sc, cp, physical)
         self.dt = self.courant * min(limits)
         if time_step is not None:
             top = COUPLING_MARGIN * min(limits)
@@ -298,7 +309,7 @@ class TiledSimulation:
                 k, st = place(cp, sides, item.position, g.interpolation, f"'{item.name}'", source=owned is src)
                 owned[k].append((i, st))
         self.steppers = []
-        regions = correction_regions(sc, cp, sides)
+        regions = correction_regions(sc, cp, sides, physical)
         for k, (t, m) in enumerate(zip(self.tiles, media)):
             srcs = tuple(st for _, st in src[k])
             sig = self.source_signal[[i for i, _ in src[k]]] if srcs else None
