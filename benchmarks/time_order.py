@@ -39,7 +39,7 @@ sys.path.insert(0, str(ROOT))
 
 from warpsonar.layout import load_layout  # noqa: E402
 from warpsonar.scene import load_scene  # noqa: E402
-from warpsonar.study import exact_traces  # noqa: E402
+from warpsonar.study import exact_traces, trace_spline  # noqa: E402
 from warpsonar.tiled import TiledSimulation  # noqa: E402
 
 from bench_workers import publish  # noqa: E402
@@ -49,18 +49,11 @@ LAYOUTS = ("seabed_column_uniform_1mm", "seabed_column_uniform_2mm", "seabed_col
 
 def exact_spline(scene, dt: float = 1e-7):
     """times → [n_receivers, n_t] exact pressure: the wavenumber integral once on a 0.1 µs grid,
-    a cubic spline between its samples (0 after the end)."""
-    from scipy.interpolate import CubicSpline
-
+    a cubic spline between its samples (study.trace_spline), 10 µs past the duration: a run's
+    last sample lies up to one of its steps beyond it."""
     exact, _ = exact_traces(scene)
-    t = np.arange(0.0, scene.time.duration + 4 * dt, dt)
-    spline = CubicSpline(t, exact(t), axis=1)
-
-    def at(times):
-        out = spline(np.clip(times, t[0], t[-1]))
-        out[:, np.asarray(times) > t[-1]] = 0.0
-        return out
-    return at
+    t = np.arange(0.0, scene.time.duration + 1e-5, dt)
+    return trace_spline(t, exact(t))
 
 
 def step_times(a) -> None:

@@ -314,16 +314,23 @@ def _fine_reference(scene, configs, device):
     on_fine = np.array([np.interp(fine.time, coarse.time, q) for q in coarse.receiver_pressure])
     peak = np.abs(fine.receiver_pressure).max(axis=1)
     est = float(np.max(np.abs(fine.receiver_pressure - on_fine).max(axis=1) / peak)) / (2 ** RICHARDSON_ORDER - 1)
+    return (trace_spline(fine.time, fine.receiver_pressure),
+            f"fine: one tile at dx = {h / 2:.4g} m, order 8, courant 0.25, float64", est)
+
+
+def trace_spline(time: np.ndarray, traces: np.ndarray):
+    """times → traces [n, n_t] at those times: a cubic spline through the samples, 0 after the
+    last one (a reference run or exact traces sampled once, compared with runs of other Δt)."""
     from scipy.interpolate import CubicSpline
 
-    spline = CubicSpline(fine.time, fine.receiver_pressure, axis=1)
+    spline = CubicSpline(time, traces, axis=1)
 
     def at(t):
         t = np.asarray(t)
-        out = spline(np.clip(t, fine.time[0], fine.time[-1]))
-        out[:, t > fine.time[-1]] = 0.0
+        out = spline(np.clip(t, time[0], time[-1]))
+        out[:, t > time[-1]] = 0.0
         return out
-    return at, f"fine: one tile at dx = {h / 2:.4g} m, order 8, courant 0.25, float64", est
+    return at
 
 
 def run_study(scene, configurations, reference: str = "exact", repeat: int = 3, device: str = "cpu",
