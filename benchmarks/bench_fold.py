@@ -27,7 +27,6 @@ sys.path.insert(0, str(ROOT))
 from warpsonar.layout import load_layout, resolve_layout  # noqa: E402
 from warpsonar.scene import load_scene  # noqa: E402
 from warpsonar.simulation import Simulation  # noqa: E402
-from warpsonar.tiled import TiledSimulation  # noqa: E402
 
 from bench_workers import publish, seconds_per_step  # noqa: E402
 
@@ -35,7 +34,7 @@ from bench_workers import publish, seconds_per_step  # noqa: E402
 def make(scene, tiles, threads: int, fold: bool):
     if len(tiles) == 1:
         return Simulation(scene, tile=tiles[0], threads=threads, check_interval=0, fold=fold)
-    return TiledSimulation(scene, tiles, threads=threads, check_interval=0, fold=fold)
+    return Simulation(scene, tiles, threads=threads, check_interval=0, fold=fold)
 
 
 def folded_share(sim) -> float:

@@ -38,7 +38,6 @@ from warpsonar.scene import (Boundary, Domain, GridSpec, OutputSpec, PointSource
                              TimeSpec, Water)
 from warpsonar.signals import Ricker  # noqa: E402
 from warpsonar.simulation import Simulation  # noqa: E402
-from warpsonar.tiled import TiledSimulation  # noqa: E402
 
 from bench_workers import publish, seconds_per_step  # noqa: E402
 
@@ -64,7 +63,7 @@ def run(sc, lay, threads: int):
     """The run of a layout; ``lay`` "flux" or "pressure": one tile with that operator."""
     if isinstance(lay, str):
         return Simulation(sc, threads=threads, check_interval=0, variable_density=(lay == "flux") or None)
-    return TiledSimulation(sc, lay, threads=threads, check_interval=0)
+    return Simulation(sc, lay, threads=threads, check_interval=0)
 
 
 def main(argv=None):

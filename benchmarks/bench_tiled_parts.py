@@ -10,7 +10,7 @@ fraction of the steps it would then take (the smallest bound over its own) and t
 that would remain if only that tile's share shrank so, an upper bound of the saving (the
 interface's extra work in time is not counted). Prints a markdown table and writes it with
 ``--out PATH`` (``PATH.md``, ``PATH.json``). The replay uses the simulation's prepared
-launches (``TiledSimulation._fills``, ``_scatters``, ``TileStepper._sequence``), one by one,
+launches (``CoupledTiles._fills``, ``_scatters``, ``TileStepper._sequence``), one by one,
 not the captured graph: the parts' sum is a little above a graph-replayed step.
 
 usage:
@@ -30,14 +30,15 @@ sys.path.insert(0, str(ROOT))
 
 from warpsonar.layout import load_layout  # noqa: E402
 from warpsonar.scene import load_scene  # noqa: E402
-from warpsonar.tiled import TiledSimulation, weighted_media  # noqa: E402
+from warpsonar.simulation import Simulation  # noqa: E402
+from warpsonar.tiled import weighted_media  # noqa: E402
 
 from bench_workers import publish  # noqa: E402
 
 
 def parts(ts, steps: int, repeat: int) -> dict:
     """{part: seconds per step} of one worker's launches, the minimum over ``repeat``."""
-    groups = {"interface fills": list(ts._fills[0]), "interface scatters": list(ts._scatters[0])}
+    groups = {"interface fills": list(ts._coupled._fills[0]), "interface scatters": list(ts._coupled._scatters[0])}
     for st in ts.steppers:
         groups[st.tile.name] = st._sequence(0)
     best = {k: float("inf") for k in groups}
@@ -65,7 +66,7 @@ def main(argv=None):
     rows = []
     for path in a.layouts:
         name = pathlib.Path(path).stem
-        ts = TiledSimulation(scene, load_layout(path), threads=1, check_interval=0)
+        ts = Simulation(scene, load_layout(path), threads=1, check_interval=0)
         _, limits = weighted_media(scene, ts.coupling)
         t = parts(ts, a.steps, a.repeat)
         total = sum(t.values())

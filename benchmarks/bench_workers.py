@@ -40,7 +40,6 @@ from warpsonar.scene import (Boundary, Domain, GridSpec, OutputSpec, PointSource
                              TimeSpec, Water, load_scene)
 from warpsonar.signals import Ricker  # noqa: E402
 from warpsonar.simulation import Simulation  # noqa: E402
-from warpsonar.tiled import TiledSimulation  # noqa: E402
 
 
 def box(n: int, order: int) -> Scene:
@@ -141,7 +140,7 @@ def main(argv=None):
     for path in (p for p in a.layouts.split(",") if p):
         lay = load_layout(ROOT / path)
         cases.append((f"seabed_column on {pathlib.Path(path).stem}",
-                      lambda t, lay=lay: TiledSimulation(column, lay, threads=t, check_interval=0)))
+                      lambda t, lay=lay: Simulation(column, lay, threads=t, check_interval=0)))
     costs = [barrier_costs() for _ in range(a.repeat)]
     native, python = (statistics.median(c[k] for c in costs) for k in (0, 1))
     print(f"two workers meet in {native:.2f} us at the native barrier, {python:.1f} us at threading.Barrier", flush=True)

@@ -28,7 +28,7 @@ sys.path.insert(0, str(ROOT))
 from warpsonar.layout import load_layout, parse_layout  # noqa: E402
 from warpsonar.scene import load_scene  # noqa: E402
 from warpsonar.study import exact_traces  # noqa: E402
-from warpsonar.tiled import TiledSimulation  # noqa: E402
+from warpsonar.simulation import Simulation  # noqa: E402
 
 from bench_workers import publish  # noqa: E402
 
@@ -77,7 +77,7 @@ def main(argv=None):
     for entry in a.layouts:
         path, _, dt = entry.partition("@")
         label, layout = layout_of(path, scene)
-        sim = TiledSimulation(scene, layout, threads=a.threads, time_step=float(dt) if dt else None,
+        sim = Simulation(scene, layout, threads=a.threads, time_step=float(dt) if dt else None,
                               check_interval=0)
         res = sim.run(progress=False)
         sim.close()

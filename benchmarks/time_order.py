@@ -40,7 +40,7 @@ sys.path.insert(0, str(ROOT))
 from warpsonar.layout import load_layout  # noqa: E402
 from warpsonar.scene import load_scene  # noqa: E402
 from warpsonar.study import exact_traces, trace_spline  # noqa: E402
-from warpsonar.tiled import TiledSimulation  # noqa: E402
+from warpsonar.simulation import Simulation  # noqa: E402
 
 from bench_workers import publish  # noqa: E402
 
@@ -67,7 +67,7 @@ def step_times(a) -> None:
         ms = []
         for to in orders:
             sc = dataclasses.replace(scene, grid=dataclasses.replace(scene.grid, time_order=to))
-            sim = TiledSimulation(sc, load_layout(path), threads=a.threads)
+            sim = Simulation(sc, load_layout(path), threads=a.threads)
             advance = sim.advance
             try:
                 advance(20)
@@ -91,7 +91,7 @@ def run(scene, layout, threads: int, repeat: int):
     """(median wall seconds, steps, receiver traces, tiles) of one configuration."""
     walls = []
     for _ in range(repeat):
-        sim = TiledSimulation(scene, layout, threads=threads)
+        sim = Simulation(scene, layout, threads=threads)
         try:
             res = sim.run(progress=False)
         finally:

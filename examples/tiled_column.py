@@ -63,12 +63,12 @@ DURATION = {"full": 7e-4, "quick": 4.5e-4}      # s
 
 def run_both(scene, layout):
     """{name: (result, owner tile name of each receiver)} of the uniform and the tiled run."""
-    from warpsonar.tiled import TiledSimulation
+    from warpsonar.simulation import Simulation
     from warpsonar.tiling import single_tile
 
     out = {}
     for name, lay in (("uniform", (single_tile(scene),)), ("tiled", layout)):
-        sim = TiledSimulation(scene, lay, threads=1)
+        sim = Simulation(scene, lay, threads=1)
         try:
             res = sim.run(progress=False)
             owners = sim.receiver_tiles()

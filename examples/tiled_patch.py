@@ -58,7 +58,7 @@ SNAPSHOT = 2.4e-4                                # s
 def run_all(scene):
     """{name: (result, owner tile name of each receiver)} of the uniform, band and patch runs."""
     from warpsonar.layout import load_layout
-    from warpsonar.tiled import TiledSimulation
+    from warpsonar.simulation import Simulation
     from warpsonar.tiling import single_tile
 
     out = {}
@@ -67,7 +67,7 @@ def run_all(scene):
         sc = scene
         if name == "patch":
             sc = dataclasses.replace(scene, output=dataclasses.replace(scene.output, snapshot_interval=SNAPSHOT))
-        sim = TiledSimulation(sc, lay, threads=1)
+        sim = Simulation(sc, lay, threads=1)
         try:
             res = sim.run(progress=False)
             owners = sim.receiver_tiles()

@@ -21,6 +21,7 @@ def __getattr__(name):
         "single_tile": ("tiling", "single_tile"), "Tile": ("tiling", "Tile"),
         "load_layout": ("layout", "load_layout"), "parse_layout": ("layout", "parse_layout"),
         "auto_layout": ("layout", "auto_layout"), "TiledSimulation": ("tiled", "TiledSimulation"),
+        "discretise": ("discretisation", "discretise"),
         "run_study": ("study", "run_study"), "run_suite": ("stability", "run_suite"),
         "sidescan": ("sidescan", "sidescan"), "ping_scenes": ("pings", "ping_scenes"),
     }
@@ -34,5 +35,5 @@ def __getattr__(name):
 
 __all__ = ["SceneError", "load_scene", "parse_scene", "Scene", "Simulation", "SimulationResult",
            "run_scene", "builtin_scene", "RunFailed", "read_output", "write_result", "single_tile", "Tile",
-           "load_layout", "parse_layout", "auto_layout", "TiledSimulation", "run_study", "run_suite", "sidescan",
+           "load_layout", "parse_layout", "auto_layout", "TiledSimulation", "discretise", "run_study", "run_suite", "sidescan",
            "ping_scenes"]

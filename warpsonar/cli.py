@@ -238,8 +238,11 @@ def _cmd_info(args) -> int:
     f = _read(args.file, read_output)
     a = f.attrs
     print(f"{args.file}: warpsonar {a.get('warpsonar_version')} ({a.get('status')}), created {a.get('created')}")
-    print(f"  grid: order {a.get('order')}, dx = {a.get('dx'):.4g} m, dz = {a.get('dz'):.4g} m, "
-          f"dt = {a.get('dt'):.4g} s, courant {a.get('courant'):.3f} of the CFL limit, {a.get('dtype', '')}")
+    grids = [(name, t["order"], t["dx"], t["dz"]) for name, t in f.tiles.items()] or \
+        [("", a.get("order"), a.get("dx"), a.get("dz"))]
+    for name, order, dx, dz in grids:
+        print(f"  grid{f' {name}' if len(grids) > 1 else ''}: order {order}, dx = {dx:.4g} m, dz = {dz:.4g} m")
+    print(f"  time: dt = {a.get('dt'):.4g} s, courant {a.get('courant'):.3f} of the stable limit, {a.get('dtype', '')}")
     layers = [int(v) for v in a.get("layer_cells", [])]
     if any(layers):
         print(f"  absorbing layers (cells top, bottom, left, right): {tuple(layers)}, "

@@ -123,9 +123,19 @@ def correction_energy(stepper, a: np.ndarray, b: np.ndarray, kt: np.ndarray) -> 
     return float(-np.sum(b[on] * corr[on] / kt[on]))
 
 
-def discrete_energy(stepper) -> float:
-    """E^{n+½} of a :class:`~warpsonar.stepper.TileStepper`'s current state (see the module
-    docstring). Raises ValueError for a tile with absorbing layers or lossy media."""
+def discrete_energy(sim) -> float:
+    """E^{n+½} of a :class:`~warpsonar.simulation.Simulation` (one tile or several coupled ones)
+    or of one :class:`~warpsonar.stepper.TileStepper`, in its current state: the sums of the
+    module docstring times each tile's cell area Δx Δz. Raises ValueError for absorbing layers
+    or lossy media."""
+    if not hasattr(sim, "steppers"):
+        return _tile_energy(sim)
+    if sim.coupling is None:
+        return _tile_energy(sim.steppers[0])
+    return _coupled_energy(sim)
+
+
+def _tile_energy(stepper) -> float:
     if stepper.strips:
         raise ValueError("the discrete energy is conserved only on a closed tile: this one has absorbing layers")
     t = stepper.tile
@@ -140,7 +150,7 @@ def discrete_energy(stepper) -> float:
         c2 = stepper.k2_field.numpy().astype(float) / dt ** 2 if not stepper.uniform else float(stepper.k2) / dt ** 2
         kin = np.sum(w * (b - a) ** 2 / c2) / dt ** 2
         pot = -np.sum(w * b * laplacian(a, t.order, t.spacing, signs))
-        return 0.5 * (kin + pot)
+        return 0.5 * t.dx * t.dz * (kin + pot)
     if med.mechanisms:
         raise ValueError("a lossy medium dissipates energy: the discrete energy is not conserved")
     K = med.k_unrelaxed
@@ -151,7 +161,7 @@ def discrete_energy(stepper) -> float:
     wrow, wcol = _side_weights(t.shape, signs)     # faces along a rigid side: half weight, as its nodes
     pot = (np.sum(wrow[:, None] * med.bx / t.dx ** 2 * ga[0] * gb[0])
            + np.sum(wcol[None, :] * med.bz / t.dz ** 2 * ga[1] * gb[1]))
-    return 0.5 * (kin + pot + correction_energy(stepper, a, b, K * dt ** 2))
+    return 0.5 * t.dx * t.dz * (kin + pot + correction_energy(stepper, a, b, K * dt ** 2))
 
 
 def side_signs(boundary) -> tuple[float, float, float, float]:
@@ -159,9 +169,8 @@ def side_signs(boundary) -> tuple[float, float, float, float]:
     return tuple(MIRROR_SIGN[getattr(boundary, k)] for k in ("top", "bottom", "left", "right"))
 
 
-def tiled_energy(ts) -> float:
-    """E^{n+½} of a :class:`~warpsonar.tiled.TiledSimulation` of several closed, lossless
-    tiles: Σ_tiles h² [Σ_unknowns (Δp)²/Kt + Σ_faces B (G ũⁿ⁺¹)(G ũⁿ)], the bands recomputed
+def _coupled_energy(ts) -> float:
+    """E^{n+½} of several closed, lossless coupled tiles: Σ_tiles h² [Σ_unknowns (Δp)²/Kt + Σ_faces B (G ũⁿ⁺¹)(G ũⁿ)], the bands recomputed
     from the unknowns through the interface's fill maps (interface.py), Kt and B carrying the
     interface's node and face weights."""
     cp = ts.coupling
@@ -200,3 +209,7 @@ def tiled_energy(ts) -> float:
                + np.sum(zc * wcol[None, :] * st.medium.bz / t.dz ** 2 * ga[1] * gb[1]))
         e += t.dx * t.dz * (kin + pot + correction_energy(st, a, b, kt))
     return 0.5 * e
+
+
+#: Former name of :func:`discrete_energy` for several tiles.
+tiled_energy = discrete_energy

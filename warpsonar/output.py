@@ -16,11 +16,16 @@ scales, so xarray/h5netcdf and MATLAB's ``h5read`` open the file without a guide
     /snapshots/pressure   [n, nz + 1, nx + 1]       Pa    (optional)
     /snapshots/time, /snapshots/x, /snapshots/z     s, m  (dimension scales)
     /snapshots/tiles/<name>/pressure, x, z          Pa, m (a tiled run: each tile's own nodes)
+    /tiles/<name>                                   attributes of each array the run stepped:
+                                                    index, x, z, dx, dz (m), order, time_order,
+                                                    layer_cells, cells
 
 Root attributes: ``dt``, ``steps``, ``steps_done``, ``cells``, ``cell_updates``, ``wall_seconds``,
 ``mcells_per_second``, ``status`` (complete | blew-up | interrupted), ``complete``, ``message``,
-``order``, ``dx``, ``dz``, ``courant``, ``dtype``, ``layer_cells``, ``layer_bytes``, ``device``, ``threads``, ``warpsonar_version``,
-``warp_version``, ``machine``, ``created`` and ``scene_toml`` (the full scene text).
+``courant``, ``dtype``, ``layer_cells``, ``layer_bytes``, ``device``, ``threads``,
+``warpsonar_version``, ``warp_version``, ``machine``, ``created`` and ``scene_toml`` (the full
+scene text); a run on one tile also ``order``, ``dx`` and ``dz`` (several tiles: each its own,
+in ``/tiles``).
 
 A file is written under a temporary name in the same folder and renamed when complete, so a
 reader never sees a half-written file.
@@ -128,18 +133,27 @@ def write_result(result, path, extra_attrs: dict | None = None) -> Path:
                     tp.attrs["units"] = "Pa"
                     tp.attrs.update(dx=tile.dx, dz=tile.dz, order=tile.order)
                     _attach(tp, st, tz, tx)
+        for k, tile in enumerate(getattr(result, "tiles", ()) or (t,)):
+            gt = f.create_group(f"tiles/{tile.name}")
+            gt.attrs.update(index=k, x=np.array(tile.x), z=np.array(tile.z), dx=tile.dx, dz=tile.dz, order=tile.order,
+                            time_order=tile.time_order, layer_cells=np.array(tile.pml), cells=tile.cells)
+            for a in ("x", "z", "dx", "dz"):
+                gt.attrs[f"{a}_units"] = "m"
         import warp
 
+        one = len(getattr(result, "tiles", ()) or (t,)) == 1
         attrs = dict(dt=s.dt, steps=s.steps, steps_done=s.steps_done, cells=s.cells,
                      cell_updates=s.cell_updates, wall_seconds=s.wall_seconds,
                      mcells_per_second=s.mcells_per_second, status=s.status, complete=s.complete,
                      message=s.message, dtype=s.dtype, layer_cells=np.array(s.layer_cells),
-                     layer_bytes=s.layer_bytes, order=t.order, dx=t.dx, dz=t.dz, courant=s.courant,
+                     layer_bytes=s.layer_bytes, courant=s.courant,
                      device=s.device, threads=s.threads, warpsonar_version=__version__,
                      warp_version=warp.config.version, machine=f"{platform.node()} {platform.machine()} "
                      f"{platform.processor() or ''}".strip(),
                      created=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
                      scene_toml=result.scene_text)
+        if one:                                   # several tiles: each tile's own, in /tiles
+            attrs.update(order=t.order, dx=t.dx, dz=t.dz)
         attrs.update(result.extra_attrs)
         attrs.update(extra_attrs or {})
         for k, v in attrs.items():
@@ -163,6 +177,7 @@ class OutputFile:
     snapshots: np.ndarray | None
     snapshot_x: np.ndarray | None
     snapshot_z: np.ndarray | None
+    tiles: dict = None            # name -> attributes of each array the run stepped (/tiles)
 
 
 def read_output(path) -> OutputFile:
@@ -177,4 +192,6 @@ def read_output(path) -> OutputFile:
             source_signal=f["sources/signal"][...], source_positions=f["sources/position"][...],
             snapshot_time=snap["time"][...] if snap else None,
             snapshots=snap["pressure"][...] if snap else None,
-            snapshot_x=snap["x"][...] if snap else None, snapshot_z=snap["z"][...] if snap else None)
+            snapshot_x=snap["x"][...] if snap else None, snapshot_z=snap["z"][...] if snap else None,
+            tiles={name: dict(g.attrs) for name, g in sorted(f["tiles"].items(), key=lambda kv: kv[1].attrs["index"])}
+            if "tiles" in f else {})

@@ -157,7 +157,7 @@ def plan_scene(scene, device: str = "cpu", calibrate: bool = True, courant: floa
     """The :class:`Plan` of a scene's run on ``device``; nothing of the grid is allocated on
     the device (a variable-density scene builds its material arrays on the host: the time step
     depends on them; a calibration, if asked for, runs a small tile of the same kernels)."""
-    from .simulation import needs_density, time_stepping
+    from .discretisation import needs_density, time_stepping
 
     g = scene.grid
     tile = single_tile(scene)
@@ -275,7 +275,7 @@ def _calibrate(scene, tile: Tile, dt: float, device: str, nodes: int = 384, step
 def plan_layout(scene, layout, device: str = "cpu", calibrate: bool = True) -> Plan:
     """The :class:`Plan` of a scene on a tile layout (``warpsonar plan --tiles``): every tile
     (band rows included), every interface, Δt and steps as the run will take them, the device
-    bytes of every tile and of the interface maps (as :meth:`TiledSimulation.device_bytes`),
+    bytes of every tile and of the interface maps (as :meth:`Simulation.device_bytes`),
     the kernels and what was left out. The host builds the tiles' materials and the interface's
     maps (the time step depends on them); nothing is allocated on the device. A layout of one
     tile is :func:`plan_scene` of that tile."""
@@ -392,13 +392,13 @@ def _calibrate_layout(scene, tiles, dt: float, device: str, cells: int, columns:
                       steps: int = 200, whole: bool = False) -> tuple[float, str]:
     """Mcells/s of a *miniature* of the layout on this device: the same tiles (orders, spacings,
     depths, absorbing layers), edges and interface, ``columns`` cells of the coarsest tile wide,
-    run by a :class:`~warpsonar.tiled.TiledSimulation` with the workers the full run would take
+    run by a :class:`~warpsonar.simulation.Simulation` with the workers the full run would take
     (a stack's work per step grows with its width; a one-tile calibration would leave out the
     interface's fills and scatters). ``whole``: the layout itself, 50 steps (fine patches in a
     coarse array: a narrower copy would cut the patches)."""
     from .scene import Domain, OutputSpec, PointSource, Receiver, TimeSpec
+    from .simulation import Simulation
     from .stepper import default_threads
-    from .tiled import TiledSimulation
 
     x0, x1 = scene.domain.x
     coarse = max(t.dx for t in tiles)
@@ -414,8 +414,7 @@ def _calibrate_layout(scene, tiles, dt: float, device: str, cells: int, columns:
                                 sources=(PointSource(centre, scene.sources[0].signal, "calibration"),),
                                 receivers=(Receiver(centre, "calibration"),),
                                 time=TimeSpec((steps + 20) * dt), output=OutputSpec())
-    sim = TiledSimulation(small, mini, device=device, time_step=dt, check_interval=0,
-                          threads=default_threads(cells))
+    sim = Simulation(small, mini, device=device, time_step=dt, check_interval=0, threads=default_threads(cells))
     try:
         sim.advance(10)
         t0 = time.perf_counter()

@@ -59,8 +59,8 @@ def run_scene(scene, output=None, device: str = "cpu", progress: bool | None = N
     and then raises :class:`RunFailed`; Ctrl-C writes it and re-raises ``KeyboardInterrupt``.
     ``output=False`` skips the file. ``callback`` goes to :meth:`Simulation.run`; other
     keywords (``courant``, ``allow_unstable``, ``check_interval``, ...) to :class:`Simulation`.
-    ``layout``: a :class:`~warpsonar.layout.TileLayout` (or ``"auto"``) to run on tiles
-    (:class:`~warpsonar.tiled.TiledSimulation`); its text goes into the file's attributes.
+    ``layout``: a :class:`~warpsonar.layout.TileLayout` (or ``"auto"``, or resolved tiles) to
+    run on tiles; a layout's text goes into the file's attributes.
     Without one, a scene with a ``[tiles]`` rule runs on its automatic layout.
     """
     if layout is None and scene.tiles is not None:
@@ -72,24 +72,17 @@ def run_scene(scene, output=None, device: str = "cpu", progress: bool | None = N
     if quick:
         scene = quick_scene(scene)
     extra = {"quick": bool(quick)}
-    if layout is not None:
+    if isinstance(layout, str) and layout == "auto":
         from .layout import auto_layout
-        from .tiled import TiledSimulation
 
-        if isinstance(layout, str) and layout == "auto":
-            layout = auto_layout(scene)
-        sim = TiledSimulation(scene, layout, device=device, threads=threads, **simulation_options)
-        extra.update(tile_layout=layout.text, tiles=len(sim.tiles))
-        try:
-            result = sim.run(progress=progress)
-        finally:
-            sim.close()
-    else:
-        sim = Simulation(scene, device=device, threads=threads, **simulation_options)
-        try:
-            result = sim.run(progress=progress, callback=callback)
-        finally:
-            sim.close()
+        layout = auto_layout(scene)
+    sim = Simulation(scene, layout, device=device, threads=threads, **simulation_options)
+    if layout is not None:
+        extra.update(tile_layout=layout.text if hasattr(layout, "text") else "", tiles=len(sim.tiles))
+    try:
+        result = sim.run(progress=progress, callback=callback)
+    finally:
+        sim.close()
     path = None
     if output is not False:
         path = Path(output if output is not None else scene.output.file)

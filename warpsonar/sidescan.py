@@ -225,7 +225,7 @@ def _solver_digest() -> str:
     root = Path(__file__).resolve().parent
     h = hashlib.sha256()
     for path in sorted([*root.glob("kernels/*.py"), *(root / n for n in (
-            "stepper.py", "media.py", "simulation.py", "interpolation.py", "pml.py", "stencils.py", "signals.py"))]):
+            "stepper.py", "media.py", "simulation.py", "discretisation.py", "interpolation.py", "pml.py", "stencils.py", "signals.py"))]):
         h.update(path.read_bytes())
     return h.hexdigest()
 
@@ -248,7 +248,7 @@ def _fingerprint(scene, dt: float, device: str, line: str = "") -> str:
 
 def _time_step(scene, density: bool) -> float:
     """The Δt a :class:`~warpsonar.simulation.Simulation` of ``scene`` would choose."""
-    from .simulation import needs_density, time_stepping
+    from .discretisation import needs_density, time_stepping
     from .tiling import single_tile
 
     tile = single_tile(scene)
@@ -606,7 +606,7 @@ def sidescan(scene, lines: int, line_spacing: float = DEFAULT_LINE_SPACING, *, r
     from .device import resolve
 
     dev = str(resolve(device))
-    from .simulation import needs_density
+    from .discretisation import needs_density
 
     # one discretisation for every line: the variable-density operator for all if one needs it
     density = any(needs_density(sc) for sc in scenes)

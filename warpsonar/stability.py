@@ -291,21 +291,10 @@ def run_case(case: StabilityCase, quick: bool = False, device: str = "cpu") -> S
     layout = built[2] if len(built) > 2 else None
     steps = case.quick_steps if quick else case.steps
     t0 = time.perf_counter()
-    if layout is not None:
-        from .energy import tiled_energy
-        from .tiled import TiledSimulation
-
-        sim = TiledSimulation(scene, layout, device=device, check_interval=0, **kw)
-        st = sim                                      # steps and max |p| over every tile
-        energy = lambda: tiled_energy(sim)
-        injected = max(s_.injected_bound for s_ in sim.steppers)
-        lossless = True
-    else:
-        sim = Simulation(scene, device=device, check_interval=0, **kw)
-        st = sim.stepper
-        energy = lambda: discrete_energy(st)
-        injected = st.injected_bound
-        lossless = sim.medium is None or not sim.medium.mechanisms
+    sim = Simulation(scene, layout, device=device, check_interval=0, **kw)
+    energy = lambda: discrete_energy(sim)
+    injected = max(s_.injected_bound for s_ in sim.steppers)
+    lossless = all(s_.medium is None or not s_.medium.mechanisms for s_ in sim.steppers)
     dtype = scene.grid.dtype
     try:
         rng = np.random.default_rng(len(case.name))
@@ -321,20 +310,20 @@ def run_case(case: StabilityCase, quick: bool = False, device: str = "cpu") -> S
             sim.set_initial(p0)
         every = max(1, steps // SAMPLES)
         peaks, done, message = [], 0, ""
-        st.step()
+        sim.step()
         done = 1
         energy0 = energy() if case.closed and lossless else None
         # the scale a growth is measured against: the start of a closed case, the largest
         # amplitude the sources can put in for an open one (it starts from rest)
-        start = st.max_abs() if case.closed else max(injected, st.max_abs())
+        start = sim.max_abs() if case.closed else max(injected, sim.max_abs())
         start = start or 1.0
         while done < steps and not message:
             n = min(every, steps - done)
             while n > 0 and not message:         # checked every CHECK steps: stopped long before overflow
                 k = min(CHECK, n)
-                st.advance(k)
+                sim.advance(k)
                 done, n = done + k, n - k
-                m = st.max_abs()
+                m = sim.max_abs()
                 if not math.isfinite(m) or m > BLOW_UP * start:
                     how = "not finite" if not math.isfinite(m) else f"{m / start:.3g} x its start"
                     message = f"blew up at step {done}: max |p| = {m:.3g} ({how})"

@@ -264,15 +264,13 @@ def exact_traces(scene):
 
 def _run(scene, layout, repeat: int, device: str, threads: int | None = 1):
     """(median seconds, all seconds, the last result, device bytes, tiles) of one configuration:
-    a :class:`~warpsonar.tiled.TiledSimulation` of the layout (of one tile, the core solver;
-    no layout: the scene's own single tile)."""
-    from .tiled import TiledSimulation
-    from .tiling import single_tile
+    a :class:`~warpsonar.simulation.Simulation` of the layout (no layout: the scene's own
+    single tile)."""
+    from .simulation import Simulation
 
     walls, res, nbytes, n_tiles = [], None, 0, 1
     for _ in range(repeat):
-        sim = TiledSimulation(scene, layout if layout is not None else (single_tile(scene),), device=device,
-                              threads=threads)
+        sim = Simulation(scene, layout, device=device, threads=threads)
         try:
             res = sim.run(progress=False)
             nbytes, n_tiles = sim.device_bytes(), len(sim.tiles)

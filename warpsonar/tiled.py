@@ -1,16 +1,14 @@
-"""Scenes on several tiles: one global Δt, the tiles' own steps, the interface between them.
+"""Several tiles coupled: the interface's host-side design choices and the device state.
 
-A :class:`TiledSimulation` runs a scene on a tile layout (``tiles/*.toml``, docs/tiles.md).
-A layout of one tile is exactly a :class:`~warpsonar.simulation.Simulation` of that tile
-(bit-identical). Tiles of one spacing and order side by side are first joined into one
-array (:func:`~warpsonar.tiling.join_side_by_side`). Several tiles form a stack of full-width
-tiles coupled across their horizontal edges by the energy-conserving interface of
-:mod:`warpsonar.interface` (tiles of one spacing and order by a copy of their rows into each
-other's ghost rows), or fine rectangles in a coarse array coupled on their sides and corners
-(:mod:`warpsonar.patches`); every tile uses the variable-density (flux) operator, the
-coupling's weights folded into its face and node coefficients. One step, for both parities
-prepared once and captured as one graph per worker (:class:`~warpsonar.workers.StepPool`; no
-per-tile Python work per step):
+A layout of several tiles runs on :class:`~warpsonar.simulation.Simulation` like one tile;
+this module holds what only several tiles need. Tiles of one spacing and order side by side
+are first joined into one array (:func:`~warpsonar.tiling.join_side_by_side`). Several tiles
+form a stack of full-width tiles coupled across their horizontal edges by the
+energy-conserving interface of :mod:`warpsonar.interface` (tiles of one spacing and order by a
+copy of their rows into each other's ghost rows), or fine rectangles in a coarse array coupled
+on their sides and corners (:mod:`warpsonar.patches`); every tile uses the variable-density
+(flux) operator, the coupling's weights folded into its face and node coefficients. One step
+of :class:`CoupledTiles`:
 
     1. fill the fine tiles' bands from their coarse neighbours, copy the ghost rows (kernels/halo.py)
     2. each tile's own step: receivers, ghost nodes, fluxes, update, absorbing strips, sources
@@ -19,17 +17,15 @@ per-tile Python work per step):
 The time step is ``courant`` × the smallest of the tiles' own limits (their weighted
 operators' bounds with the interface's node weights, media.py), and a tiled run takes
 ``courant`` ≤ :data:`COUPLING_MARGIN`: the coupled operator's own limit, measured by
-:func:`coupled_time_step_limit`, is 1.039–1.058× that smallest bound at ratios 2–4 (1.0006 at
-a copy band) in every layout measured (docs/tiles.md), and the margin keeps it so for the
-layouts not measured.
+:func:`coupled_time_step_limit`, lies above that smallest bound in every layout measured
+(docs/tiles.md), and the margin keeps it so for the layouts not measured.
 """
 
 from __future__ import annotations
 
 import logging
 import math
-import time
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from types import SimpleNamespace
 
 import numpy as np
@@ -37,11 +33,7 @@ import warp as wp
 
 from .errors import SceneError
 from .interpolation import point_stencil
-from .progress import ProgressBar
-from .mosaic import Mosaic
-from .simulation import RunSummary, SimulationResult, Snapshots, chunk
-from .stepper import SourceOperator, TileStepper, default_threads
-from .tiling import join_side_by_side
+from .stepper import default_threads
 from .workers import StepPool
 
 log = logging.getLogger("warpsonar")
@@ -84,11 +76,12 @@ def per_node(a) -> np.ndarray:
     return a[:, None] if a.ndim == 1 else a
 
 
-def physical_media(scene, coupling) -> list:
-    """Per tile of a coupling, its materials as the scene gives them (no interface weights)."""
+def physical_media(scene, coupling, averaging: str | None = None) -> list:
+    """Per tile of a coupling, its materials as the scene gives them (no interface weights),
+    averaged across interfaces by ``averaging`` (default: the scene's ``grid.averaging``)."""
     from .media import medium_grid
 
-    return [medium_grid(scene, t, averaging=scene.grid.averaging) for t in coupling.tiles]
+    return [medium_grid(scene, t, averaging=averaging or scene.grid.averaging) for t in coupling.tiles]
 
 
 def correction_regions(scene, coupling, sides, physical=None) -> list:
@@ -197,7 +190,7 @@ def place(coupling, sides, position, kind: str, what: str, source: bool = False)
 
 
 def coupled_time_step_limit(ts, iterations: int = 400, seed: int = 0) -> float:
-    """The largest stable Δt of a :class:`TiledSimulation`'s coupled operator, 2 / √λ_max of
+    """The largest stable Δt of a :class:`~warpsonar.simulation.Simulation`'s coupled operator, 2 / √λ_max of
     W⁻¹A, by power iteration on the solver's own step: from pⁿ = pⁿ⁻¹ = x (unknowns only) one
     step gives pⁿ⁺¹ = x − Δt² W⁻¹A x. Power iteration approaches λ_max from below, so the limit
     it returns is an upper estimate; an interface mode above the tiles' own spectrum is an
@@ -205,7 +198,7 @@ def coupled_time_step_limit(ts, iterations: int = 400, seed: int = 0) -> float:
     absorbing side: the layer's damping is not part of W⁻¹A). It uses the simulation up: the
     step clocks are moved past the end (sources silent, nothing recorded), the fields left at 0."""
     b = ts.scene.boundary
-    if ts._single is not None or "absorbing" in (b.top, b.bottom, b.left, b.right):
+    if ts.coupling is None or "absorbing" in (b.top, b.bottom, b.left, b.right):
         raise ValueError("coupled_time_step_limit needs a layout of several tiles in a closed domain")
     masks = []
     for st, fa in zip(ts.steppers, ts.coupling.factors):
@@ -229,106 +222,27 @@ def coupled_time_step_limit(ts, iterations: int = 400, seed: int = 0) -> float:
     return 2.0 / math.sqrt(lam)
 
 
-@dataclass(frozen=True)
-class TiledResult(SimulationResult):
-    """A :class:`SimulationResult` of several tiles (``tile`` is the first; ``tiles`` all).
-    ``snapshots`` is the composite on the finest grid (:mod:`warpsonar.mosaic`);
-    ``tile_snapshots`` each tile's own nodes, at the same times."""
+class CoupledTiles:
+    """The device state of several coupled tiles: each tile's :class:`~warpsonar.stepper.TileStepper`
+    (built without a pool of its own), the interface's fill, copy and scatter launches
+    (kernels/halo.py) and one :class:`~warpsonar.workers.StepPool` that runs a whole step, for both
+    parities prepared once and captured as one graph per worker (no per-tile Python work per
+    step). ``threads``: CPU workers (default :func:`~warpsonar.stepper.default_threads` of all
+    the cells). Built by :class:`~warpsonar.simulation.Simulation` from a
+    :class:`~warpsonar.discretisation.Discretisation` of several tiles."""
 
-    tiles: tuple = ()
-    tile_snapshots: tuple = ()
-
-
-class TiledSimulation:
-    """A scene on a tile layout (a :class:`~warpsonar.layout.TileLayout` or resolved tiles).
-    ``threads``: CPU workers (default :func:`~warpsonar.stepper.default_threads` of all the
-    cells); a single tile passes it to its :class:`~warpsonar.simulation.Simulation`, several
-    tiles share each step among them (:meth:`_programs`). ``fold``: as for
-    :class:`~warpsonar.simulation.Simulation`. ``tiles`` are the arrays it runs (tiles of one
-    kind side by side joined), ``members`` the layout's tile names of each."""
-
-    def __init__(self, scene, layout, device: str = "cpu", form: str | None = None, courant: float | None = None,
-                 check_interval: int = 25, growth_limit: float = 1e3, allow_unstable: bool = False,
-                 time_step: float | None = None, threads: int | None = None, fold: bool | None = None):
-        from . import device as _device
-        from .layout import TileLayout, resolve_layout
-
-        self.scene = scene
-        tiles = tuple(resolve_layout(layout, scene)) if isinstance(layout, TileLayout) else tuple(layout)
-        tiles, self.members = join_side_by_side(tiles)
-        self.device = _device.resolve(device)
-        self.check_interval, self.growth_limit = check_interval, growth_limit
-        self._single = None
-        if len(tiles) == 1:                    # one tile: the core solver itself
-            from .simulation import Simulation
-
-            self._single = Simulation(scene, device=device, tile=tiles[0], threads=threads, form=form, courant=courant,
-                                      check_interval=check_interval, growth_limit=growth_limit,
-                                      allow_unstable=allow_unstable, time_step=time_step, fold=fold)
-            self.tiles, self.dt, self.steps = tiles, self._single.dt, self._single.steps
-            return
-        self._fold = fold
-        self._build(tiles, form, courant, allow_unstable, time_step, threads)
-
-    # ------------------------------------------------------------------ set-up
-    def _build(self, tiles, form, courant, allow_unstable, time_step, threads):
-        from .simulation import layer_profiles
-
-        sc = self.scene
-        cp = couple(sc, tiles)
-        self.coupling = cp
-        self.tiles = cp.tiles
-        g = sc.grid
-        self.courant = g.courant if courant is None else float(courant)
-        tiled_courant(self.courant, allow_unstable)
-        n = len(self.tiles)
-        rows = (form or ("cell" if self.device.is_cuda else "rows")) != "cell"
-        self.workers = (threads or default_threads(sum(t.cells for t in self.tiles))) if rows else 1
+    def __init__(self, disc, steppers_of, device, threads: int | None = None, form: str | None = None):
+        self.scene, self.coupling, self.device = disc.scene, disc.coupling, device
+        self.tiles = disc.tiles
+        rows = (form or ("cell" if device.is_cuda else "rows")) != "cell"
+        self.workers = (threads or default_threads(disc.cells)) if rows else 1
         self._heads, split = balance(self.tiles, self.workers)
-        physical = physical_media(sc, cp)          # weighted for the run, as they are for the correction
-        media, limits = weighted_media(sc, cp, physical)
-        self.dt = self.courant * min(limits)
-        if time_step is not None:
-            top = COUPLING_MARGIN * min(limits)
-            if not 0 < time_step <= top * (1 + 1e-12) and not allow_unstable:
-                raise SceneError(f"time_step = {time_step:.6g} s must be positive and at most {top:.6g} s, "
-                                 f"{COUPLING_MARGIN:g} of this layout's stable limit")
-            self.dt = float(time_step)
-        self.steps = max(1, math.ceil(sc.time.duration / self.dt * (1 - 1e-12)))
-        interval = sc.output.snapshot_interval
-        self.snapshot_every = max(1, round(interval / self.dt)) if interval else 0
-        self.n_samples = self.steps + 1
-        self.times = self.dt * np.arange(self.n_samples)
-        self.c_max = float(sc.max_sound_speed())
-        self.source_signal = np.array([s.signal(self.times) for s in sc.sources]).reshape(len(sc.sources), -1)
-        sides = tile_sides(sc.boundary, n, cp)
-        src = [[] for _ in range(n)]
-        rec = [[] for _ in range(n)]
-        for owned, items in ((src, sc.sources), (rec, sc.receivers)):
-            for i, item in enumerate(items):
-                k, st = place(cp, sides, item.position, g.interpolation, f"'{item.name}'", source=owned is src)
-                owned[k].append((i, st))
-        self.steppers = []
-        regions = correction_regions(sc, cp, sides, physical)
-        for k, (t, m) in enumerate(zip(self.tiles, media)):
-            srcs = tuple(st for _, st in src[k])
-            sig = self.source_signal[[i for i, _ in src[k]]] if srcs else None
-            stp = TileStepper(t, sides[k], None, self.dt, self.n_samples,
-                              SourceOperator(srcs, sig) if srcs else None, tuple(st for _, st in rec[k]),
-                              dtype=g.dtype, device=self.device, threads=self.workers if split else 1, form=form,
-                              pool=False, rows=cp.update_rows[k], fold=self._fold, correction=regions[k],
-                              layers=layer_profiles(sc, t, self.dt, self.c_max),
-                              medium=m, face_layers=layer_profiles(sc, t, self.dt, self.c_max, "faces"))
-            kt = stp.kt.numpy()
-            band = np.broadcast_to(per_node(cp.factors[k].band), kt.shape)
-            kt[band] = 1.0                       # the update leaves the band's divergence there
-            stp.kt.assign(kt)
-            self.steppers.append(stp)
-        self._rec_index = [[i for i, _ in r] for r in rec]
+        self.steppers = steppers_of(threads=self.workers if split else 1, pool=False)
+        for st, fa in zip(self.steppers, self.coupling.factors):
+            kt = st.kt.numpy()
+            kt[np.broadcast_to(per_node(fa.band), kt.shape)] = 1.0   # the update leaves the band's divergence there
+            st.kt.assign(kt)
         self._prepare()
-        log.info("tiled simulation: %d tiles (%s), %d edges, dt = %.4g s, %d steps", n,
-                 ", ".join(f"{t.name} {t.nx + 1}x{t.nz + 1} h={t.dx:.3g} o{t.order}" for t in self.tiles),
-                 len(cp.edges), self.dt, self.steps)
 
     def _prepare(self):
         from .kernels.halo import edge_kernels, halo_kernels
@@ -460,32 +374,19 @@ class TiledSimulation:
         return progs
 
     # ------------------------------------------------------------------ stepping
-    def step(self):
-        self.advance(1)
-
     def advance(self, steps: int):
         """Advance ``steps`` time steps (one chunk of the worker pool)."""
-        if self._single is not None:
-            return self._single.stepper.advance(steps)
         self._pool.run(self.parity, steps)
         flip = steps & 1
         for st in self.steppers:
             st.parity ^= flip
         self.parity ^= flip
 
-    def receiver_tiles(self) -> tuple[str, ...]:
-        """The name of the array that holds each receiver of the scene, in the scene's order."""
-        if self._single is not None:
-            return (self.tiles[0].name,) * len(self.scene.receivers)
-        owner = {i: self.tiles[k].name for k, idx in enumerate(self._rec_index) for i in idx}
-        return tuple(owner[i] for i in range(len(self.scene.receivers)))
-
     def max_abs(self) -> float:
         """max |p| over every tile's own nodes (the bands hold divergences, not pressure)."""
         out = 0.0
         for k, st in enumerate(self.steppers):
-            p = st.pressure()[self.coupling.owned(k)]
-            m = float(np.max(np.abs(p)))
+            m = float(np.max(np.abs(st.pressure()[self.coupling.owned(k)])))
             if not math.isfinite(m):
                 return float("nan")
             out = max(out, m)
@@ -499,91 +400,10 @@ class TiledSimulation:
         return [st.pressure()[own] for st, own in zip(self.steppers, self.coupling.own_rows)]
 
     def device_bytes(self) -> int:
-        if self._single is not None:
-            return self._single.stepper.device_bytes()
         return (sum(st.device_bytes() for st in self.steppers) + sum(a.capacity for m in self._maps for a in m)
                 + sum(b.capacity for b in self._buffers))
 
-    @property
-    def cells(self) -> int:
-        return sum(t.cells for t in self.tiles)
-
-    def run(self, progress: bool | None = None) -> SimulationResult:
-        """Run to the end (or a blow-up, or Ctrl-C) and return the receivers' traces."""
-        if self._single is not None:
-            return self._single.run(progress=progress)
-        sc = self.scene
-        bar = ProgressBar(self.steps, self.cells, enabled=progress)
-        scale = max(st.injected_bound for st in self.steppers) or 1.0
-        status, message, n = "complete", "", 0
-        snaps_t, snaps = [], []
-        mosaic = Mosaic(self.tiles, self.coupling.own_rows, sc.domain, self.coupling.own_masks) \
-            if self.snapshot_every else None
-
-        def snapshot():
-            fields = [st.pressure() for st in self.steppers]
-            snaps_t.append(n * self.dt)
-            snaps.append((mosaic.composite(fields).astype(np.float32),
-                          [f.astype(np.float32) for f in mosaic.tile_fields(fields)]))
-
-        t0 = time.perf_counter()
-        try:
-            if mosaic is not None:
-                snapshot()
-            while n < self.steps:
-                k = chunk(n, self.steps, self.snapshot_every, self.check_interval)
-                self.advance(k)
-                n += k
-                if self.snapshot_every and n % self.snapshot_every == 0:
-                    snapshot()
-                if self.check_interval and (n % self.check_interval == 0 or n == self.steps):
-                    v = self.max_abs()
-                    if not math.isfinite(v) or v > self.growth_limit * scale:
-                        status = "blew-up"
-                        message = (f"the field blew up at step {n} (t = {n * self.dt:.4g} s): max |p| = {v:.3g}; "
-                                   f"lower grid.courant (now {self.courant:g})")
-                        log.error(message)
-                        break
-                bar.update(n)
-            if status == "complete":
-                for st in self.steppers:
-                    st.sample_final()
-        except KeyboardInterrupt:
-            status, message = "interrupted", f"interrupted by the user at step {n} of {self.steps}"
-        wall = time.perf_counter() - t0
-        bar.close(n)
-        samples = n + 1 if status == "complete" else n
-        traces = np.zeros((len(sc.receivers), samples))
-        for k, st in enumerate(self.steppers):
-            rec = st.receiver_record(samples)
-            for j, i in enumerate(self._rec_index[k]):
-                traces[i] = rec[j]
-        composite = tiles = None
-        if snaps:
-            tt = np.array(snaps_t)
-            composite = Snapshots(time=tt, pressure=np.stack([c for c, _ in snaps]), x=mosaic.x, z=mosaic.z)
-            tiles = tuple(Snapshots(time=tt, pressure=np.stack([parts[k] for _, parts in snaps]), x=part.x, z=part.z)
-                          for k, part in enumerate(mosaic.parts))
-        cells = self.cells
-        summary = RunSummary(cells=cells, steps=self.steps, steps_done=n, dt=self.dt, courant=self.courant,
-                             cell_updates=cells * n, wall_seconds=wall,
-                             mcells_per_second=cells * n / wall / 1e6 if wall > 0 else 0.0, threads=self.workers,
-                             device=str(self.device), dtype=sc.grid.dtype,
-                             layer_cells=tuple(self.tiles[0].pml), layer_bytes=sum(st.pml_bytes for st in self.steppers),
-                             status=status, message=message)
-        return TiledResult(time=self.times[:samples].copy(), receiver_pressure=traces,
-                           receiver_positions=np.array([r.position for r in sc.receivers], dtype=float).reshape(-1, 2),
-                           receiver_names=tuple(r.name for r in sc.receivers),
-                           source_signal=self.source_signal[:, :samples].copy(),
-                           source_positions=np.array([s.position for s in sc.sources], dtype=float).reshape(-1, 2),
-                           source_names=tuple(s.name for s in sc.sources), snapshots=composite, summary=summary,
-                           tile=self.tiles[0], scene_text=getattr(sc, "text", ""), tiles=self.tiles,
-                           tile_snapshots=tiles or ())
-
     def close(self):
-        if self._single is not None:
-            self._single.close()
-            return
         if getattr(self, "_pool", None) is not None:
             self._pool.close()
             self._pool = None
@@ -591,4 +411,16 @@ class TiledSimulation:
             st.close()
 
 
-__all__ = ["TiledSimulation", "TiledResult", "COUPLING_MARGIN", "coupled_time_step_limit", "tiled_courant"]
+def TiledSimulation(scene, layout, **options):
+    """Deprecated: :class:`~warpsonar.simulation.Simulation` runs any layout,
+    ``Simulation(scene, layout, ...)``."""
+    import warnings
+
+    from .simulation import Simulation
+
+    warnings.warn("TiledSimulation(scene, layout, ...) is now Simulation(scene, layout, ...)", FutureWarning,
+                  stacklevel=2)
+    return Simulation(scene, layout, **options)
+
+
+__all__ = ["CoupledTiles", "TiledSimulation", "COUPLING_MARGIN", "coupled_time_step_limit", "tiled_courant"]

@@ -11,7 +11,7 @@ from warpsonar.scene import (Boundary, Domain, Fluid, GridSpec, OutputSpec, Poin
                              SeabedSpec, TimeSpec, Water)
 from warpsonar.seabed import FlatSeabed
 from warpsonar.signals import Ricker
-from warpsonar.tiled import TiledSimulation
+from warpsonar.simulation import Simulation
 
 
 def scene(sides, dtype="float64", duration=6e-5, depth=0.162):
@@ -41,12 +41,12 @@ def _random_fields(sims, seed):
 
 @pytest.mark.parametrize("sides", ["pressure-release", "absorbing", "rigid"])
 def test_separable_fill_and_scatter_match_the_gathers(sides):
-    row, cell = (TiledSimulation(scene(sides), LAYOUT, form=f, check_interval=0) for f in (None, "cell"))
+    row, cell = (Simulation(scene(sides), LAYOUT, form=f, check_interval=0) for f in (None, "cell"))
     assert row.steppers[0].form != "cell" and cell.steppers[0].form == "cell"
     _random_fields((row, cell), 3)
     for stage in ("_fills", "_scatters"):
         for sim in (row, cell):
-            for launch in getattr(sim, stage)[0]:
+            for launch in getattr(sim._coupled, stage)[0]:
                 launch.launch()
         for a, b in zip(row.steppers, cell.steppers):
             for x, y in ((a.p, b.p), (a.q, b.q)):
@@ -73,7 +73,7 @@ def test_whole_runs_of_both_forms_agree(layout, depth):
     """Three tiles (or four: a copy edge in the middle), a fluid seabed in the bottom one,
     absorbing sides: the traces to 1e-12."""
     sc = scene("absorbing", depth=depth)
-    a, b = (TiledSimulation(sc, layout, form=f).run(progress=False) for f in (None, "cell"))
+    a, b = (Simulation(sc, layout, form=f).run(progress=False) for f in (None, "cell"))
     assert np.abs(b.receiver_pressure).max(axis=1).min() > 0
     assert np.abs(a.receiver_pressure - b.receiver_pressure).max() <= 1e-12 * np.abs(b.receiver_pressure).max()
 

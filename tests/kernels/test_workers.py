@@ -5,7 +5,7 @@ single tile (its rows) and a stack of tiles (tiles, rows, fills and scatters dea
 import numpy as np
 import warp as wp
 
-from warpsonar.tiled import TiledSimulation
+from warpsonar.simulation import Simulation
 from warpsonar.workers import StepPool
 
 from test_halo_forms import LAYOUT, scene
@@ -50,7 +50,7 @@ def test_a_stack_on_two_workers_is_bit_identical_to_one():
     sc = scene("absorbing", dtype="float32")
     runs = []
     for threads in (1, 2):
-        ts = TiledSimulation(sc, LAYOUT, threads=threads)
+        ts = Simulation(sc, LAYOUT, threads=threads)
         r = ts.run(progress=False)
         ts.close()
         assert r.summary.threads == threads and r.summary.status == "complete"

@@ -66,7 +66,7 @@ def test_plan_calibrates_an_estimate_and_formats():
 def test_plan_of_a_tile_layout_counts_what_the_tiled_run_allocates():
     from warpsonar.layout import parse_layout
     from warpsonar.plan import plan_layout
-    from warpsonar.tiled import TiledSimulation
+    from warpsonar.simulation import Simulation
 
     text = scene_text(x=(0.0, 0.048), z=(0.0, 0.096), top="pressure-release", bottom="absorbing", left="absorbing",
                       right="absorbing", sources=[(0.024, 0.02, TONE)], receivers=[(0.03, 0.03), (0.02, 0.08)],
@@ -75,7 +75,7 @@ def test_plan_of_a_tile_layout_counts_what_the_tiled_run_allocates():
     layout = parse_layout("[[tile]]\nx = [0.0, 0.048]\nz = [0.0, 0.06]\ndx = 3e-3\norder = 8\n"
                           "[[tile]]\nx = [0.0, 0.048]\nz = [0.06, 0.096]\ndx = 1e-3\norder = 4\n")
     plan = plan_layout(scene, layout, calibrate=False)
-    ts = TiledSimulation(scene, layout)
+    ts = Simulation(scene, layout)
     try:
         assert plan.device_bytes == ts.device_bytes()
         assert plan.dt == ts.dt and plan.steps == ts.steps
@@ -93,7 +93,7 @@ def test_plan_of_a_tile_layout_counts_what_the_tiled_run_allocates():
                         "[[tile]]\nx = [0.0, 0.048]\nz = [0.05, 0.096]\ndx = 1e-3\norder = 4\n")
     copied = plan_layout(scene, same, calibrate=False)
     assert "a copy of 3 rows each way" in copied.format()
-    ts = TiledSimulation(scene, same)
+    ts = Simulation(scene, same)
     try:
         assert copied.device_bytes == ts.device_bytes() and copied.steps == ts.steps
     finally:
@@ -113,7 +113,7 @@ def test_plan_of_a_patch_layout_counts_what_the_run_allocates():
     are the run's, and it names the patch's coupled sides and corners."""
     from warpsonar.layout import parse_layout
     from warpsonar.plan import plan_layout
-    from warpsonar.tiled import TiledSimulation
+    from warpsonar.simulation import Simulation
 
     text = scene_text(x=(0.0, 0.108), z=(0.0, 0.108), top="pressure-release", bottom="absorbing", left="absorbing",
                       right="absorbing", sources=[(0.054, 0.02, TONE)], receivers=[(0.03, 0.03), (0.054, 0.09)],
@@ -125,7 +125,7 @@ def test_plan_of_a_patch_layout_counts_what_the_run_allocates():
                           + t("patch", (0.039, 0.069), (0.054, 0.108), 1e-3, 4)
                           + t("east", (0.069, 0.108), (0.054, 0.108), 3e-3, 4))
     plan = plan_layout(scene, layout, calibrate=False)
-    ts = TiledSimulation(scene, layout)
+    ts = Simulation(scene, layout)
     try:
         assert plan.device_bytes == ts.device_bytes()
         assert plan.dt == ts.dt and plan.steps == ts.steps
@@ -145,7 +145,7 @@ def test_plan_of_time_order_4_counts_the_correction_as_the_run(layout):
     sides), a stack and a patch layout."""
     from warpsonar.layout import parse_layout
     from warpsonar.plan import plan_layout
-    from warpsonar.tiled import TiledSimulation
+    from warpsonar.simulation import Simulation
 
     text = scene_text(x=(0.0, 0.108), z=(0.0, 0.108), top="pressure-release", bottom="absorbing", left="absorbing",
                       right="rigid", sources=[(0.054, 0.02, TONE)], receivers=[(0.03, 0.03), (0.054, 0.09)],
@@ -164,7 +164,7 @@ def test_plan_of_time_order_4_counts_the_correction_as_the_run(layout):
                            + t("west", (0.0, 0.039), (0.054, 0.108), 3e-3, 4)
                            + t("patch", (0.039, 0.069), (0.054, 0.108), 1e-3, 4)
                            + t("east", (0.069, 0.108), (0.054, 0.108), 3e-3, 4))
-        plan, sim = plan_layout(scene, lay, calibrate=False), TiledSimulation(scene, lay)
+        plan, sim = plan_layout(scene, lay, calibrate=False), Simulation(scene, lay)
         steppers = sim.steppers
     try:
         assert plan.device_bytes == (sim.stepper.device_bytes() if layout is None else sim.device_bytes())

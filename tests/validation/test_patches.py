@@ -14,7 +14,7 @@ from warpsonar.mosaic import Mosaic
 from warpsonar.scene import (Boundary, Domain, GridSpec, OutputSpec, PointSource, Receiver, Scene, TimeSpec, Water)
 from warpsonar.signals import Ricker, ToneBurst
 from warpsonar.simulation import Simulation
-from warpsonar.tiled import TiledSimulation, per_node
+from warpsonar.tiled import per_node
 
 from test_tiles import box, prototype
 
@@ -77,7 +77,7 @@ def test_the_patch_step_is_the_prototypes_operator(hc, oc, r, of):
     n = 50 if r == 1 else 40                   # at ratio 1 the edge needs 21 coarse cells
     L = D = n * hc
     xf = zf = n // 2 * hc
-    ts = TiledSimulation(box(L=L, D=D), corner_layout(hc, oc, r, of, L, D, xf, zf), check_interval=0)
+    ts = Simulation(box(L=L, D=D), corner_layout(hc, oc, r, of, L, D, xf, zf), check_interval=0)
     S = P.Patch2D(hc, r, oc, of, L, D, xf, zf)
     u = np.random.default_rng(1).standard_normal(S.n)
     fields = [np.zeros(st.tile.shape) for st in ts.steppers]
@@ -123,7 +123,7 @@ def test_patch_energy_is_conserved(layout, hc, oc, r, of, sides, threads, time_o
         lay, L = (inner_layout if layout == "inner" else side_layout)(hc, oc, r, of)
     sc = sided(box(L=L, D=L), sides)
     sc = dataclasses.replace(sc, grid=dataclasses.replace(sc.grid, time_order=time_order))
-    ts = TiledSimulation(sc, lay, check_interval=0, threads=threads)
+    ts = Simulation(sc, lay, check_interval=0, threads=threads)
     assert all((st._corr is not None) == (time_order == 4) for st in ts.steppers)
     random_start(ts, np.random.default_rng(3))
     ts.step()
@@ -147,7 +147,7 @@ def test_the_patch_forms_and_workers_agree(sides):
     sc = sided(sc, sides)
     traces = []
     for form, threads in (("rows", 1), ("cell", 1), ("rows", 2)):
-        ts = TiledSimulation(sc, lay, check_interval=0, threads=threads, form=form)
+        ts = Simulation(sc, lay, check_interval=0, threads=threads, form=form)
         traces.append(ts.run(progress=False).receiver_pressure)
         ts.close()
     assert np.abs(traces[0]).max() > 0
@@ -161,7 +161,7 @@ def test_a_pulse_leaves_through_absorbing_sides_across_a_patch():
     does not grow over the last half (measured 2.8e-8 → 5e-15 by 20 000 steps)."""
     hc = 3e-3
     lay, L = side_layout(hc, 4, 3, 4)
-    ts = TiledSimulation(sided(box(L=L, D=L, source=PointSource((0.3 * L, 0.4 * L), Ricker(40e3), "s")), "absorbing"),
+    ts = Simulation(sided(box(L=L, D=L, source=PointSource((0.3 * L, 0.4 * L), Ricker(40e3), "s")), "absorbing"),
                          lay, check_interval=0, threads=2)
     peaks = []
     for _ in range(12):
@@ -194,7 +194,7 @@ def corner_crossing(ppw_c, oc, of, r):
                receivers=tuple(Receiver(p, n) for n, p in pts.items()),
                grid=GridSpec(dx=H / r, order=of, courant=0.5, dtype="float64"),
                time=TimeSpec(5.5 * lam / 1500.0 + 1.2e-4), output=OutputSpec("unused.h5"))
-    ts = TiledSimulation(sc, corner_layout(H, oc, r, of, W, D, xf, zf))
+    ts = Simulation(sc, corner_layout(H, oc, r, of, W, D, xf, zf))
     rt = ts.run(progress=False)
     ts.close()
     fine = Simulation(sc, variable_density=True, time_step=rt.summary.dt)
@@ -226,7 +226,7 @@ def test_a_receiver_in_a_patch_is_the_patchs_and_the_composite_shows_every_tile(
     sc = dataclasses.replace(box(L=L, D=L, receivers=(Receiver((0.5 * L, 0.8 * L), "in"),
                                                         Receiver((0.1 * L, 0.8 * L), "out"))),
                              output=OutputSpec("unused.h5", snapshot_interval=1e-5), time=TimeSpec(2e-5))
-    ts = TiledSimulation(sc, lay, check_interval=0)
+    ts = Simulation(sc, lay, check_interval=0)
     assert ts.receiver_tiles() == ("patch", "top+left+right")   # 'in' in the patch, 'out' in the coarse array
     cp = ts.coupling
     mosaic = Mosaic(ts.tiles, cp.own_rows, sc.domain, cp.own_masks)
@@ -248,15 +248,15 @@ def test_layouts_a_patch_cannot_couple_are_refused_by_name():
                          + tile("p", (0.054, 0.108), (0.054, 0.162), 1e-3, 4)
                          + tile("q", (0.108, 0.162), (0.054, 0.162), 1e-3, 2))
     with pytest.raises(SceneError, match="tiles of 3 spacings and orders meet side by side .*two kinds of tile only"):
-        TiledSimulation(box(L=0.162, D=0.162), three)
+        Simulation(box(L=0.162, D=0.162), three)
     near = parse_layout(tile("coarse", (0.0, 0.048), (0.0, 0.06), hc, 4)
                         + tile("fine", (0.0, 0.024), (0.06, 0.096), 1e-3, 4)
                         + tile("side", (0.024, 0.048), (0.06, 0.096), hc, 4))
     with pytest.raises(SceneError, match="tile 'fine' leaves 8 coarse cells beyond its right side: its edge needs at "
                                          "least 13"):
-        TiledSimulation(box(), near)
+        Simulation(box(), near)
     L = 0.162
     ell = parse_layout(tile("c", (0.0, L), (0.0, 0.081), hc, 4) + tile("a", (0.0, 0.081), (0.081, L), 1e-3, 4)
                        + tile("b", (0.081, L), (0.081, 0.108), hc, 4) + tile("d", (0.081, L), (0.108, L), 1e-3, 4))
     with pytest.raises(SceneError, match="fine tiles 'a' and 'd' touch, but together they are not a rectangle"):
-        TiledSimulation(box(L=L, D=L), ell)
+        Simulation(box(L=L, D=L), ell)

@@ -12,7 +12,6 @@ from warpsonar.scene import (Boundary, Domain, Fluid, GridSpec, OutputSpec, Poin
 from warpsonar.seabed import FlatSeabed
 from warpsonar.signals import Ricker
 from warpsonar.simulation import Simulation
-from warpsonar.tiled import TiledSimulation
 
 
 def scene(interval=1e-5):
@@ -28,7 +27,7 @@ def test_a_copy_edge_stack_has_the_one_tiles_snapshots():
     sc = scene()
     lay = parse_layout("".join(f"[[tile]]\nx = [0.0, 0.048]\nz = [{a}, {b}]\ndx = 1e-3\norder = 4\n"
                                for a, b in [(0.0, 0.04), (0.04, 0.07), (0.07, 0.12)]))
-    ts = TiledSimulation(sc, lay)
+    ts = Simulation(sc, lay)
     r = ts.run(progress=False)
     ts.close()
     sim = Simulation(sc, variable_density=True, time_step=ts.dt)
@@ -47,7 +46,7 @@ def test_the_composite_holds_every_tiles_own_nodes(tmp_path):
     sc = scene()
     lay = parse_layout("[[tile]]\nname = 'water'\nx = [0.0, 0.048]\nz = [0.0, 0.072]\ndx = 3e-3\norder = 8\n"
                        "[[tile]]\nname = 'band'\nx = [0.0, 0.048]\nz = [0.072, 0.12]\ndx = 1e-3\norder = 4\n")
-    ts = TiledSimulation(sc, lay)
+    ts = Simulation(sc, lay)
     r = ts.run(progress=False)
     ts.close()
     comp = r.snapshots

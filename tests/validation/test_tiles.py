@@ -13,7 +13,7 @@ from warpsonar.scene import (Boundary, Domain, Fluid, GridSpec, OutputSpec, Poin
 from warpsonar.seabed import FlatSeabed
 from warpsonar.signals import Ricker, ToneBurst
 from warpsonar.simulation import Simulation
-from warpsonar.tiled import COUPLING_MARGIN, TiledSimulation, coupled_time_step_limit, place, tile_sides, weighted_media
+from warpsonar.tiled import COUPLING_MARGIN, coupled_time_step_limit, place, tile_sides, weighted_media
 
 
 def box(L=0.048, D=0.096, sides="pressure-release", dx=1e-3, order=4, duration=1.0, source=None, receivers=None):
@@ -46,7 +46,7 @@ def test_a_single_tile_layout_is_the_core_solver():
     src = PointSource((0.02, 0.03), Ricker(75e3), "tx")
     sc = box(L=0.05, D=0.05, dx=5e-4, source=src, receivers=(Receiver((0.035, 0.02), "r"),), duration=4e-5)
     lay = parse_layout("[[tile]]\nx = [0.0, 0.05]\nz = [0.0, 0.05]\ndx = 5e-4\norder = 4\n")
-    a = TiledSimulation(sc, lay).run(progress=False)
+    a = Simulation(sc, lay).run(progress=False)
     sim = Simulation(sc)
     b = sim.run(progress=False)
     sim.close()
@@ -63,7 +63,7 @@ def test_coupled_energy_is_conserved(hc, oc, r, of, sides):
     """Random data in a closed box of a coarse over a fine tile, float64, 2000 steps (ratio 1:
     a copy edge for one order, the blended interface for two). Rigid left and right sides: the
     scatter carries the trapezoid's column weights (without them the energy drifts 4e-4–3e-2)."""
-    ts = TiledSimulation(box(sides=sides), stack(hc, oc, r, of), check_interval=0)
+    ts = Simulation(box(sides=sides), stack(hc, oc, r, of), check_interval=0)
     random_start(ts, np.random.default_rng(r + oc))
     ts.step()
     e0 = tiled_energy(ts)
@@ -112,7 +112,7 @@ def test_the_coupled_step_is_the_prototypes_operator(hc, oc, r, of):
     folded weights and the band's fine rows all as designed (measured 3e-16–7e-16)."""
     P = prototype()
     L, D, zi = 0.048, 0.096, 0.06
-    ts = TiledSimulation(box(L=L, D=D), stack(hc, oc, r, of, zi=zi, L=L, D=D), check_interval=0)
+    ts = Simulation(box(L=L, D=D), stack(hc, oc, r, of, zi=zi, L=L, D=D), check_interval=0)
     S = P.Stack2D(L, [P.Tile(hc, oc, 0.0, zi), P.Tile(hc / r, of, zi, D)], periodic=False)
     u = np.random.default_rng(1).standard_normal(S.n)
     fields = [np.zeros(st.tile.shape) for st in ts.steppers]
@@ -144,7 +144,7 @@ def test_the_coupled_limit_is_not_below_the_tiles_own(hc, oc, r, of, sides):
     W = 0.79–0.91 and sets the fine tile's bound; the one-sided band of before gave
     1.0006–1.0013, with a coupled limit 0.2–5 % higher), 1.0006 for a copy band (ratio 1)."""
     sc = box(sides=sides)
-    ts = TiledSimulation(sc, stack(hc, oc, r, of), check_interval=0)
+    ts = Simulation(sc, stack(hc, oc, r, of), check_interval=0)
     _, limits = weighted_media(sc, ts.coupling)
     ratio = coupled_time_step_limit(ts, iterations=3000) / min(limits)
     ts.close()
@@ -171,7 +171,7 @@ def test_tiles_of_one_spacing_and_order_are_the_single_tile(order, sides, time_o
                                for z0, z1 in [(0.0, 0.03), (0.03, 0.05), (0.05, 0.09), (0.09, 0.12)]))
     one = None
     for threads in (1, 2):
-        ts = TiledSimulation(sc, lay, threads=threads)
+        ts = Simulation(sc, lay, threads=threads)
         assert all(e.copy for e in ts.coupling.edges)
         if one is None:                      # Δt as the tiles take it (equal to 1e-15: another sum order)
             sim = Simulation(sc, variable_density=True, time_step=ts.dt)
@@ -199,7 +199,7 @@ def test_a_source_in_the_blend_is_the_fine_runs(sides):
     src = PointSource((0.006, 0.057), Ricker(12e3), "s")
     recs = (Receiver((0.003, 0.075), "fine, by the side"), Receiver((0.024, 0.062), "fine, by the edge"))
     sc = box(sides=sides, source=src, receivers=recs, duration=4e-4)
-    ts = TiledSimulation(sc, stack(3e-3, 4, 3, 4), check_interval=0)
+    ts = Simulation(sc, stack(3e-3, 4, 3, 4), check_interval=0)
     k, st = place(ts.coupling, tile_sides(sc.boundary, 2), src.position, sc.grid.interpolation, "s", source=True)
     assert k == 0 and abs(ts.coupling.factors[0].node[st.rows] - 1).max() > 0.04     # the source's W is not 1
     a = ts.run(progress=False)
@@ -225,7 +225,7 @@ def test_a_t_junction_of_one_kind_is_the_straight_edge():
                        "[[tile]]\nname = 'right'\nx = [0.024, 0.048]\nz = [0.06, 0.096]\ndx = 1e-3\norder = 4\n")
     runs = []
     for lay in (tee, stack(3e-3, 4, 3, 4)):
-        ts = TiledSimulation(sc, lay, check_interval=0)
+        ts = Simulation(sc, lay, check_interval=0)
         runs.append((ts.members, [t.name for t in ts.tiles], ts.run(progress=False)))
         ts.close()
     (members, names, a), (_, _, b) = runs
@@ -245,7 +245,7 @@ def test_a_grid_of_tiles_of_one_kind_is_the_single_tile():
                output=OutputSpec("unused.h5"))
     lay = parse_layout("".join(f"[[tile]]\nx = [{x0}, {x1}]\nz = [{z0}, {z1}]\ndx = 1e-3\norder = 4\n"
                                for z0, z1 in [(0.0, 0.03), (0.03, 0.06)] for x0, x1 in [(0.0, 0.018), (0.018, 0.048)]))
-    ts = TiledSimulation(sc, lay)
+    ts = Simulation(sc, lay)
     assert ts.members == (("tile0", "tile1"), ("tile2", "tile3")) and all(e.copy for e in ts.coupling.edges)
     a = ts.run(progress=False)
     ts.close()
@@ -261,7 +261,7 @@ def test_a_copy_edge_refuses_a_tile_thinner_than_its_rows():
                        "[[tile]]\nname = 'thin'\nx = [0.0, 0.048]\nz = [0.05, 0.056]\ndx = 1e-3\norder = 8\n"
                        "[[tile]]\nname = 'bottom'\nx = [0.0, 0.048]\nz = [0.056, 0.096]\ndx = 1e-3\norder = 8\n")
     with pytest.raises(SceneError, match="tile 'thin' is 6 cells thick: .*a copy of 7 rows each way.* at least 8"):
-        TiledSimulation(box(), lay)
+        Simulation(box(), lay)
 
 
 def test_a_tile_between_two_edges_refuses_to_let_their_maps_meet():
@@ -273,8 +273,8 @@ def test_a_tile_between_two_edges_refuses_to_let_their_maps_meet():
                                  f"[[tile]]\nname = 'f'\nx = [0.0, 0.048]\nz = [{z}, 0.14]\ndx = 1e-3\norder = 2\n")
     with pytest.raises(SceneError, match=r"tile 'm' is 13 cells thick: its edges with tiles 'c' and 'f' reach 4 and "
                                          r"10 of its rows, which must not meet: it needs at least 15 cells"):
-        TiledSimulation(box(D=0.14), lay(0.106))
-    TiledSimulation(box(D=0.14), lay(0.11)).close()
+        Simulation(box(D=0.14), lay(0.106))
+    Simulation(box(D=0.14), lay(0.11)).close()
 
 
 @pytest.mark.slow
@@ -284,7 +284,7 @@ def test_three_tiles_ratios_2_and_4_mixed_orders_100k_steps():
     lay = parse_layout("[[tile]]\nx = [0.0, 0.048]\nz = [0.0, 0.08]\ndx = 4e-3\norder = 8\n"
                        "[[tile]]\nx = [0.0, 0.048]\nz = [0.08, 0.128]\ndx = 2e-3\norder = 4\n"
                        "[[tile]]\nx = [0.0, 0.048]\nz = [0.128, 0.16]\ndx = 1e-3\norder = 2\n")
-    ts = TiledSimulation(box(D=0.16), lay, check_interval=0)
+    ts = Simulation(box(D=0.16), lay, check_interval=0)
     random_start(ts, np.random.default_rng(5))
     ts.step()
     e0 = tiled_energy(ts)
@@ -323,7 +323,7 @@ def crossing(ppw_c, oc=4, of=4, r=3, below=6, transmit=False):
                time=TimeSpec((zi + below * lam - src[1] + 2 * lam) / 1500.0 + 1.2e-4), output=OutputSpec("unused.h5"))
     lay = parse_layout(f"[[tile]]\nx = [0.0, {W!r}]\nz = [0.0, {zi!r}]\ndx = {H!r}\norder = {oc}\n"
                        f"[[tile]]\nx = [0.0, {W!r}]\nz = [{zi!r}, {D!r}]\ndx = {h!r}\norder = {of}\n")
-    ts = TiledSimulation(sc, lay)
+    ts = Simulation(sc, lay)
     rt = ts.run(progress=False)
     ts.close()
     fine = Simulation(sc, variable_density=True, time_step=rt.summary.dt)

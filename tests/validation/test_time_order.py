@@ -18,7 +18,6 @@ from warpsonar.signals import Ricker
 from warpsonar.simulation import Simulation
 from warpsonar.stencils import d2_coefficients, staggered_coefficients
 from warpsonar.stepper import correction_order
-from warpsonar.tiled import TiledSimulation
 
 C = 1500.0
 L, D = 0.064, 0.048
@@ -129,7 +128,7 @@ def test_a_stack_with_a_corrected_tile_conserves_energy(hc, oc, r, of, sides, zi
     correction runs on the upper tile's unknowns, those the interface weights among them, and
     the coupled energy is conserved; at a copy edge (ratio 1, one order) too, whether the
     correction stops short of it (order 4: three copied rows) or reads the copies (order 8)."""
-    ts = TiledSimulation(box(1e-3, sides=sides, depth=depth), stack(hc, oc, r, of, zi, depth), check_interval=0)
+    ts = Simulation(box(1e-3, sides=sides, depth=depth), stack(hc, oc, r, of, zi, depth), check_interval=0)
     coarse, fine = ts.steppers
     assert coarse.tile.time_order == 4 and fine.tile.time_order == 2 and fine._corr is None
     node = np.broadcast_to(np.asarray(ts.coupling.factors[0].node)[:, None], coarse.tile.shape)
@@ -148,8 +147,8 @@ def test_one_tile_of_time_order_4_through_the_tiled_path_is_the_core_solver():
     sc = dataclasses.replace(box(1e-3, order=4, seabed=SEABED, duration=4e-5),
                              sources=(PointSource((0.02, 0.012), Ricker(75e3), "tx"),))
     lay = parse_layout(f"[[tile]]\nx = [0.0, {L}]\nz = [0.0, {D}]\ndx = 1e-3\norder = 4\n")
-    ts = TiledSimulation(sc, lay)
-    assert ts.tiles[0].time_order == 4 and ts._single.stepper._corr is not None
+    ts = Simulation(sc, lay)
+    assert ts.tiles[0].time_order == 4 and ts.stepper._corr is not None
     a = ts.run(progress=False)
     sim = Simulation(sc)
     b = sim.run(progress=False)
@@ -169,10 +168,10 @@ def test_tiles_that_run_as_one_array_need_one_time_order():
                                 + t("b", (0.032, L), (0.03, D), 1e-3))
     with pytest.raises(SceneError, match="tiles 'a' \\(time order 2\\) and 'b' \\(time order 4\\) have one spacing "
                                          "and order and meet along their whole side"):
-        TiledSimulation(box(1e-3, order=4), side_by_side)
+        Simulation(box(1e-3, order=4), side_by_side)
     around = parse_layout(t("top", (0.0, 0.096), (0.0, 0.048), 3e-3, 2) + t("west", (0.0, 0.036), (0.048, 0.096), 3e-3)
                           + t("patch", (0.036, 0.066), (0.048, 0.096), 1e-3)
                           + t("east", (0.066, 0.096), (0.048, 0.096), 3e-3))
     sc = dataclasses.replace(box(1e-3, order=4), domain=Domain((0.0, 0.096), (0.0, 0.096)))
     with pytest.raises(SceneError, match="have different time orders: they run as one array"):
-        TiledSimulation(sc, around)
+        Simulation(sc, around)
