@@ -1,6 +1,6 @@
 """Error against run time on the seabed-column scene: the figures of docs/accuracy.md.
 
-Runs ``warpsonar study`` (warpsonar/study.py) on ``examples/scenes/seabed_column.toml`` — a
+Runs ``warpsonar study`` (warpsonar/studies/accuracy.py) on ``examples/scenes/seabed_column.toml`` — a
 0.6 m water column over a flat sandy seabed, exact reference by wavenumber integration — for
 the shipped layouts ``tiles/seabed_column_*.toml`` (uniform tiles at 1, 1.5 and 2 mm; a
 coarse order-8 water tile at 2 or 3 mm over a 1 mm order-4 band), every configuration on
@@ -28,8 +28,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from warpsonar.scene import load_scene  # noqa: E402
-from warpsonar.study import configurations_from_files, run_study  # noqa: E402
+from warpsonar.scene.description import load_scene  # noqa: E402
+from warpsonar.studies.accuracy import configurations_from_files, run_study  # noqa: E402
 
 
 def main(argv=None) -> int:

@@ -5,11 +5,11 @@ dx = 1 mm, c = 1500 m/s, r = c Δt / h = 0.5 (absolute, so Δt is the peers' Δt
 75 kHz Ricker source at the centre, one receiver 100 cells to the right, float32,
 pressure-release edges, no absorbing layer.
 
-For warpsonar a :class:`warpsonar.tiling.Tile` and a :class:`warpsonar.stepper.TileStepper` are
+For warpsonar a :class:`warpsonar.grid.tiles.Tile` and a :class:`warpsonar.solver.stepper.TileStepper` are
 built directly (no scene). Two things are timed, each with 1 and 2 CPU threads, after a warm-up:
 
 * the interior update alone: the launches the stepper prepared for its workers' rows
-  (``stepper.interior``, replayed by a :class:`warpsonar.workers.StepPool` of their own; on
+  (``stepper.interior``, replayed by a :class:`warpsonar.solver.workers.StepPool` of their own; on
   CUDA the per-cell launch), ``steps`` times;
 * full steps (``stepper.step()``: receivers, ghost fill, update, sources, clock).
 
@@ -180,9 +180,9 @@ class WarpsonarCase:
     def __init__(self, common, order: int, device: str, threads: int):
         import numpy as np
         import warp as wp
-        from warpsonar.interpolation import point_stencil
-        from warpsonar.stepper import SourceOperator, TileStepper
-        from warpsonar.tiling import Tile
+        from warpsonar.grid.points import point_stencil
+        from warpsonar.solver.stepper import SourceOperator, TileStepper
+        from warpsonar.grid.tiles import Tile
 
         self.wp, self.np, self.common = wp, np, common
         n, dx = common.N, common.DX
@@ -231,7 +231,7 @@ class WarpsonarCase:
     def _update_launcher(self):
         """parity -> the stepper's prepared interior-update launches (``stepper.interior``, the
         rows of each worker) replayed by a pool of their own (on CUDA: one per-cell launch)."""
-        from warpsonar.workers import StepPool
+        from warpsonar.solver.workers import StepPool
 
         st = self.stepper
         if self._interior is None:
@@ -439,7 +439,7 @@ def main(argv=None):
         sys.path.insert(0, REPO)
     import numpy as np
     import warpsonar  # noqa: F401  (sets Warp quiet)
-    from warpsonar import device as ws_device
+    from warpsonar.solver import device as ws_device
     wp = ws_device.init()
     dev = ws_device.resolve(args.device)
     if dev.is_cuda:

@@ -22,11 +22,11 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from warpsonar.scene import (AbsorbingLayer, Boundary, Domain, Fluid, GridSpec, OutputSpec,  # noqa: E402
-                             PointSource, Receiver, Scene, SeabedSpec, TimeSpec, Water)
-from warpsonar.seabed import FlatSeabed  # noqa: E402
-from warpsonar.signals import Ricker  # noqa: E402
-from warpsonar.simulation import Simulation  # noqa: E402
+from warpsonar.scene.description import (AbsorbingLayer, Boundary, Domain, Fluid, GridSpec, OutputSpec,  # noqa: E402
+                                         PointSource, Receiver, Scene, SeabedSpec, TimeSpec, Water)
+from warpsonar.scene.seabed import FlatSeabed  # noqa: E402
+from warpsonar.scene.signals import Ricker  # noqa: E402
+from warpsonar.solver.simulation import Simulation  # noqa: E402
 
 
 def scene(n: int, order: int, medium: str, absorbing: bool) -> Scene:

@@ -33,11 +33,11 @@ import sys
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from warpsonar.layout import parse_layout  # noqa: E402
-from warpsonar.scene import (Boundary, Domain, GridSpec, OutputSpec, PointSource, Receiver, Scene,  # noqa: E402
-                             TimeSpec, Water)
-from warpsonar.signals import Ricker  # noqa: E402
-from warpsonar.simulation import Simulation  # noqa: E402
+from warpsonar.coupling.layout import parse_layout  # noqa: E402
+from warpsonar.scene.description import (Boundary, Domain, GridSpec, OutputSpec, PointSource, Receiver,  # noqa: E402
+                                         Scene, TimeSpec, Water)
+from warpsonar.scene.signals import Ricker  # noqa: E402
+from warpsonar.solver.simulation import Simulation  # noqa: E402
 
 from bench_workers import publish, seconds_per_step  # noqa: E402
 

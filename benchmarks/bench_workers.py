@@ -1,6 +1,6 @@
 """One CPU thread against two, side by side: where a second worker pays.
 
-A step's launches are shared by a :class:`warpsonar.workers.StepPool` of persistent threads,
+A step's launches are shared by a :class:`warpsonar.solver.workers.StepPool` of persistent threads,
 each replaying its captured share and meeting the others at native barriers between the
 phases of a step (docs/numerics.md). This script times, in one run and interleaved (1, 2, 1,
 2, ... threads, so that the machine's drift hits both alike):
@@ -14,7 +14,7 @@ ratio one thread / two threads. First, the cost of one meeting of two workers: t
 barrier inside the replayed graphs (a pool of two workers whose step is 100 empty phases)
 against Python's ``threading.Barrier``. It prints a markdown table and, with ``--out``, writes the
 table (``.md``) and every run (``.json``) next to each other. The crossover it finds is what
-:data:`warpsonar.stepper.CELLS_PER_THREAD` is set from.
+:data:`warpsonar.solver.stepper.CELLS_PER_THREAD` is set from.
 
 usage:
     python benchmarks/bench_workers.py [--sizes 60,100,150,200,300,500,800] [--orders 4,8]
@@ -35,11 +35,11 @@ import time
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from warpsonar.layout import load_layout  # noqa: E402
-from warpsonar.scene import (Boundary, Domain, GridSpec, OutputSpec, PointSource, Receiver, Scene,  # noqa: E402
-                             TimeSpec, Water, load_scene)
-from warpsonar.signals import Ricker  # noqa: E402
-from warpsonar.simulation import Simulation  # noqa: E402
+from warpsonar.coupling.layout import load_layout  # noqa: E402
+from warpsonar.scene.description import (Boundary, Domain, GridSpec, OutputSpec, PointSource, Receiver,  # noqa: E402
+                                         Scene, TimeSpec, Water, load_scene)
+from warpsonar.scene.signals import Ricker  # noqa: E402
+from warpsonar.solver.simulation import Simulation  # noqa: E402
 
 
 def box(n: int, order: int) -> Scene:
@@ -95,7 +95,7 @@ def barrier_costs(steps: int = 200, phases: int = 101) -> tuple[float, float]:
 
     import warp as wp
 
-    from warpsonar.workers import StepPool
+    from warpsonar.solver.workers import StepPool
 
     pool = StepPool([[[[] for _ in range(phases)]] * 2 for _ in range(2)], wp.get_device("cpu"))
     try:

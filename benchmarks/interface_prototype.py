@@ -9,7 +9,7 @@ SETTING
 Pressure form ``p_tt = c² ∇²p`` (c = 1, ρ = 1 here; a per-node K = ρc² and per-face b = 1/ρ enter
 exactly as in ``warpsonar/kernels/density.py``), leapfrog with one global Δt. Each tile is a grid
 of square cells of spacing h and order 2M ∈ {2, 4, 6, 8} in the flux form ``p_tt = K D⁻(B D⁺ p)``
-with the staggered coefficients β_m (``warpsonar.stencils.staggered_coefficients``):
+with the staggered coefficients β_m (``warpsonar.grid.stencils.staggered_coefficients``):
 ``D⁺u(z_f) = Σ_m β_m (u(z_f + (m−½)h) − u(z_f − (m−½)h)) / h``. Nodes lie on tile edges, so on an
 edge between a coarse tile (H, order Oc = 2M_C) and a fine tile (h = H/r, r = 1..4, order
 Of = 2M_F) every fine node is on the edge line and every r-th one is a coarse node.
@@ -230,14 +230,14 @@ import scipy.sparse.linalg as spl
 
 # ====================================================================== coefficients, 1-D design
 # The staggered coefficients and the 1-D design of one edge's tables (the ramp, the bounded
-# least-squares conservation, the moments) are the library's own, warpsonar/interface.py (ported
+# least-squares conservation, the moments) are the library's own, warpsonar/coupling/interface.py (ported
 # from this script): one copy of the design, so the prototype measures what the solver runs.
 
 sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parents[1]))
 
-from warpsonar.interface import (BELOW, Line, NormalClosure, bounded_minnorm, closure, lagrange,  # noqa: E402,F401
-                                 lattice_stencil, smooth_step)
-from warpsonar.stencils import staggered_coefficients as staggered_beta  # noqa: E402
+from warpsonar.coupling.interface import (BELOW, Line, NormalClosure, bounded_minnorm, closure,  # noqa: E402,F401
+                                          lagrange, lattice_stencil, smooth_step)
+from warpsonar.grid.stencils import staggered_coefficients as staggered_beta  # noqa: E402
 
 
 # ====================================================================== 2-D: stacks of tiles
@@ -831,7 +831,7 @@ def logistic(x):
 
 
 def tone_burst(t, f=1.0, cycles=8):
-    """The seed paper's burst (warpsonar.signals.ToneBurst): rise 0.25/f, onset 20 rises."""
+    """The seed paper's burst (warpsonar.scene.signals.ToneBurst): rise 0.25/f, onset 20 rises."""
     rise = 0.25 / f; t_on = 20 * rise; t_off = t_on + cycles / f
     return np.sin(2 * np.pi * f * (t - t_on)) * logistic((t - t_on) / rise) * logistic((t_off - t) / rise)
 

@@ -8,10 +8,10 @@ tone burst line source at (0.15, 0.05) m and receivers at (0.25, 0.3), (0.1, 0.4
 
     p_tt = ρc² ∇·(ρ⁻¹ ∇p) + s(t) δ(x − x_s)
 
-with s(t) the scene's tone burst (``warpsonar.signals.ToneBurst``), and every code's traces are
-compared with the exact solution (``warpsonar.study.exact_traces``: wavenumber integration,
-``warpsonar.exact.fluid_bottom_2d``) at that code's own sample times, with the study's measure
-(``warpsonar.study._errors``): per receiver max |p − p_exact| / max |p_exact|, the worst receiver
+with s(t) the scene's tone burst (``warpsonar.scene.signals.ToneBurst``), and every code's traces are
+compared with the exact solution (``warpsonar.studies.accuracy.exact_traces``: wavenumber integration,
+``warpsonar.studies.exact.fluid_bottom_2d``) at that code's own sample times, with the study's measure
+(``warpsonar.studies.accuracy._errors``): per receiver max |p − p_exact| / max |p_exact|, the worst receiver
 counts. Spacings are h = 10 mm / n, so that the source, the receivers, the seabed and the domain
 edges all fall on nodes for every code (no interpolation error in any of them).
 
@@ -46,7 +46,7 @@ Shared conventions of the peers (numpy, Devito, deepwave):
   as the exact solution, from the physics, nothing fitted.
 * Receivers: the pressure node, pⁿ at t_n (n = 0 … steps).
 * Time step: Δt = courant · r_max · h / 1700 m/s, r_max the 2-D stability limit of the
-  staggered scheme of that order (``warpsonar.exact.cfl_limit(order, staggered=True)``),
+  staggered scheme of that order (``warpsonar.studies.exact.cfl_limit(order, staggered=True)``),
   courant = 0.2 (the scene's) unless ``--courant`` says otherwise; steps = ⌈0.7 ms / Δt⌉.
 * Absorbing layer: numpy and Devito a sponge with Devito's own damping profile
   (``examples.seismic.model.initialize_damp``: σ = 1.5 ln(1000)/N · (x − sin(2πx)/2π)/h over N
@@ -401,7 +401,7 @@ class Reference:
     """The exact traces at a run's sample times (cached: the wavenumber integral takes seconds)."""
 
     def __init__(self, scene):
-        from warpsonar.study import exact_traces
+        from warpsonar.studies.accuracy import exact_traces
 
         self.fn, self.what = exact_traces(scene)
         if self.fn is None:
@@ -410,7 +410,7 @@ class Reference:
 
     def errors(self, time_s, traces):
         """(max error per receiver, relative L2 per receiver), the study's measure."""
-        from warpsonar.study import _errors
+        from warpsonar.studies.accuracy import _errors
 
         key = (len(time_s), round(float(time_s[1] - time_s[0]), 18))
         if key not in self.cache:
@@ -419,7 +419,7 @@ class Reference:
 
 
 def peer_spec(code, order, n, threads, courant, sponge, pml_cells):
-    from warpsonar.exact import cfl_limit, d1_staggered_coefficients
+    from warpsonar.studies.exact import cfl_limit, d1_staggered_coefficients
 
     h = BASE / n
     dt = courant * cfl_limit(order, 2, staggered=True) * h / C_MAX
@@ -459,7 +459,7 @@ def run_peer(python, code, spec, scene, tmp, log):
 
 def run_warpsonar(scene, order, n, threads, repeat, monitor):
     """The scene on one uniform tile, as ``warpsonar study`` runs a one-tile configuration."""
-    from warpsonar.simulation import Simulation
+    from warpsonar.solver.simulation import Simulation
 
     sc = scene.with_grid(dx=BASE / n, order=order)
     walls, loads, res = [], [], None
@@ -530,7 +530,7 @@ def main(argv=None) -> int:
     import numpy as np
 
     import warpsonar
-    from warpsonar.scene import load_scene
+    from warpsonar.scene.description import load_scene
 
     scene = load_scene(ROOT / "examples" / "scenes" / "seabed_column.toml")
     ladders = {k: list(v) for k, v in (QUICK_LADDERS if a.quick else LADDERS).items()}

@@ -4,7 +4,7 @@ docs/absorbing.md.
 usage: python benchmarks/pml_reflection.py [--orders 4] [--ppw 15] [--cells 5,10,20,40]
                                            [--png docs/absorbing_reflection.png] [--json FILE]
 
-Each level comes from warpsonar.studies.absorbing_reflection: the run closed by absorbing
+Each level comes from warpsonar.studies.absorbing.absorbing_reflection: the run closed by absorbing
 sides against a reference run in a domain so large that nothing reaches the receiver from its
 sides within the window (gated difference, peak-normalised, in dB).
 """
@@ -18,7 +18,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from warpsonar.studies import absorbing_reflection  # noqa: E402
+from warpsonar.studies.absorbing import absorbing_reflection  # noqa: E402
 
 GEOMETRIES = {"normal": "normal incidence", "grazing": "76° from the normal",
               "corner": "surface meets a layer"}

@@ -109,7 +109,7 @@ def digest(a) -> str:
 
 
 def run_config(scene_key: str, layout: str | None, time_order: int | None):
-    """The :class:`~warpsonar.simulation.SimulationResult` of one configuration (threads: 2)."""
+    """The :class:`~warpsonar.solver.simulation.SimulationResult` of one configuration (threads: 2)."""
     import warpsonar as ws
 
     scene = ws.load_scene(ROOT / SCENES[scene_key])

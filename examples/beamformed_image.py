@@ -86,17 +86,17 @@ import numpy as np
 from scipy.interpolate import RegularGridInterpolator
 
 from warpsonar.processing import (
-    delay_and_sum,
-    envelope,
-    first_side_lobes,
-    focus,
-    histogram_equalise,
-    log_normalise,
-    main_lobe,
-    matched_filter,
-)
+                                  delay_and_sum,
+                                  envelope,
+                                  first_side_lobes,
+                                  focus,
+                                  histogram_equalise,
+                                  log_normalise,
+                                  main_lobe,
+                                  matched_filter,
+                                  )
 from warpsonar.runner import run_scene
-from warpsonar.scene import parse_scene
+from warpsonar.scene.description import parse_scene
 
 C = 1500.0                  # m/s
 F0 = 75e3                   # Hz, centre frequency of the chirp

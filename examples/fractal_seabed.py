@@ -18,7 +18,7 @@ Springer 2007); they are also the sand of issue 5's acceptance tests, Rayleigh's
 normal-incidence reflection coefficient R = (ρ₂c₂ − ρ₁c₁)/(ρ₂c₂ + ρ₁c₁) = 0.3658 (−8.7 dB;
 the loss changes |R| by 2e-5 and its phase by −0.6°), critical angle 61.9°. The solver's
 variable-density operator places the interface at its exact position (the materials are
-averaged over each node's and face's own cell, warpsonar/media.py), so the rough seabed is not
+averaged over each node's and face's own cell, warpsonar/grid/media.py), so the rough seabed is not
 a staircase: it reflects partly, transmits partly (the transmitted field is absorbed in the
 sediment and, below the domain, by an absorbing layer: ``[boundary] bottom = "absorbing"``)
 and scatters.
@@ -30,7 +30,7 @@ for any shape of staircase, first-order accurate at the seabed, as the paper's o
 it reflects everything, so all that changes against the flat case is *where* the energy goes.
 The field below it is zero, so the bottom edge is simply rigid there.
 
-The profile is fractional Brownian motion by spectral synthesis (:mod:`warpsonar.seabed`), the
+The profile is fractional Brownian motion by spectral synthesis (:mod:`warpsonar.scene.seabed`), the
 model that fits natural seabeds from centimetre to kilometre scales: fractal dimension 1.5
 (natural seabeds are about 1.2 to 1.6; the spectrum falls as k^-2), an outer scale of 1 m
 (50 λ), an rms height of 80 mm (4 λ) and seed 2, made on 561 nodes over the domain (every
@@ -72,7 +72,7 @@ With the sand a fourth run, the flat **p = 0** seabed on the same time steps, is
 reference for the flat sand echo: the same path, the same (cylindrical) spreading, so the
 ratio of the two echoes at the receiver is the reflection coefficient at normal incidence
 (spherical-wave corrections are of order 1/(kr), kr = 360 here; the exact wavenumber-integration
-solution, ``warpsonar.exact.fluid_bottom_2d``, gives 0.3668 for this geometry, and +179.9°
+solution, ``warpsonar.studies.exact.fluid_bottom_2d``, gives 0.3668 for this geometry, and +179.9°
 against a p = 0 seabed).
 
 What is measured, and why
@@ -163,7 +163,7 @@ from scipy.signal import hilbert
 
 from warpsonar.processing import envelope, histogram_equalise, log_normalise
 from warpsonar.runner import run_scene
-from warpsonar.scene import parse_scene
+from warpsonar.scene.description import parse_scene
 
 C = 1500.0                  # m/s, isovelocity water
 RHO = 1000.0                # kg/m³, water

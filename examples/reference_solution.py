@@ -20,7 +20,7 @@ weak tail behind it (the 2-D Green's function is 1/√(t² − r²/c²) for t > 
 With flat p = 0 surfaces the exact field is a sum of image sources: the source at depth z_s,
 its mirror in the surface at −z_s (weight −1), in the seabed at 2D − z_s (weight −1), and the
 images of images at 2nD ± z_s with weights (±1). Each contributes the exact 2-D free-field
-pulse at its own distance, so :func:`warpsonar.exact.waveguide_2d` is exact in time, absolute
+pulse at its own distance, so :func:`warpsonar.studies.exact.waveguide_2d` is exact in time, absolute
 amplitude included. The example compares the FDTD trace with it sample by sample.
 
 The receiver sits mid-way between the source and the seabed, directly below the source (the
@@ -57,10 +57,10 @@ from pathlib import Path
 
 import numpy as np
 
-from warpsonar import exact
+from warpsonar.studies import exact
 from warpsonar.processing import envelope, log_normalise
 from warpsonar.runner import run_scene
-from warpsonar.scene import parse_scene
+from warpsonar.scene.description import parse_scene
 
 C = 1500.0          # m/s, isovelocity water
 F0 = 75e3           # Hz, the tone burst's carrier (λ = 20 mm)

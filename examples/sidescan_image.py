@@ -5,7 +5,7 @@ The physics
 -----------
 A sidescan sonar moves along-track (y) and pings the across-track plane (x range, z depth)
 below and beside it; each ping gives one *line* of the image: the echo envelope against
-slant range. Here each line is a 2-D simulation of that plane (:func:`warpsonar.sidescan.sidescan`),
+slant range. Here each line is a 2-D simulation of that plane (:func:`warpsonar.sonar.sidescan.sidescan`),
 N lines at y_k = k · 1 cm stacked into the waterfall, as in the seed paper's "pseudo 2½-D"
 image: the lines are independent 2-D slices, so nothing couples them along-track.
 
@@ -75,7 +75,7 @@ the nadir (the first seabed echo, at the altitude), the speckled seabed, the cyl
 highlight and its shadow; (c) the same in plain dB (40 dB); (d) the mean intensity (energy
 average) of the cylinder lines and of the others, in dB, with the front and shadow windows
 marked.
-``sidescan_image_waterfall.png`` is the waterfall as :func:`warpsonar.sidescan.sidescan` draws it
+``sidescan_image_waterfall.png`` is the waterfall as :func:`warpsonar.sonar.sidescan.sidescan` draws it
 (``warpsonar sidescan --png``; also ``warpsonar plot sidescan_image.h5``).
 
 Run it::
@@ -100,8 +100,8 @@ from pathlib import Path
 
 import numpy as np
 
-from warpsonar.scene import parse_scene
-from warpsonar.sidescan import read_sidescan, sidescan
+from warpsonar.scene.description import parse_scene
+from warpsonar.sonar.sidescan import read_sidescan, sidescan
 
 C = 1500.0                  # m/s, isovelocity water
 F0 = 75e3                   # Hz, the Ricker's peak frequency (λ = 20 mm)

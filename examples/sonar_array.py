@@ -15,7 +15,7 @@ is the array factor
 
     AF(θ) = |sin(N u/2) / (N sin(u/2))|,   u = 2π f d sin(θ) / c,
 
-(:func:`warpsonar.exact.line_array_factor`) with θ measured from broadside. For N = 9,
+(:func:`warpsonar.studies.exact.line_array_factor`) with θ measured from broadside. For N = 9,
 d = λ/2 at f0: a −3 dB main-lobe width of 11.3°, first nulls at ±12.8° and first side lobes
 of −12.9 dB at ±18.6°. Two things make the FDTD pattern differ from AF(θ) at f0, and both
 are physics, not numerical error:
@@ -35,7 +35,7 @@ are physics, not numerical error:
 So the measured pattern is compared with two references: the CW array factor at f0 (the textbook
 narrow-band pattern), and the *exact pulsed* pattern obtained by
 summing the exact 2-D free-field response of every element at every receiver
-(:func:`warpsonar.exact.free_field_2d_freq`) and processing those traces exactly like the
+(:func:`warpsonar.studies.exact.free_field_2d_freq`) and processing those traces exactly like the
 FDTD ones. The second agrees with the FDTD to a few tenths of a dB, everywhere; the first
 differs mainly at the nulls.
 
@@ -71,10 +71,10 @@ from pathlib import Path
 
 import numpy as np
 
-from warpsonar import exact
+from warpsonar.studies import exact
 from warpsonar.processing import envelope, log_normalise
 from warpsonar.runner import run_scene
-from warpsonar.scene import parse_scene
+from warpsonar.scene.description import parse_scene
 
 C = 1500.0                  # m/s
 F0 = 75e3                   # Hz, carrier of the tone burst

@@ -9,7 +9,7 @@ distance from it,
 
     c(z) = c_axis + g |z − z_axis|,     c_axis = 1480 m/s, g = 400 (m/s)/m
 
-(:class:`warpsonar.scene.ChannelSoundSpeed`; in the scene file
+(:class:`warpsonar.scene.description.ChannelSoundSpeed`; in the scene file
 ``sound_speed = { type = "channel", ... }``). All four sides are absorbing (CPML layers outside
 the domain), so nothing can return the sound but the channel itself: what leaves the domain
 through the top or bottom is gone, as in water that goes on for ever.
@@ -79,10 +79,10 @@ from pathlib import Path
 
 import numpy as np
 
-from warpsonar import exact
+from warpsonar.studies import exact
 from warpsonar.processing import log_normalise
 from warpsonar.runner import run_scene
-from warpsonar.scene import ChannelSoundSpeed, parse_scene
+from warpsonar.scene.description import ChannelSoundSpeed, parse_scene
 
 C_AXIS = 1480.0             # m/s on the channel axis
 GRADIENT = 400.0            # (m/s) per m on either side of it: c_axis / g = 3.7 m
@@ -106,7 +106,7 @@ CHANNEL = ChannelSoundSpeed(axis_depth=HALF_DEPTH, c_axis=C_AXIS, gradient=GRADI
 
 def beam_angles() -> dict:
     """The array factor's landmarks at f0 (degrees from broadside): −3 dB edge, first null,
-    first side-lobe peak (numerically, from :func:`warpsonar.exact.line_array_factor`)."""
+    first side-lobe peak (numerically, from :func:`warpsonar.studies.exact.line_array_factor`)."""
     th = np.linspace(0.0, 40.0, 40001)
     af = exact.line_array_factor(np.radians(th), COUNT, SPACING, F0, C_AXIS)
     half_power = float(th[np.argmax(af < 1 / math.sqrt(2))])

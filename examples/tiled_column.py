@@ -10,7 +10,7 @@ reflection coefficient 0.37), absorbing sides and bottom. Two receivers listen i
 water (``column`` at 0.3 m, ``deep`` at 0.45 m) and one 1 cm above the seabed (``seabed``):
 the direct pulse, the surface echo, the seabed echo and its surface multiple. A point source
 over a flat fluid bottom under a p = 0 surface has an exact solution,
-:func:`warpsonar.exact.fluid_bottom_2d` (wavenumber integration), so every trace is compared
+:func:`warpsonar.studies.exact.fluid_bottom_2d` (wavenumber integration), so every trace is compared
 sample by sample with it.
 
 The discretisations
@@ -63,8 +63,8 @@ DURATION = {"full": 7e-4, "quick": 4.5e-4}      # s
 
 def run_both(scene, layout):
     """{name: (result, owner tile name of each receiver)} of the uniform and the tiled run."""
-    from warpsonar.simulation import Simulation
-    from warpsonar.tiling import single_tile
+    from warpsonar.solver.simulation import Simulation
+    from warpsonar.grid.tiles import single_tile
 
     out = {}
     for name, lay in (("uniform", (single_tile(scene),)), ("tiled", layout)):
@@ -110,10 +110,10 @@ def make_figure(runs, exact, names, png):
 
 
 def main(argv=None) -> dict:
-    from warpsonar.layout import load_layout
+    from warpsonar.coupling.layout import load_layout
     from warpsonar.output import write_result
-    from warpsonar.scene import load_scene
-    from warpsonar.study import exact_traces
+    from warpsonar.scene.description import load_scene
+    from warpsonar.studies.accuracy import exact_traces
 
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--quick", action="store_true", help="a shorter run: the first echoes only")

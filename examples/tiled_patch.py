@@ -57,9 +57,9 @@ SNAPSHOT = 2.4e-4                                # s
 
 def run_all(scene):
     """{name: (result, owner tile name of each receiver)} of the uniform, band and patch runs."""
-    from warpsonar.layout import load_layout
-    from warpsonar.simulation import Simulation
-    from warpsonar.tiling import single_tile
+    from warpsonar.coupling.layout import load_layout
+    from warpsonar.solver.simulation import Simulation
+    from warpsonar.grid.tiles import single_tile
 
     out = {}
     layouts = {"uniform": (single_tile(scene),), **{k: load_layout(v) for k, v in LAYOUTS.items()}}
@@ -112,7 +112,7 @@ def make_figure(runs, diffs, scene, png):
     vmax = np.abs(field).max() or 1.0
     ax.imshow(field, extent=(snaps.x[0], snaps.x[-1], snaps.z[-1], snaps.z[0]), cmap="RdBu_r", vmin=-vmax / 2,
               vmax=vmax / 2, aspect="equal", interpolation="nearest")
-    from warpsonar.layout import load_layout
+    from warpsonar.coupling.layout import load_layout
 
     fine = [t for t in load_layout(LAYOUTS["patch"]).tiles if t.name == "patch"][0]
     ax.add_patch(Rectangle((fine.x[0], fine.z[0]), fine.x[1] - fine.x[0], fine.z[1] - fine.z[0], fill=False,
@@ -151,7 +151,7 @@ def make_figure(runs, diffs, scene, png):
 
 def main(argv=None) -> dict:
     from warpsonar.output import write_result
-    from warpsonar.scene import load_scene
+    from warpsonar.scene.description import load_scene
 
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--quick", action="store_true", help="a shorter run: the first echoes only")

@@ -1,29 +1,33 @@
 """warpsonar: FDTD simulation of the active-sonar process on tiles, with NVIDIA Warp kernels.
 
-The layers: :mod:`warpsonar.scene` (the physics) → :mod:`warpsonar.tiling` (the discretisation)
-→ :mod:`warpsonar.stepper` (device state and the launches of a step) →
-:mod:`warpsonar.simulation` (the time loop) → :mod:`warpsonar.output` (HDF5).
+The layers, each importing only those before it (docs/index.md draws the map):
+:mod:`warpsonar.scene` (the physical description) → :mod:`warpsonar.grid` (one tile's
+discretisation) → :mod:`warpsonar.coupling` (layouts of several tiles, their interface, the
+discretisation of a scene on a layout) → :mod:`warpsonar.kernels` (Warp kernels) →
+:mod:`warpsonar.solver` (device state and the time loop) → :mod:`warpsonar.output` (HDF5),
+:mod:`warpsonar.processing` (signal processing), :mod:`warpsonar.studies` → :mod:`warpsonar.sonar`,
+:mod:`warpsonar.plan`, :mod:`warpsonar.runner` → :mod:`warpsonar.cli`.
 """
 
 __version__ = "0.1.0"
 
-from .errors import SceneError  # noqa: E402
+from warpsonar.errors import SceneError  # noqa: E402
 
 
 def __getattr__(name):
     # the public API, imported lazily so that ``import warpsonar`` does not start Warp
     lazy = {
         "load_scene": ("scene", "load_scene"), "parse_scene": ("scene", "parse_scene"),
-        "Scene": ("scene", "Scene"), "Simulation": ("simulation", "Simulation"),
-        "SimulationResult": ("simulation", "SimulationResult"), "run_scene": ("runner", "run_scene"),
+        "Scene": ("scene", "Scene"), "Simulation": ("solver.simulation", "Simulation"),
+        "SimulationResult": ("solver.simulation", "SimulationResult"), "run_scene": ("runner", "run_scene"),
         "builtin_scene": ("runner", "builtin_scene"), "RunFailed": ("runner", "RunFailed"),
         "read_output": ("output", "read_output"), "write_result": ("output", "write_result"),
-        "single_tile": ("tiling", "single_tile"), "Tile": ("tiling", "Tile"),
-        "load_layout": ("layout", "load_layout"), "parse_layout": ("layout", "parse_layout"),
-        "auto_layout": ("layout", "auto_layout"), "TiledSimulation": ("tiled", "TiledSimulation"),
-        "discretise": ("discretisation", "discretise"),
-        "run_study": ("study", "run_study"), "run_suite": ("stability", "run_suite"),
-        "sidescan": ("sidescan", "sidescan"), "ping_scenes": ("pings", "ping_scenes"),
+        "single_tile": ("grid.tiles", "single_tile"), "Tile": ("grid.tiles", "Tile"),
+        "load_layout": ("coupling.layout", "load_layout"), "parse_layout": ("coupling.layout", "parse_layout"),
+        "auto_layout": ("coupling.layout", "auto_layout"), "TiledSimulation": ("solver.coupled", "TiledSimulation"),
+        "discretise": ("coupling.discretisation", "discretise"),
+        "run_study": ("studies.accuracy", "run_study"), "run_suite": ("studies.stability", "run_suite"),
+        "sidescan": ("sonar.sidescan", "sidescan"), "ping_scenes": ("sonar.pings", "ping_scenes"),
     }
     if name in lazy:
         import importlib

@@ -17,7 +17,7 @@ from typing import Any, Iterator
 
 import numpy as np
 
-from .errors import SceneError, suggest
+from warpsonar.errors import SceneError, suggest
 
 # Validation messages name the key at fault. Through the Python API that is
 # ``ClassName.field``; while a scene file is parsed, the parser sets a prefix (for example
@@ -125,7 +125,7 @@ def check_string(value: Any, key: str, choices: tuple[str, ...] | None = None) -
 def check_order(value: Any, key: str, time: bool = False) -> int:
     """A stencil order: 2, 4, 6 or 8; ``time``: a time order, 2 (the leapfrog) or 4 (its
     modified-equation correction). An integer, not a bool."""
-    from .stencils import ORDERS, TIME_ORDERS
+    from warpsonar.grid.stencils import ORDERS, TIME_ORDERS
 
     allowed, what = (TIME_ORDERS, "time order") if time else (ORDERS, "stencil order")
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) or value not in allowed:

@@ -11,8 +11,8 @@ import logging
 import sys
 from pathlib import Path
 
-from . import __version__
-from .errors import SceneError
+from warpsonar import __version__
+from warpsonar.errors import SceneError
 
 log = logging.getLogger("warpsonar")
 
@@ -167,15 +167,15 @@ def _setup_logging(verbose: int, quiet: bool):
 
 
 def _cmd_run(args) -> int:
-    from .runner import RunFailed, builtin_scene, run_scene
-    from .scene import load_scene
+    from warpsonar.runner import RunFailed, builtin_scene, run_scene
+    from warpsonar.scene.description import load_scene
 
     scene = load_scene(args.scene) if args.scene else builtin_scene("reference")
     if args.threads is not None and args.threads < 1:
         raise SceneError(f"--threads {args.threads} must be at least 1")
     layout = None
     if args.tiles:
-        from .layout import load_layout
+        from warpsonar.coupling.layout import load_layout
 
         layout = "auto" if args.tiles == "auto" else load_layout(args.tiles)
     progress = False if args.quiet else None
@@ -194,14 +194,14 @@ def _cmd_run(args) -> int:
 
 
 def _cmd_plan(args) -> int:
-    from .plan import plan_scene
-    from .runner import builtin_scene
-    from .scene import load_scene
+    from warpsonar.plan import plan_scene
+    from warpsonar.runner import builtin_scene
+    from warpsonar.scene.description import load_scene
 
     scene = load_scene(args.scene) if args.scene else builtin_scene("reference")
     if args.tiles or scene.tiles is not None:            # a [tiles] rule: its automatic layout
-        from .layout import load_layout
-        from .plan import plan_layout
+        from warpsonar.coupling.layout import load_layout
+        from warpsonar.plan import plan_layout
 
         layout = "auto" if not args.tiles or args.tiles == "auto" else load_layout(args.tiles)
         print(plan_layout(scene, layout, device=args.device, calibrate=not args.no_calibrate).format())
@@ -211,7 +211,7 @@ def _cmd_plan(args) -> int:
 
 
 def _info_sidescan(path) -> int:
-    from .sidescan import read_sidescan
+    from warpsonar.sonar.sidescan import read_sidescan
 
     f = _read(path, read_sidescan)
     a = f.attrs
@@ -230,8 +230,8 @@ def _info_sidescan(path) -> int:
 
 
 def _cmd_info(args) -> int:
-    from .output import read_output
-    from .sidescan import is_sidescan_file
+    from warpsonar.output import read_output
+    from warpsonar.sonar.sidescan import is_sidescan_file
 
     if Path(args.file).is_file() and is_sidescan_file(args.file):
         return _info_sidescan(args.file)
@@ -270,11 +270,11 @@ def _read(path, reader):
 
 
 def _cmd_plot(args) -> int:
-    from .output import read_output
-    from .sidescan import is_sidescan_file, read_sidescan
+    from warpsonar.output import read_output
+    from warpsonar.sonar.sidescan import is_sidescan_file, read_sidescan
 
     try:
-        from .plotting import plot_output, plot_sidescan
+        from warpsonar.plotting import plot_output, plot_sidescan
     except ImportError:
         raise SceneError("plotting needs matplotlib: pip install 'warpsonar[plot]'") from None
     out = Path(args.output) if args.output else Path(args.file).with_suffix(".png")
@@ -307,8 +307,8 @@ def _object_lines(values) -> dict:
 
 
 def _cmd_sidescan(args) -> int:
-    from .scene import load_scene
-    from .sidescan import DEFAULT_LINE_SPACING, SidescanFailed, sidescan
+    from warpsonar.scene.description import load_scene
+    from warpsonar.sonar.sidescan import DEFAULT_LINE_SPACING, SidescanFailed, sidescan
 
     for opt, value, least in (("--lines", args.lines, 1), ("--workers", args.workers, 1),
                               ("--threads", args.threads, 1)):
@@ -339,8 +339,8 @@ def _cmd_sidescan(args) -> int:
 
 
 def _cmd_study(args) -> int:
-    from .scene import load_scene
-    from .study import Configuration, StudyFailed, configurations_from_files, run_study
+    from warpsonar.scene.description import load_scene
+    from warpsonar.studies.accuracy import Configuration, StudyFailed, configurations_from_files, run_study
 
     if args.threads < 1:
         raise SceneError(f"--threads {args.threads} must be at least 1")
@@ -365,7 +365,7 @@ def _cmd_study(args) -> int:
 def _cmd_stability(args) -> int:
     import json
 
-    from .stability import CASES, format_table, result_dict, run_suite
+    from warpsonar.studies.stability import CASES, format_table, result_dict, run_suite
 
     names = {c.name for c in CASES}
     if args.list:

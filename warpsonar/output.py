@@ -42,8 +42,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from . import __version__
-
+from warpsonar import __version__
 STR = h5py.string_dtype()
 
 
@@ -75,8 +74,15 @@ def write_atomic(path, write) -> Path:
     return path
 
 
+def warp_version() -> str:
+    """The installed Warp's version (read from its package metadata: no Warp import)."""
+    from importlib.metadata import version
+
+    return version("warp-lang")
+
+
 def write_result(result, path, extra_attrs: dict | None = None) -> Path:
-    """Write a :class:`~warpsonar.simulation.SimulationResult` to ``path`` atomically."""
+    """Write a :class:`~warpsonar.solver.simulation.SimulationResult` to ``path`` atomically."""
     path = Path(path)
     s, t = result.summary, result.tile
 
@@ -139,8 +145,6 @@ def write_result(result, path, extra_attrs: dict | None = None) -> Path:
                             time_order=tile.time_order, layer_cells=np.array(tile.pml), cells=tile.cells)
             for a in ("x", "z", "dx", "dz"):
                 gt.attrs[f"{a}_units"] = "m"
-        import warp
-
         one = len(getattr(result, "tiles", ()) or (t,)) == 1
         attrs = dict(dt=s.dt, steps=s.steps, steps_done=s.steps_done, cells=s.cells,
                      cell_updates=s.cell_updates, wall_seconds=s.wall_seconds,
@@ -148,7 +152,7 @@ def write_result(result, path, extra_attrs: dict | None = None) -> Path:
                      message=s.message, dtype=s.dtype, layer_cells=np.array(s.layer_cells),
                      layer_bytes=s.layer_bytes, courant=s.courant,
                      device=s.device, threads=s.threads, warpsonar_version=__version__,
-                     warp_version=warp.config.version, machine=f"{platform.node()} {platform.machine()} "
+                     warp_version=warp_version(), machine=f"{platform.node()} {platform.machine()} "
                      f"{platform.processor() or ''}".strip(),
                      created=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
                      scene_toml=result.scene_text)

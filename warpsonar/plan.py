@@ -15,10 +15,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import SceneError
-from .interpolation import point_stencil
-from .stencils import cfl_limit
-from .tiling import Tile, single_tile
+from warpsonar.errors import SceneError
+from warpsonar.grid.points import point_stencil
+from warpsonar.grid.stencils import cfl_limit
+from warpsonar.grid.tiles import Tile, single_tile
 
 log = logging.getLogger("warpsonar")
 
@@ -109,7 +109,7 @@ def _stepper_bytes(sim_like) -> int:
 
 def _folds(order: int) -> str:
     """The folded pass, where the update takes it (stepper.FOLD_ORDERS)."""
-    from .stepper import FOLD_ORDERS
+    from warpsonar.solver.stepper import FOLD_ORDERS
 
     return "; folded where the buoyancy is constant" if order in FOLD_ORDERS else ""
 
@@ -148,7 +148,7 @@ def _correction_kernel(n: int, cells: int, m: int, dtype: str) -> str:
 
 def _wall_node_count(medium, m: int) -> int:
     """Nodes whose divergence reads a narrowed face (as TileStepper._wall_lists)."""
-    from .stepper import wall_nodes
+    from warpsonar.grid.correction import wall_nodes
 
     return int(np.count_nonzero(wall_nodes(medium, m)))
 
@@ -157,14 +157,14 @@ def plan_scene(scene, device: str = "cpu", calibrate: bool = True, courant: floa
     """The :class:`Plan` of a scene's run on ``device``; nothing of the grid is allocated on
     the device (a variable-density scene builds its material arrays on the host: the time step
     depends on them; a calibration, if asked for, runs a small tile of the same kernels)."""
-    from .discretisation import needs_density, time_stepping
+    from warpsonar.coupling.discretisation import needs_density, time_stepping
 
     g = scene.grid
     tile = single_tile(scene)
     r = g.courant if courant is None else courant
     medium = None
     if needs_density(scene) or tile.time_order == 4:
-        from .media import medium_grid
+        from warpsonar.grid.media import medium_grid
 
         medium = medium_grid(scene, tile, averaging=g.averaging)
     c_nodes, c_max, dt, steps = time_stepping(scene, tile, r, medium)
@@ -208,8 +208,8 @@ def plan_scene(scene, device: str = "cpu", calibrate: bool = True, courant: floa
             kernels.append(f"rigid walls: {_wall_node_count(medium, m)} nodes next to narrowed stencils")
         else:
             left_out.append("rigid-wall corrections: no rigid body")
-        from .energy import side_signs
-        from .stepper import correction_region
+        from warpsonar.solver.energy import side_signs
+        from warpsonar.grid.correction import correction_region
 
         region = correction_region(tile, medium, side_signs(scene.boundary)) if tile.time_order == 4 else None
         n_corr, corr_bytes = _correction(tile, region, it)
@@ -245,8 +245,8 @@ def plan_scene(scene, device: str = "cpu", calibrate: bool = True, courant: floa
 def _calibrate(scene, tile: Tile, dt: float, device: str, nodes: int = 384, steps: int = 60) -> tuple[float, str]:
     """Mcells/s of the same kernels (order, precision, sound-speed kind, absorbing sides) on a
     tile of at most ``nodes``² domain nodes at the scene's spacing."""
-    from .scene import Domain, OutputSpec, PointSource, Receiver, Scene, TimeSpec
-    from .simulation import Simulation
+    from warpsonar.scene.description import Domain, OutputSpec, PointSource, Receiver, Scene, TimeSpec
+    from warpsonar.solver.simulation import Simulation
 
     nx = min(nodes, tile.nx + 1 - sum(tile.pml[2:]))
     nz = min(nodes, tile.nz + 1 - sum(tile.pml[:2]))
@@ -279,10 +279,10 @@ def plan_layout(scene, layout, device: str = "cpu", calibrate: bool = True) -> P
     the kernels and what was left out. The host builds the tiles' materials and the interface's
     maps (the time step depends on them); nothing is allocated on the device. A layout of one
     tile is :func:`plan_scene` of that tile."""
-    from . import device as _device
-    from .interface import map_bytes
-    from .layout import TileLayout, auto_layout, resolve_layout
-    from .tiling import join_side_by_side
+    from warpsonar.solver import device as _device
+    from warpsonar.coupling.interface import map_bytes
+    from warpsonar.coupling.layout import TileLayout, auto_layout, resolve_layout
+    from warpsonar.grid.tiles import join_side_by_side
 
     if isinstance(layout, str) and layout == "auto":
         layout = auto_layout(scene)
@@ -295,8 +295,8 @@ def plan_layout(scene, layout, device: str = "cpu", calibrate: bool = True) -> P
         sc = scene.with_grid(dx=tiles[0].dx, order=tiles[0].order, time_order=tiles[0].time_order)
         plan = plan_scene(sc, device=device, calibrate=calibrate)
         return dataclasses.replace(plan, notes=joined + plan.notes)
-    from .tiled import (correction_regions, couple, physical_media, place, tile_sides, tiled_courant,
-                        weighted_media)
+    from warpsonar.coupling.tiled import (correction_regions, couple, physical_media, place, tile_sides, tiled_courant,
+                                          weighted_media)
 
     cp = couple(scene, tiles)
     it = 4 if g.dtype == "float32" else 8
@@ -362,7 +362,7 @@ def plan_layout(scene, layout, device: str = "cpu", calibrate: bool = True) -> P
 def _edge_note(cp, e) -> str:
     """One edge of a coupling as the plan names it: a copy edge's rows, or a blended edge's band
     and the cells each of its tiles needs across it (interface.edge_cells)."""
-    from .interface import edge_cells
+    from warpsonar.coupling.interface import edge_cells
 
     up, lo, c, f = (cp.tiles[k] for k in (e.upper, e.lower, e.coarse, e.fine))
     if e.copy:
@@ -376,7 +376,7 @@ def _edge_note(cp, e) -> str:
 
 def _patch_note(cp, p) -> str:
     """A fine rectangle of a patch layout as the plan names it: its coupled sides and corners."""
-    from .patches import corners
+    from warpsonar.coupling.patches import corners
 
     c, f = cp.tiles[0], p.tile
     sides = ", ".join(p.coupled)
@@ -392,13 +392,13 @@ def _calibrate_layout(scene, tiles, dt: float, device: str, cells: int, columns:
                       steps: int = 200, whole: bool = False) -> tuple[float, str]:
     """Mcells/s of a *miniature* of the layout on this device: the same tiles (orders, spacings,
     depths, absorbing layers), edges and interface, ``columns`` cells of the coarsest tile wide,
-    run by a :class:`~warpsonar.simulation.Simulation` with the workers the full run would take
+    run by a :class:`~warpsonar.solver.simulation.Simulation` with the workers the full run would take
     (a stack's work per step grows with its width; a one-tile calibration would leave out the
     interface's fills and scatters). ``whole``: the layout itself, 50 steps (fine patches in a
     coarse array: a narrower copy would cut the patches)."""
-    from .scene import Domain, OutputSpec, PointSource, Receiver, TimeSpec
-    from .simulation import Simulation
-    from .stepper import default_threads
+    from warpsonar.scene.description import Domain, OutputSpec, PointSource, Receiver, TimeSpec
+    from warpsonar.solver.simulation import Simulation
+    from warpsonar.solver.stepper import default_threads
 
     x0, x1 = scene.domain.x
     coarse = max(t.dx for t in tiles)

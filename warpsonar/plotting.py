@@ -10,7 +10,7 @@ beam patterns in dB (polar), beamformed images, and the sidescan waterfall.
 * a **beamformed image** (near-field delay-and-sum, :func:`~warpsonar.processing.focus`) when
   the receivers form a line array (at least 3, on a straight line, equally spaced within 1 %).
 
-A sidescan file (:mod:`warpsonar.sidescan`) is plotted as its waterfall
+A sidescan file (:mod:`warpsonar.sonar.sidescan`) is plotted as its waterfall
 (:func:`plot_sidescan`). Images of fields use :func:`field_image`: linear, log-normalised,
 histogram-equalised, or log-normalised and then histogram-equalised (the seed paper's
 processing, ``"log-equalised"``).
@@ -27,8 +27,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .errors import SceneError  # noqa: E402
-from .processing import beam_pattern, envelope, focus, histogram_equalise, log_normalise, point_angles  # noqa: E402
+from warpsonar.errors import SceneError  # noqa: E402
+from warpsonar.processing import (beam_pattern, envelope, focus, histogram_equalise, log_normalise,  # noqa: E402
+                                  point_angles)
 
 
 def _log_equalised(a, mask=None, dynamic_range_db: float = 60.0):
@@ -163,7 +164,7 @@ def _scene_of(f):
     if not text:
         return None
     try:
-        from .scene import parse_scene
+        from warpsonar.scene.description import parse_scene
 
         return parse_scene(text, name="the file's scene")
     except Exception:                           # noqa: BLE001 - a figure should not fail on this
@@ -310,7 +311,7 @@ def plot_output(f, path, scale: str = "log", max_snapshots: int = 3, kind: str =
 
 
 def plot_sidescan(sf, path, dynamic_range_db: float = 60.0) -> Path:
-    """The waterfall of a sidescan file (:func:`warpsonar.sidescan.read_sidescan`): intensity
+    """The waterfall of a sidescan file (:func:`warpsonar.sonar.sidescan.read_sidescan`): intensity
     against slant range c t / 2 (m, c the file's ``sound_speed``) across and line position (m)
     up, log-normalised (``dynamic_range_db``) and then histogram-equalised over the finished
     lines (unfinished lines stay black)."""

@@ -8,9 +8,9 @@ import logging
 from importlib import resources
 from pathlib import Path
 
-from .errors import SceneError
-from .output import write_result
-from .simulation import Simulation, SimulationResult
+from warpsonar.errors import SceneError
+from warpsonar.output import write_result
+from warpsonar.solver.simulation import Simulation, SimulationResult
 
 log = logging.getLogger("warpsonar")
 
@@ -33,7 +33,7 @@ def builtin_scene_text(name: str = "reference") -> str:
 
 
 def builtin_scene(name: str = "reference"):
-    from .scene import parse_scene
+    from warpsonar.scene.description import parse_scene
 
     return parse_scene(builtin_scene_text(name), base_dir=".", name=f"built-in scene '{name}'")
 
@@ -59,7 +59,7 @@ def run_scene(scene, output=None, device: str = "cpu", progress: bool | None = N
     and then raises :class:`RunFailed`; Ctrl-C writes it and re-raises ``KeyboardInterrupt``.
     ``output=False`` skips the file. ``callback`` goes to :meth:`Simulation.run`; other
     keywords (``courant``, ``allow_unstable``, ``check_interval``, ...) to :class:`Simulation`.
-    ``layout``: a :class:`~warpsonar.layout.TileLayout` (or ``"auto"``, or resolved tiles) to
+    ``layout``: a :class:`~warpsonar.coupling.layout.TileLayout` (or ``"auto"``, or resolved tiles) to
     run on tiles; a layout's text goes into the file's attributes.
     Without one, a scene with a ``[tiles]`` rule runs on its automatic layout.
     """
@@ -73,7 +73,7 @@ def run_scene(scene, output=None, device: str = "cpu", progress: bool | None = N
         scene = quick_scene(scene)
     extra = {"quick": bool(quick)}
     if isinstance(layout, str) and layout == "auto":
-        from .layout import auto_layout
+        from warpsonar.coupling.layout import auto_layout
 
         layout = auto_layout(scene)
     sim = Simulation(scene, layout, device=device, threads=threads, **simulation_options)

@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 import warp as wp
 
-from warpsonar import device
+from warpsonar.solver import device
 from warpsonar.kernels.density import density_kernels
-from warpsonar.media import MediumGrid
-from warpsonar.stencils import staggered_coefficients, staggered_cfl_limit
-from warpsonar.stepper import TileStepper
-from warpsonar.tiling import Tile
+from warpsonar.grid.media import MediumGrid
+from warpsonar.grid.stencils import staggered_coefficients, staggered_cfl_limit
+from warpsonar.solver.stepper import TileStepper
+from warpsonar.grid.tiles import Tile
 
 device.resolve("cpu")
 
@@ -174,7 +174,7 @@ def test_time_step_bound_with_node_weights_is_a_bound(order):
     is above the largest eigenvalue of L = diag(K/W) D⁻(b D⁺) (dense, p = 0 outside, random
     K, b and W in [0.5, 1.5]), no more restrictive than the plain bound of K/W (the larger step
     of the two is taken), and equal to it where W = 1."""
-    from warpsonar.stencils import staggered_coefficients
+    from warpsonar.grid.stencils import staggered_coefficients
 
     rng = np.random.default_rng(order)
     nz1, nx1, h = 9, 11, (1e-3, 1.5e-3)
@@ -284,7 +284,7 @@ def test_energy_is_conserved_around_a_rigid_body(order, form):
     stencils and the nodes reading them are corrected (kernels/density.py); the operator stays
     symmetric, so the discrete energy over the open nodes is conserved, and nothing inside the
     body moves."""
-    from warpsonar.media import _face_reach
+    from warpsonar.grid.media import _face_reach
 
     rng = np.random.default_rng(order)
     tile = Tile(x=(0.0, 0.03), z=(0.0, 0.024), nx=30, nz=24, order=order)
@@ -341,10 +341,10 @@ def test_energy_is_conserved_around_a_rigid_body(order, form):
 
 
 def _seabed_scene(dtype="float64"):
-    from warpsonar.scene import (Boundary, Circle, Domain, Fluid, GridSpec, OutputSpec, PointSource, Receiver,
-                                 Scene, SeabedSpec, TimeSpec, Water)
-    from warpsonar.seabed import FractalSeabed
-    from warpsonar.signals import Ricker
+    from warpsonar.scene.description import (Boundary, Circle, Domain, Fluid, GridSpec, OutputSpec, PointSource,
+                                             Receiver, Scene, SeabedSpec, TimeSpec, Water)
+    from warpsonar.scene.seabed import FractalSeabed
+    from warpsonar.scene.signals import Ricker
 
     return Scene(domain=Domain((0.0, 0.08), (0.0, 0.06)), water=Water(1500.0, 1000.0),
                  boundary=Boundary(top="pressure-release", bottom="absorbing", left="absorbing", right="rigid"),
@@ -360,7 +360,7 @@ def _seabed_scene(dtype="float64"):
 def test_whole_runs_agree_between_forms_and_threads():
     """A rough lossy sediment, a rigid cylinder, absorbing layers crossing the interface: the
     CPU form equals the CUDA form to 1e-12 (float64), and two threads equal one bit for bit."""
-    from warpsonar.simulation import Simulation
+    from warpsonar.solver.simulation import Simulation
 
     out = {}
     for key, kw in (("cell", dict(form="cell", threads=1)), ("rows1", dict(form="rows", threads=1)),

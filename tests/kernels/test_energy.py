@@ -1,15 +1,15 @@
-"""warpsonar.energy: the discrete energy of a closed tile is conserved by both operators, with
+"""warpsonar.solver.energy: the discrete energy of a closed tile is conserved by both operators, with
 pressure-release and rigid sides, variable sound speed, stiff densities and a rigid body."""
 
 import numpy as np
 import pytest
 
-from warpsonar.energy import discrete_energy
-from warpsonar.scene import (Boundary, Circle, Domain, FieldSoundSpeed, Fluid, GridSpec, OutputSpec, PointSource,
-                             Receiver, Scene, SeabedSpec, TimeSpec, Water)
-from warpsonar.seabed import FlatSeabed
-from warpsonar.signals import Ricker
-from warpsonar.simulation import Simulation
+from warpsonar.solver.energy import discrete_energy
+from warpsonar.scene.description import (Boundary, Circle, Domain, FieldSoundSpeed, Fluid, GridSpec, OutputSpec,
+                                         PointSource, Receiver, Scene, SeabedSpec, TimeSpec, Water)
+from warpsonar.scene.seabed import FlatSeabed
+from warpsonar.scene.signals import Ricker
+from warpsonar.solver.simulation import Simulation
 
 SIDES = dict(top="pressure-release", bottom="rigid", left="rigid", right="pressure-release")
 

@@ -6,12 +6,12 @@ the sum) — and whole tiled runs of both forms against each other."""
 import numpy as np
 import pytest
 
-from warpsonar.layout import parse_layout
-from warpsonar.scene import (Boundary, Domain, Fluid, GridSpec, OutputSpec, PointSource, Receiver, Scene,
-                             SeabedSpec, TimeSpec, Water)
-from warpsonar.seabed import FlatSeabed
-from warpsonar.signals import Ricker
-from warpsonar.simulation import Simulation
+from warpsonar.coupling.layout import parse_layout
+from warpsonar.scene.description import (Boundary, Domain, Fluid, GridSpec, OutputSpec, PointSource, Receiver, Scene,
+                                         SeabedSpec, TimeSpec, Water)
+from warpsonar.scene.seabed import FlatSeabed
+from warpsonar.scene.signals import Ricker
+from warpsonar.solver.simulation import Simulation
 
 
 def scene(sides, dtype="float64", duration=6e-5, depth=0.162):

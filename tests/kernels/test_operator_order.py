@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import warp as wp
 
-from warpsonar.device import init
+from warpsonar.solver.device import init
 from warpsonar.kernels.update import ROW_BAND, update_kernels
 
 init()

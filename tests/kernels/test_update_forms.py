@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 import warp as wp
 
-from warpsonar.device import init
+from warpsonar.solver.device import init
 from warpsonar.kernels.boundary import mirror_kernels
 from warpsonar.kernels.update import ROW_BAND, update_kernels
 
@@ -25,7 +25,7 @@ def _launch(kernels, form, P, Q, K2, k2, inv, nz1, nx1, T):
 
 
 def _numpy_update(order, P, Q, k2, inv):
-    from warpsonar.stencils import d2_coefficients
+    from warpsonar.grid.stencils import d2_coefficients
 
     a = d2_coefficients(order)
     m = order // 2

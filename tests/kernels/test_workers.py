@@ -5,8 +5,8 @@ single tile (its rows) and a stack of tiles (tiles, rows, fills and scatters dea
 import numpy as np
 import warp as wp
 
-from warpsonar.simulation import Simulation
-from warpsonar.workers import StepPool
+from warpsonar.solver.simulation import Simulation
+from warpsonar.solver.workers import StepPool
 
 from test_halo_forms import LAYOUT, scene
 
@@ -62,7 +62,7 @@ def test_a_stack_on_two_workers_is_bit_identical_to_one():
 def test_whole_tiles_go_to_workers_when_they_balance():
     from types import SimpleNamespace
 
-    from warpsonar.tiled import balance
+    from warpsonar.solver.coupled import balance
 
     tiles = lambda *cells: [SimpleNamespace(cells=c) for c in cells]
     assert balance(tiles(100, 100, 100, 100), 2) == ([0, 1, 0, 1], False)

@@ -1,4 +1,4 @@
-"""Unit tests of warpsonar.exact: closed forms, self-consistency of independent evaluators
+"""Unit tests of warpsonar.studies.exact: closed forms, self-consistency of independent evaluators
 (time quadrature vs FFT/Hankel, image sum vs mode sum) and, where the project's shared
 reference scripts are present, agreement with them to rounding error."""
 
@@ -13,11 +13,10 @@ import numpy as np
 import pytest
 
 try:
-    from warpsonar import exact
+    from warpsonar.studies import exact
 except ImportError:  # run from a checkout without an installed package
     sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
-    from warpsonar import exact
-
+    from warpsonar.studies import exact
 from warpsonar.errors import SceneError
 
 REFERENCE = Path(__file__).resolve().parents[2].parent / "shared" / "reference"

@@ -5,8 +5,8 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from warpsonar.interpolation import POINTS_PER_AXIS, lagrange_1d, point_stencil
-from warpsonar.tiling import Tile
+from warpsonar.grid.points import POINTS_PER_AXIS, lagrange_1d, point_stencil
+from warpsonar.grid.tiles import Tile
 
 TILE = Tile(x=(0.0, 0.04), z=(0.0, 0.03), nx=40, nz=30, order=4)
 RIGID = SimpleNamespace(top="rigid", bottom="rigid", left="rigid", right="rigid")

@@ -12,22 +12,22 @@ import pytest
 
 from tests.conftest import make_scene
 from warpsonar.errors import SceneError
-from warpsonar.layout import (
-    MAX_RATIO,
-    Interface,
-    TileLayout,
-    TileSpec,
-    auto_layout,
-    interfaces,
-    load_layout,
-    parse_layout,
-    resolve_layout,
-)
+from warpsonar.coupling.layout import (
+                                       MAX_RATIO,
+                                       Interface,
+                                       TileLayout,
+                                       TileSpec,
+                                       auto_layout,
+                                       interfaces,
+                                       load_layout,
+                                       parse_layout,
+                                       resolve_layout,
+                                       )
 from warpsonar.runner import builtin_scene
-from warpsonar.scene import SeabedSpec, TilesRule
-from warpsonar.seabed import FlatSeabed, ProfileSeabed
-from warpsonar.tiled import couple
-from warpsonar.tiling import join_side_by_side, single_tile
+from warpsonar.scene.description import SeabedSpec, TilesRule
+from warpsonar.scene.seabed import FlatSeabed, ProfileSeabed
+from warpsonar.coupling.tiled import couple
+from warpsonar.grid.tiles import join_side_by_side, single_tile
 
 ROOT = Path(__file__).resolve().parents[2]
 TONE = '{ type = "tone-burst", frequency = 75e3, cycles = 8 }'
@@ -105,7 +105,7 @@ def test_to_toml_reads_back_equal():
 
 
 def test_a_tiles_time_order_reads_back_and_defaults_to_the_scenes():
-    from warpsonar.layout import resolve_layout
+    from warpsonar.coupling.layout import resolve_layout
 
     layout = parse_layout(EXAMPLE.replace("order = 4", "order = 4\ntime_order = 4"))
     assert [t.time_order for t in layout.tiles] == [None, 4]
@@ -429,8 +429,8 @@ def test_auto_layout_puts_fine_patches_around_objects_in_the_water():
     snapped to coarse nodes) inside the coarse water, and the layout couples; objects that close
     to each other share one patch; an object near the band makes the band grow upward instead
     (a patch rising from the band would need a concave corner)."""
-    from warpsonar.scene import Circle, load_scene
-    from warpsonar.tiling import join_side_by_side
+    from warpsonar.scene.description import Circle, load_scene
+    from warpsonar.grid.tiles import join_side_by_side
 
     base = load_scene(ROOT / "examples" / "scenes" / "seabed_target.toml")      # a cylinder on the seabed
     lam = base.min_sound_speed() / base.max_frequency()
@@ -457,8 +457,8 @@ def test_auto_layout_puts_fine_patches_around_objects_in_the_water():
                          ids=lambda p: p.stem)
 def test_every_shipped_layout_resolves_against_its_scene(path):
     """Each tiles/*.toml covers the scene tiles/README.md names for it, and passes every check."""
-    from warpsonar.layout import resolve_layout
-    from warpsonar.scene import load_scene
+    from warpsonar.coupling.layout import resolve_layout
+    from warpsonar.scene.description import load_scene
 
     root = Path(__file__).resolve().parents[2]
     scenes = {"seabed_column_deep": "examples/scenes/seabed_column_deep.toml",

@@ -6,7 +6,7 @@ import pytest
 
 from conftest import make_scene
 from warpsonar.errors import SceneError
-from warpsonar.pings import Track, ping_scenes, platform_positions
+from warpsonar.sonar.pings import Track, ping_scenes, platform_positions
 
 TONE = '{ type = "tone-burst", frequency = 75e3, cycles = 4 }'
 

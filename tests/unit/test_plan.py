@@ -4,8 +4,8 @@ import pytest
 
 from conftest import scene_text
 from warpsonar.plan import plan_scene
-from warpsonar.scene import parse_scene
-from warpsonar.simulation import Simulation
+from warpsonar.scene.description import parse_scene
+from warpsonar.solver.simulation import Simulation
 
 TONE = '{ type = "tone-burst", frequency = 75e3, cycles = 4 }'
 SEABED = '\n[seabed]\nkind = "pressure-release"\ndepth = 0.08\nfractal = { dimension = 1.5, rms = 0.003, outer_scale = 0.05 }\n'
@@ -64,9 +64,9 @@ def test_plan_calibrates_an_estimate_and_formats():
 
 
 def test_plan_of_a_tile_layout_counts_what_the_tiled_run_allocates():
-    from warpsonar.layout import parse_layout
+    from warpsonar.coupling.layout import parse_layout
     from warpsonar.plan import plan_layout
-    from warpsonar.simulation import Simulation
+    from warpsonar.solver.simulation import Simulation
 
     text = scene_text(x=(0.0, 0.048), z=(0.0, 0.096), top="pressure-release", bottom="absorbing", left="absorbing",
                       right="absorbing", sources=[(0.024, 0.02, TONE)], receivers=[(0.03, 0.03), (0.02, 0.08)],
@@ -111,9 +111,9 @@ def test_plan_of_a_tile_layout_counts_what_the_tiled_run_allocates():
 def test_plan_of_a_patch_layout_counts_what_the_run_allocates():
     """A fine patch on the absorbing bottom, coupled on three sides: the plan's bytes, Δt and tiles
     are the run's, and it names the patch's coupled sides and corners."""
-    from warpsonar.layout import parse_layout
+    from warpsonar.coupling.layout import parse_layout
     from warpsonar.plan import plan_layout
-    from warpsonar.simulation import Simulation
+    from warpsonar.solver.simulation import Simulation
 
     text = scene_text(x=(0.0, 0.108), z=(0.0, 0.108), top="pressure-release", bottom="absorbing", left="absorbing",
                       right="absorbing", sources=[(0.054, 0.02, TONE)], receivers=[(0.03, 0.03), (0.054, 0.09)],
@@ -143,9 +143,9 @@ def test_plan_of_time_order_4_counts_the_correction_as_the_run(layout):
     """[grid] time_order = 4: the plan names the correction's nodes and counts its three arrays
     as the run allocates them, on one tile (a rigid cylinder, a lossy fluid seabed, absorbing
     sides), a stack and a patch layout."""
-    from warpsonar.layout import parse_layout
+    from warpsonar.coupling.layout import parse_layout
     from warpsonar.plan import plan_layout
-    from warpsonar.simulation import Simulation
+    from warpsonar.solver.simulation import Simulation
 
     text = scene_text(x=(0.0, 0.108), z=(0.0, 0.108), top="pressure-release", bottom="absorbing", left="absorbing",
                       right="rigid", sources=[(0.054, 0.02, TONE)], receivers=[(0.03, 0.03), (0.054, 0.09)],

@@ -13,7 +13,7 @@ from warpsonar.errors import SceneError  # noqa: E402
 from warpsonar.output import OutputFile  # noqa: E402
 from warpsonar.plotting import (beamformed_image, field_image, output_panels, plot_output,  # noqa: E402
                                 receiver_arc, receiver_line)
-from warpsonar.signals import Ricker  # noqa: E402
+from warpsonar.scene.signals import Ricker  # noqa: E402
 
 C, F = 1500.0, 40e3
 DT = 2e-7

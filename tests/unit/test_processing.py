@@ -13,24 +13,24 @@ from scipy.optimize import brentq, minimize_scalar
 from scipy.special import expit
 
 from warpsonar.processing import (
-    add_noise,
-    array_factor_db,
-    beam_pattern,
-    delay_and_sum,
-    envelope,
-    first_side_lobes,
-    focus,
-    gaussian_noise,
-    main_lobe,
-    matched_filter,
-    measure_pattern,
-    plane_wave_delays,
-    point_angles,
-    replica_samples,
-    time_varying_gain,
-    tvg_gain,
-)
-from warpsonar.signals import Chirp, ToneBurst
+                                  add_noise,
+                                  array_factor_db,
+                                  beam_pattern,
+                                  delay_and_sum,
+                                  envelope,
+                                  first_side_lobes,
+                                  focus,
+                                  gaussian_noise,
+                                  main_lobe,
+                                  matched_filter,
+                                  measure_pattern,
+                                  plane_wave_delays,
+                                  point_angles,
+                                  replica_samples,
+                                  time_varying_gain,
+                                  tvg_gain,
+                                  )
+from warpsonar.scene.signals import Chirp, ToneBurst
 
 C = 1500.0            # m/s
 F0 = 75e3             # Hz, the project's carrier

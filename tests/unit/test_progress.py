@@ -2,7 +2,7 @@
 
 import io
 
-from warpsonar.progress import ProgressBar
+from warpsonar.solver.progress import ProgressBar
 
 
 class Tty(io.StringIO):

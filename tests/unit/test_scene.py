@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 
 from warpsonar.errors import SceneError
-from warpsonar.scene import (BOUNDARY_KINDS, Boundary, Domain, FieldSoundSpeed,
-                             FunctionSoundSpeed, GridSpec, OutputSpec, PointSource,
-                             ProfileSoundSpeed, Receiver, ReceiverArray, Scene, SourceArray,
-                             TimeSpec, UniformSoundSpeed, Water, load_scene, parse_scene)
-from warpsonar.signals import Ricker, Scaled, ToneBurst
+from warpsonar.scene.description import (BOUNDARY_KINDS, Boundary, Domain, FieldSoundSpeed,
+                                         FunctionSoundSpeed, GridSpec, OutputSpec, PointSource,
+                                         ProfileSoundSpeed, Receiver, ReceiverArray, Scene, SourceArray,
+                                         TimeSpec, UniformSoundSpeed, Water, load_scene, parse_scene)
+from warpsonar.scene.signals import Ricker, Scaled, ToneBurst
 
 BASE = """\
 [domain]

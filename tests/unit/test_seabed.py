@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from warpsonar.errors import SceneError
-from warpsonar.seabed import FlatSeabed, FractalSeabed, ProfileSeabed, fractal_profile, measured_dimension
+from warpsonar.scene.seabed import FlatSeabed, FractalSeabed, ProfileSeabed, fractal_profile, measured_dimension
 
 
 @pytest.mark.parametrize("dimension", [1.2, 1.5, 1.8])

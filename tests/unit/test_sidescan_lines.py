@@ -5,10 +5,10 @@ import numpy as np
 import pytest
 
 from warpsonar.errors import SceneError
-from warpsonar.pings import Track
-from warpsonar.scene import parse_scene
-from warpsonar.seabed import FractalSeabed
-from warpsonar.sidescan import SidescanSpec, line_scenes, sidescan
+from warpsonar.sonar.pings import Track
+from warpsonar.scene.description import parse_scene
+from warpsonar.scene.seabed import FractalSeabed
+from warpsonar.sonar.sidescan import SidescanSpec, line_scenes, sidescan
 
 SCENE = """
 [domain]
@@ -142,7 +142,7 @@ def fake_line(fail=()):
 
 
 def test_a_failed_line_is_reported_kept_out_and_run_again(tmp_path, monkeypatch):
-    import warpsonar.sidescan as ss
+    import warpsonar.sonar.sidescan as ss
 
     sc = scene()
     track = Track(pings=3, step=(0.0, 0.01))                       # receiver depths 0.06, 0.07, 0.08

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from warpsonar.errors import SceneError
-from warpsonar.signals import (CW, Chirp, Ricker, Samples, Scaled, Signal, ToneBurst,
-                               signal_from_table)
+from warpsonar.scene.signals import (CW, Chirp, Ricker, Samples, Scaled, Signal, ToneBurst,
+                                     signal_from_table)
 
 REFERENCE = Path(__file__).resolve().parents[2] / ".." / "shared" / "reference"
 

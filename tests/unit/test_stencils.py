@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from warpsonar.stencils import cfl_limit, d1_coefficients, d2_coefficients, discrete_omega, max_time_step
+from warpsonar.grid.stencils import cfl_limit, d1_coefficients, d2_coefficients, discrete_omega, max_time_step
 
 
 @pytest.mark.parametrize("order", [2, 4, 6, 8])

@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 
 from conftest import ROOT
-from warpsonar.layout import parse_layout
-from warpsonar.scene import (Boundary, Domain, Fluid, GridSpec, OutputSpec, PointSource, ProfileSoundSpeed,
-                             Receiver, Scene, SeabedSpec, TimeSpec, Water)
-from warpsonar.seabed import FlatSeabed
-from warpsonar.signals import Ricker
-from warpsonar.study import Configuration, exact_traces, run_study
+from warpsonar.coupling.layout import parse_layout
+from warpsonar.scene.description import (Boundary, Domain, Fluid, GridSpec, OutputSpec, PointSource, ProfileSoundSpeed,
+                                         Receiver, Scene, SeabedSpec, TimeSpec, Water)
+from warpsonar.scene.seabed import FlatSeabed
+from warpsonar.scene.signals import Ricker
+from warpsonar.studies.accuracy import Configuration, exact_traces, run_study
 
 
 def half_space(**kw):

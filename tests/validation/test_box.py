@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from conftest import make_scene
-from warpsonar.scene import FieldSoundSpeed, Water
-from warpsonar.simulation import Simulation
-from warpsonar.stencils import d2_coefficients, discrete_omega
+from warpsonar.scene.description import FieldSoundSpeed, Water
+from warpsonar.solver.simulation import Simulation
+from warpsonar.grid.stencils import d2_coefficients, discrete_omega
 
 ORDERS = [2, 4, 6, 8]
 NX, NZ, H = 64, 48, 1e-3
@@ -113,7 +113,7 @@ def test_courant_099_stays_bounded_for_10k_steps(order):
 @pytest.mark.parametrize("order", ORDERS)
 def test_courant_above_one_is_refused_naming_the_limit(order):
     from warpsonar.errors import SceneError
-    from warpsonar.stencils import cfl_limit
+    from warpsonar.grid.stencils import cfl_limit
 
     with pytest.raises(SceneError, match=f"{cfl_limit(order):.4f}"):
         Simulation(box_scene(order), courant=1.01)

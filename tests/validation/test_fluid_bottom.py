@@ -5,12 +5,12 @@ point source over a flat fluid bottom against the exact wavenumber-integration s
 import numpy as np
 import pytest
 
-from warpsonar.exact import fluid_bottom_2d, rayleigh_reflection
-from warpsonar.scene import (Boundary, Domain, Fluid, GridSpec, OutputSpec, PointSource, Receiver, Scene,
-                             SeabedSpec, TimeSpec, Water)
-from warpsonar.seabed import FlatSeabed
-from warpsonar.signals import ToneBurst
-from warpsonar.simulation import Simulation
+from warpsonar.studies.exact import fluid_bottom_2d, rayleigh_reflection
+from warpsonar.scene.description import (Boundary, Domain, Fluid, GridSpec, OutputSpec, PointSource, Receiver, Scene,
+                                         SeabedSpec, TimeSpec, Water)
+from warpsonar.scene.seabed import FlatSeabed
+from warpsonar.scene.signals import ToneBurst
+from warpsonar.solver.simulation import Simulation
 
 C1, R1, C2, R2 = 1500.0, 1000.0, 1700.0, 1900.0
 SAND = Fluid(C2, R2)
@@ -61,7 +61,7 @@ def test_rayleigh_coefficient_of_water_over_sand():
 
 @pytest.mark.slow
 def test_fluid_bottom_port_matches_the_reference(reference):
-    """warpsonar.exact.fluid_bottom_2d is ref_layered2d.wi_time."""
+    """warpsonar.studies.exact.fluid_bottom_2d is ref_layered2d.wi_time."""
     import sys
 
     sys.path.insert(0, str(reference["ref_free2d"].__file__).rsplit("/", 1)[0])
@@ -143,7 +143,7 @@ def test_a_layer_of_the_half_space_material_changes_nothing():
     no interface (the traces agree to round-off), a layer of softer mud is a second echo."""
     import dataclasses
 
-    from warpsonar.scene import SedimentLayer
+    from warpsonar.scene.description import SedimentLayer
 
     base = column(0.25 + 0.3 * C1 / (PULSE.max_frequency() * 15), 15)
     same = dataclasses.replace(base, seabed=dataclasses.replace(base.seabed, layers=(SedimentLayer(0.031, SAND),)))

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from conftest import make_scene
-from warpsonar import exact
-from warpsonar.simulation import Simulation
+from warpsonar.studies import exact
+from warpsonar.solver.simulation import Simulation
 
 C, F0 = 1500.0, 75e3
 LAM = C / F0

@@ -5,12 +5,12 @@ in water over rock, at every order, with no growth."""
 import numpy as np
 import pytest
 
-from warpsonar.media import attenuation_db_per_wavelength, constant_q, loss_tangent
-from warpsonar.scene import (Boundary, Circle, Domain, Fluid, GridSpec, OutputSpec, PointSource, Receiver, Scene,
-                             SeabedSpec, TimeSpec, Water)
-from warpsonar.seabed import FlatSeabed
-from warpsonar.signals import Ricker, ToneBurst
-from warpsonar.simulation import Simulation
+from warpsonar.grid.media import attenuation_db_per_wavelength, constant_q, loss_tangent
+from warpsonar.scene.description import (Boundary, Circle, Domain, Fluid, GridSpec, OutputSpec, PointSource, Receiver,
+                                         Scene, SeabedSpec, TimeSpec, Water)
+from warpsonar.scene.seabed import FlatSeabed
+from warpsonar.scene.signals import Ricker, ToneBurst
+from warpsonar.solver.simulation import Simulation
 
 PULSE = ToneBurst(75e3, 8)
 

@@ -10,17 +10,17 @@ import h5py
 import numpy as np
 import pytest
 
-from warpsonar.energy import discrete_energy
+from warpsonar.solver.energy import discrete_energy
 from warpsonar.errors import SceneError
-from warpsonar.layout import parse_layout
+from warpsonar.coupling.layout import parse_layout
 from warpsonar.output import read_output, write_result
 from warpsonar.runner import run_scene
-from warpsonar.scene import (Boundary, Domain, Fluid, GridSpec, OutputSpec, PointSource, Receiver, Scene, SeabedSpec,
-                             TimeSpec, Water)
-from warpsonar.seabed import FlatSeabed
-from warpsonar.signals import Ricker
-from warpsonar.simulation import Simulation
-from warpsonar.tiled import COUPLING_MARGIN
+from warpsonar.scene.description import (Boundary, Domain, Fluid, GridSpec, OutputSpec, PointSource, Receiver, Scene,
+                                         SeabedSpec, TimeSpec, Water)
+from warpsonar.scene.seabed import FlatSeabed
+from warpsonar.scene.signals import Ricker
+from warpsonar.solver.simulation import Simulation
+from warpsonar.coupling.tiled import COUPLING_MARGIN
 
 L, D = 0.048, 0.096
 
@@ -177,7 +177,7 @@ def test_a_flat_pressure_release_seabed_keeps_its_mirror_through_a_layout():
 
 
 def test_tiled_simulation_is_simulation_with_a_warning():
-    from warpsonar.tiled import TiledSimulation
+    from warpsonar.solver.coupled import TiledSimulation
 
     with pytest.warns(FutureWarning, match="Simulation"):
         sim = TiledSimulation(box(), STACK)

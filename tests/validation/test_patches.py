@@ -1,4 +1,4 @@
-"""Fine patches in a coarse tile (warpsonar/patches.py): vertical edges and corners in the solver,
+"""Fine patches in a coarse tile (warpsonar/coupling/patches.py): vertical edges and corners in the solver,
 against the prototype's independently assembled operator, the discrete energy, the uniform fine
 run and each other (the CPU row and cell forms, one and two workers)."""
 
@@ -7,14 +7,15 @@ import dataclasses
 import numpy as np
 import pytest
 
-from warpsonar.energy import tiled_energy
+from warpsonar.solver.energy import tiled_energy
 from warpsonar.errors import SceneError
-from warpsonar.layout import parse_layout
-from warpsonar.mosaic import Mosaic
-from warpsonar.scene import (Boundary, Domain, GridSpec, OutputSpec, PointSource, Receiver, Scene, TimeSpec, Water)
-from warpsonar.signals import Ricker, ToneBurst
-from warpsonar.simulation import Simulation
-from warpsonar.tiled import per_node
+from warpsonar.coupling.layout import parse_layout
+from warpsonar.coupling.mosaic import Mosaic
+from warpsonar.scene.description import (Boundary, Domain, GridSpec, OutputSpec, PointSource, Receiver, Scene,
+                                         TimeSpec, Water)
+from warpsonar.scene.signals import Ricker, ToneBurst
+from warpsonar.solver.simulation import Simulation
+from warpsonar.coupling.tiled import per_node
 
 from test_tiles import box, prototype
 

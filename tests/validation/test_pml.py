@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 
 from conftest import scene_text
-from warpsonar.scene import parse_scene
-from warpsonar.simulation import Simulation
-from warpsonar.studies import absorbing_reflection
+from warpsonar.scene.description import parse_scene
+from warpsonar.solver.simulation import Simulation
+from warpsonar.studies.absorbing import absorbing_reflection
 
 
 def test_normal_incidence_20_cells_below_minus_60_db():

@@ -5,12 +5,12 @@ and bodies whose inside stays still."""
 import numpy as np
 import pytest
 
-from warpsonar.exact import waveguide_2d
-from warpsonar.scene import (Boundary, Circle, Domain, Fluid, GridSpec, OutputSpec, PointSource, Polygon, Receiver,
-                             Scene, SeabedSpec, TimeSpec, Water)
-from warpsonar.seabed import FlatSeabed
-from warpsonar.signals import Ricker
-from warpsonar.simulation import Simulation
+from warpsonar.studies.exact import waveguide_2d
+from warpsonar.scene.description import (Boundary, Circle, Domain, Fluid, GridSpec, OutputSpec, PointSource, Polygon,
+                                         Receiver, Scene, SeabedSpec, TimeSpec, Water)
+from warpsonar.scene.seabed import FlatSeabed
+from warpsonar.scene.signals import Ricker
+from warpsonar.solver.simulation import Simulation
 
 PULSE = Ricker(75e3)
 

@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 
 from conftest import scene_text
-from warpsonar import exact
-from warpsonar.scene import parse_scene
-from warpsonar.simulation import Simulation
+from warpsonar.studies import exact
+from warpsonar.scene.description import parse_scene
+from warpsonar.solver.simulation import Simulation
 
 C, F0 = 1500.0, 75e3
 LAM = C / F0

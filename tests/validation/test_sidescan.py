@@ -26,8 +26,8 @@ import h5py
 import numpy as np
 import pytest
 
-from warpsonar.scene import parse_scene
-from warpsonar.sidescan import VOLATILE_ATTRS, read_sidescan, sidescan
+from warpsonar.scene.description import parse_scene
+from warpsonar.sonar.sidescan import VOLATILE_ATTRS, read_sidescan, sidescan
 
 C = 1500.0
 SOURCE, RECEIVER = np.array([0.05, 0.05]), np.array([0.05, 0.06])

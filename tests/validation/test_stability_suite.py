@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from warpsonar.stability import CASES, format_table, run_case, run_suite
+from warpsonar.studies.stability import CASES, format_table, run_case, run_suite
 
 
 def test_quick_suite_passes_and_catches_the_unstable_case():

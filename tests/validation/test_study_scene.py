@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 
 from conftest import ROOT
-from warpsonar.layout import parse_layout
-from warpsonar.scene import load_scene
-from warpsonar.study import Configuration, run_study
+from warpsonar.coupling.layout import parse_layout
+from warpsonar.scene.description import load_scene
+from warpsonar.studies.accuracy import Configuration, run_study
 
 
 @pytest.mark.slow

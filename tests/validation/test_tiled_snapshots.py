@@ -5,13 +5,13 @@ the composite and each tile's own nodes."""
 import h5py
 import numpy as np
 
-from warpsonar.layout import parse_layout
+from warpsonar.coupling.layout import parse_layout
 from warpsonar.output import write_result
-from warpsonar.scene import (Boundary, Domain, Fluid, GridSpec, OutputSpec, PointSource, Receiver, Scene,
-                             SeabedSpec, TimeSpec, Water)
-from warpsonar.seabed import FlatSeabed
-from warpsonar.signals import Ricker
-from warpsonar.simulation import Simulation
+from warpsonar.scene.description import (Boundary, Domain, Fluid, GridSpec, OutputSpec, PointSource, Receiver, Scene,
+                                         SeabedSpec, TimeSpec, Water)
+from warpsonar.scene.seabed import FlatSeabed
+from warpsonar.scene.signals import Ricker
+from warpsonar.solver.simulation import Simulation
 
 
 def scene(interval=1e-5):

@@ -5,15 +5,16 @@ burst crosses a 1:3 interface with a small reflection and the fine run's transmi
 import numpy as np
 import pytest
 
-from warpsonar.energy import tiled_energy
-from warpsonar.layout import parse_layout
+from warpsonar.solver.energy import tiled_energy
+from warpsonar.coupling.layout import parse_layout
 from warpsonar.errors import SceneError
-from warpsonar.scene import (Boundary, Domain, Fluid, GridSpec, OutputSpec, PointSource, Receiver, Scene, SeabedSpec,
-                             TimeSpec, Water)
-from warpsonar.seabed import FlatSeabed
-from warpsonar.signals import Ricker, ToneBurst
-from warpsonar.simulation import Simulation
-from warpsonar.tiled import COUPLING_MARGIN, coupled_time_step_limit, place, tile_sides, weighted_media
+from warpsonar.scene.description import (Boundary, Domain, Fluid, GridSpec, OutputSpec, PointSource, Receiver, Scene,
+                                         SeabedSpec, TimeSpec, Water)
+from warpsonar.scene.seabed import FlatSeabed
+from warpsonar.scene.signals import Ricker, ToneBurst
+from warpsonar.solver.simulation import Simulation
+from warpsonar.coupling.tiled import COUPLING_MARGIN, place, tile_sides, weighted_media
+from warpsonar.solver.coupled import coupled_time_step_limit
 
 
 def box(L=0.048, D=0.096, sides="pressure-release", dx=1e-3, order=4, duration=1.0, source=None, receivers=None):

@@ -9,15 +9,15 @@ import math
 import numpy as np
 import pytest
 
-from warpsonar.energy import discrete_energy, tiled_energy
-from warpsonar.layout import parse_layout
-from warpsonar.scene import (Boundary, Domain, Fluid, GridSpec, OutputSpec, PointSource, Receiver, Scene, SeabedSpec,
-                             TimeSpec, Water)
-from warpsonar.seabed import FlatSeabed
-from warpsonar.signals import Ricker
-from warpsonar.simulation import Simulation
-from warpsonar.stencils import d2_coefficients, staggered_coefficients
-from warpsonar.stepper import correction_order
+from warpsonar.solver.energy import discrete_energy, tiled_energy
+from warpsonar.coupling.layout import parse_layout
+from warpsonar.scene.description import (Boundary, Domain, Fluid, GridSpec, OutputSpec, PointSource, Receiver, Scene,
+                                         SeabedSpec, TimeSpec, Water)
+from warpsonar.scene.seabed import FlatSeabed
+from warpsonar.scene.signals import Ricker
+from warpsonar.solver.simulation import Simulation
+from warpsonar.grid.stencils import d2_coefficients, staggered_coefficients
+from warpsonar.grid.correction import correction_order
 
 C = 1500.0
 L, D = 0.064, 0.048

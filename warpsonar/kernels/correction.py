@@ -7,7 +7,7 @@ only O(Δt² h²) on top of the stencil's own error; the order-4 Laplacian used 
 order-2 one, R = 1, in an order-2 tile, whose ghost nodes reach one node) leaves O(Δt² h⁴).
 Where the buoyancy b is constant (the water: Δt² L = g Δ with g = (c Δt)² per node), L² is
 g Δ (g Δ), and the correction is two passes of that Laplacian Δ (coefficients a_m of
-:func:`warpsonar.stencils.d2_coefficients`, ``CORRECTION_ORDER``) over the nodes the stepper
+:func:`warpsonar.grid.stencils.d2_coefficients`, ``CORRECTION_ORDER``) over the nodes the stepper
 chose (``TileStepper._correction_plan``), with tables tc and tg whose product is g²/12:
 
     pass 1 (``laplace``, with the fluxes):  s[j, i] = tc[j, i] Δ p[j, i],    tc = χ (Δt² K b)² / Kt
@@ -23,7 +23,7 @@ beyond a pressure-release side, and s zero elsewhere. Pass 1 writes s's odd imag
 odd sides too (the ghost nodes pass 2 reads there, as the update reads p's), so the correction
 reaches a pressure-release surface. In the 1/Kt-weighted inner product of the energy the
 correction is Δᵀ diag(tc) Δ / 12, symmetric and negative semi-definite: the scheme keeps a
-discrete energy (warpsonar/energy.py) and, since it only lowers the operator's spectrum by
+discrete energy (warpsonar/solver/energy.py) and, since it only lowers the operator's spectrum by
 (c Δt)² Δ²/12 — at the CFL limit at most 1/3 of it at orders 2 and 4, 0.25 at order 6, 0.22 at
 order 8 — the leapfrog's limit.
 
@@ -42,8 +42,8 @@ from functools import lru_cache
 
 import warp as wp
 
-from ..stencils import CORRECTION_ORDER, d2_coefficients
-from . import FTZ_OFF, FTZ_ON, c_type, warp_dtype
+from warpsonar.grid.stencils import CORRECTION_ORDER, d2_coefficients
+from warpsonar.kernels import FTZ_OFF, FTZ_ON, c_type, warp_dtype
 
 #: Rows per CPU work item of the row form.
 ROW_BAND = 32

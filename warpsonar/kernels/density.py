@@ -3,7 +3,7 @@
 A tile whose density varies (a fluid seabed, sediment layers, objects) keeps the fluxes of
 the pressure gradient on the faces between its nodes and updates in two passes per step,
 with β_m the staggered first-derivative coefficients of order 2M
-(:func:`warpsonar.stencils.staggered_coefficients`):
+(:func:`warpsonar.grid.stencils.staggered_coefficients`):
 
     pass 1 (faces):  Fx[j, i+½] = Bx[j, i+½] Σ_m β_m (p[j, i+m] − p[j, i−m+1])
                      Fz[j+½, i] = Bz[j+½, i] Σ_m β_m (p[j+m, i] − p[j−m+1, i])
@@ -12,7 +12,7 @@ with β_m the staggered first-derivative coefficients of order 2M
                      q[j, i] ← 2 p[j, i] − q[j, i] + Kt[j, i] δ − Σ_l ξ_l
 
 with p = pⁿ, q = pⁿ⁻¹ on entry and pⁿ⁺¹ on exit, Bx = b/Δx², Bz = b/Δz² (face-averaged,
-warpsonar/media.py), Kt = Δt² K_U and, for L relaxation mechanisms (standard linear solids,
+warpsonar/grid/media.py), Kt = Δt² K_U and, for L relaxation mechanisms (standard linear solids,
 constant Q over the band), e_l = exp(−Δt/τ_l) and W_l = (1 − e_l) Δt² K_R φ_l / 2: the memory
 ξ_l' = −ξ_l/τ_l + (K_R φ_l/τ_l) δ integrated exactly for δ linear over a step,
 ξⁿ = e ξⁿ⁻¹ + W (δⁿ + δⁿ⁻¹) (second order), stored as η = ξ − W δ so that no δⁿ⁻¹ is kept. D⁻ = −(D⁺)ᵀ,
@@ -24,7 +24,7 @@ pressure mirror (σ = −1 pressure release: flux even; σ = +1 rigid: flux odd)
 absorbing strips have corrected their faces (pass 1b, below). The p ghosts are filled as for the
 constant-density update (kernels/boundary.py).
 
-Absorbing strips (staggered CPML, warpsonar/pml.py): pass 1b on the strip's faces recomputes
+Absorbing strips (staggered CPML, warpsonar/grid/absorbing.py): pass 1b on the strip's faces recomputes
 d = Σ β_m(…) and sets ψ ← b ψ + a d, F = B (d/κ + ψ); pass 2b on its nodes takes
 d = Σ β_m(F…) along the strip's axis, ζ ← b ζ + a d and adds E = (1/κ − 1) d + ζ to δ:
 q += Kt E − Σ_l W_l E, η_l += (1 + e_l) W_l E.
@@ -59,8 +59,8 @@ from functools import lru_cache
 import numpy as np
 import warp as wp
 
-from ..stencils import staggered_coefficients
-from . import FTZ_OFF, FTZ_ON, c_type, warp_dtype
+from warpsonar.grid.stencils import staggered_coefficients
+from warpsonar.kernels import FTZ_OFF, FTZ_ON, c_type, warp_dtype
 
 #: Rows per CPU work item of the row form.
 ROW_BAND = 32

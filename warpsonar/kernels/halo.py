@@ -17,7 +17,7 @@ operator is the symmetric one of an energy, so the scheme conserves it. These tw
 CUDA form (one thread per target node; on the CPU, ``form="cell"``).
 
 The CPU form of one edge is separable (``edge_fill_rows`` / ``edge_scatter_rows``, the maps of
-:class:`~warpsonar.interface.EdgeMap`): along the edge a short row operator P (the 6-point
+:class:`~warpsonar.coupling.interface.EdgeMap`): along the edge a short row operator P (the 6-point
 Lagrange, mirrored at the sides) shared by every lattice row, across it a dense ν of the band
 rows by the lattice rows, applied to whole rows so that the compiler vectorises it:
 
@@ -36,14 +36,14 @@ from functools import lru_cache
 
 import warp as wp
 
-from . import c_type, warp_dtype
+from warpsonar.kernels import c_type, warp_dtype
 
 
 @dataclass(frozen=True)
 class HaloKernels:
     """``fill``/``scatter``: one thread per target node (the CUDA form); ``fill_rows``/
     ``scatter_rows``: the same sums in the same order, every target in one loop (launched over
-    1: the CPU form of the gathers that have no separable form, warpsonar/patches.py)."""
+    1: the CPU form of the gathers that have no separable form, warpsonar/coupling/patches.py)."""
 
     fill: wp.Kernel
     scatter: wp.Kernel

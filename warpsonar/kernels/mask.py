@@ -24,7 +24,7 @@ from functools import lru_cache
 
 import warp as wp
 
-from . import c_type, warp_dtype
+from warpsonar.kernels import c_type, warp_dtype
 
 
 @lru_cache(maxsize=None)

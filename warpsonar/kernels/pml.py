@@ -3,7 +3,7 @@
 Each absorbing side owns a strip of N nodes normal to it (all rows for left/right, all columns
 for top/bottom) with memory arrays ψ (N + 2M wide, M ghost nodes each side) and ζ (N wide).
 After the interior update has written q = 2pⁿ − pⁿ⁻¹ + (cΔt)² L pⁿ everywhere, the strip
-kernels turn the second derivative along their axis into the stretched one (warpsonar/pml.py):
+kernels turn the second derivative along their axis into the stretched one (warpsonar/grid/absorbing.py):
 
     pass 1 (memory):   ψ_l ← b_l ψ_l + a_l D₁p                       (and its mirror ghosts)
     pass 2 (apply):    g   = κ⁻¹_l D₂p − (κ'/κ²)_l D₁p + D₁ψ
@@ -23,8 +23,8 @@ from functools import lru_cache
 
 import warp as wp
 
-from ..stencils import d1_coefficients, d2_coefficients
-from . import FTZ_OFF, FTZ_ON, c_type, warp_dtype
+from warpsonar.grid.stencils import d1_coefficients, d2_coefficients
+from warpsonar.kernels import FTZ_OFF, FTZ_ON, c_type, warp_dtype
 
 
 @dataclass(frozen=True)

@@ -8,7 +8,7 @@ from functools import lru_cache
 
 import warp as wp
 
-from . import warp_dtype
+from warpsonar.kernels import warp_dtype
 
 
 @lru_cache(maxsize=None)

@@ -12,24 +12,24 @@ Bad arguments raise :class:`warpsonar.errors.SceneError`, a ``ValueError``, nami
 See ``docs/processing.md`` for the formulas and conventions.
 """
 
-from .beam_pattern import (
-    BeamPattern,
-    MainLobe,
-    PatternFigures,
-    SideLobes,
-    array_factor_db,
-    beam_pattern,
-    first_side_lobes,
-    main_lobe,
-    measure_pattern,
-    point_angles,
-)
-from .beamform import BeamTraces, FocusedImage, delay_and_sum, focus, plane_wave_delays
-from .envelope import envelope
-from .gain import time_varying_gain, tvg_gain
-from .images import histogram_equalise, log_normalise
-from .matched import matched_filter, replica_samples
-from .noise import NoisyData, add_noise, gaussian_noise
+from warpsonar.processing.beam_pattern import (
+                                               BeamPattern,
+                                               MainLobe,
+                                               PatternFigures,
+                                               SideLobes,
+                                               array_factor_db,
+                                               beam_pattern,
+                                               first_side_lobes,
+                                               main_lobe,
+                                               measure_pattern,
+                                               point_angles,
+                                               )
+from warpsonar.processing.beamform import BeamTraces, FocusedImage, delay_and_sum, focus, plane_wave_delays
+from warpsonar.processing.envelope import envelope
+from warpsonar.processing.gain import time_varying_gain, tvg_gain
+from warpsonar.processing.images import histogram_equalise, log_normalise
+from warpsonar.processing.matched import matched_filter, replica_samples
+from warpsonar.processing.noise import NoisyData, add_noise, gaussian_noise
 
 __all__ = [
     "BeamPattern",

@@ -11,8 +11,8 @@ import warnings
 
 import numpy as np
 
-from ..checks import check_integer, check_number, check_string, describe_value
-from ..errors import SceneError
+from warpsonar.checks import check_integer, check_number, check_string, describe_value
+from warpsonar.errors import SceneError
 
 __all__ = [
     "check_integer",

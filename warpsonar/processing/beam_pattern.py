@@ -12,19 +12,19 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import exact
-from ..errors import SceneError
-from ._arguments import (
-    check_integer,
-    check_number,
-    check_string,
-    element_positions,
-    element_weights,
-    real_array,
-    sample_rate,
-    time_axis,
-)
-from .envelope import envelope
+from warpsonar.studies import exact
+from warpsonar.errors import SceneError
+from warpsonar.processing._arguments import (
+                                             check_integer,
+                                             check_number,
+                                             check_string,
+                                             element_positions,
+                                             element_weights,
+                                             real_array,
+                                             sample_rate,
+                                             time_axis,
+                                             )
+from warpsonar.processing.envelope import envelope
 
 __all__ = [
     "BeamPattern",
@@ -157,7 +157,7 @@ def array_factor_db(angles, count, spacing, frequency, c, *, steer: float = 0.0,
         AF(θ) = |Σ_k w_k exp(i k0 d_k sin θ − i ω τ_k)| / Σ_k |w_k|,   k0 = ω / c,
 
     d_k = (k − (count−1)/2) · spacing; uniform weights give |sin(N u/2) / (N sin(u/2))|,
-    u = k0 spacing (sin θ − sin θ_s). This is :func:`warpsonar.exact.line_array_factor`; θ
+    u = k0 spacing (sin θ − sin θ_s). This is :func:`warpsonar.studies.exact.line_array_factor`; θ
     from broadside, positive towards increasing d_k (downwards for a vertical array whose
     elements are numbered by increasing z). ``weights``: None, a window name such as
     ``"hann"`` or ``("chebwin", 30)``, or ``count`` real weights.

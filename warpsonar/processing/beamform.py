@@ -5,7 +5,7 @@ metres, z positive down. A direction is an angle θ in **degrees** with unit vec
 ``u(θ) = (cos θ, sin θ)`` in (x, z): θ = 0 points along +x (horizontally, towards range),
 θ > 0 points downwards (towards +z). For a vertical line array (elements along z) θ is the
 angle from broadside, positive downwards, the convention of
-:func:`warpsonar.exact.line_array_factor` with the elements ordered by increasing z; for a
+:func:`warpsonar.studies.exact.line_array_factor` with the elements ordered by increasing z; for a
 horizontal array along x, broadside (straight down) is θ = 90°.
 """
 
@@ -17,15 +17,15 @@ import numpy as np
 from scipy import fft as sfft
 from scipy.signal import hilbert
 
-from ..errors import SceneError
-from ._arguments import (
-    check_number,
-    element_positions,
-    element_weights,
-    real_array,
-    sample_rate,
-    time_axis,
-)
+from warpsonar.errors import SceneError
+from warpsonar.processing._arguments import (
+                                             check_number,
+                                             element_positions,
+                                             element_weights,
+                                             real_array,
+                                             sample_rate,
+                                             time_axis,
+                                             )
 
 __all__ = ["BeamTraces", "FocusedImage", "delay_and_sum", "focus", "plane_wave_delays"]
 

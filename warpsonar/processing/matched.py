@@ -7,8 +7,8 @@ import math
 import numpy as np
 from scipy import fft as sfft
 
-from ..errors import SceneError
-from ._arguments import check_string, real_array, sample_rate, time_axis
+from warpsonar.errors import SceneError
+from warpsonar.processing._arguments import check_string, real_array, sample_rate, time_axis
 
 __all__ = ["matched_filter", "replica_samples"]
 
@@ -18,7 +18,7 @@ _OUTPUTS = ("real", "analytic", "envelope")
 def replica_samples(replica, fs) -> np.ndarray:
     """The replica as samples at ``fs``: an array is returned as it is (its first sample is its
     start); a signal (a callable ``s(t)`` with a finite ``.support = (t_lo, t_hi)``, such as
-    :class:`warpsonar.signals.Chirp`) is sampled at ``t_k = k / fs``, k = 0 … ⌈t_hi fs⌉, i.e. on
+    :class:`warpsonar.scene.signals.Chirp`) is sampled at ``t_k = k / fs``, k = 0 … ⌈t_hi fs⌉, i.e. on
     the transmission's own clock, from t = 0."""
     fs = sample_rate(fs)
     if callable(replica):

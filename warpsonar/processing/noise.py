@@ -8,16 +8,16 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.signal import butter, sosfiltfilt, sosfreqz
 
-from ..checks import describe_value
-from ..errors import SceneError
-from ._arguments import (
-    check_integer,
-    check_number,
-    check_string,
-    real_array,
-    sample_rate,
-    time_axis,
-)
+from warpsonar.checks import describe_value
+from warpsonar.errors import SceneError
+from warpsonar.processing._arguments import (
+                                             check_integer,
+                                             check_number,
+                                             check_string,
+                                             real_array,
+                                             sample_rate,
+                                             time_axis,
+                                             )
 
 __all__ = ["NoisyData", "add_noise", "gaussian_noise"]
 

@@ -6,7 +6,7 @@ import logging
 import os
 import tempfile
 
-from .errors import SceneError
+from warpsonar.errors import SceneError
 
 log = logging.getLogger("warpsonar")
 _started = False
@@ -42,7 +42,7 @@ def _init_capturing_native_output(wp):
 def init():
     """Initialise Warp once, quietly."""
     global _started
-    from . import kernels  # noqa: F401  (sets Warp's output quiet before it starts)
+    from warpsonar import kernels  # noqa: F401  (sets Warp's output quiet before it starts)
     import warp as wp
 
     if not _started:                      # wp.init() does nothing if Warp has already started

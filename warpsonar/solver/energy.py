@@ -25,8 +25,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .interpolation import MIRROR_SIGN, trapezoid_weights
-from .stencils import d2_coefficients, staggered_coefficients
+from warpsonar.grid.points import MIRROR_SIGN, trapezoid_weights
+from warpsonar.grid.stencils import d2_coefficients, staggered_coefficients
 
 
 def _mirrored(p: np.ndarray, m: int, signs) -> np.ndarray:
@@ -124,8 +124,8 @@ def correction_energy(stepper, a: np.ndarray, b: np.ndarray, kt: np.ndarray) -> 
 
 
 def discrete_energy(sim) -> float:
-    """E^{n+½} of a :class:`~warpsonar.simulation.Simulation` (one tile or several coupled ones)
-    or of one :class:`~warpsonar.stepper.TileStepper`, in its current state: the sums of the
+    """E^{n+½} of a :class:`~warpsonar.solver.simulation.Simulation` (one tile or several coupled ones)
+    or of one :class:`~warpsonar.solver.stepper.TileStepper`, in its current state: the sums of the
     module docstring times each tile's cell area Δx Δz. Raises ValueError for absorbing layers
     or lossy media."""
     if not hasattr(sim, "steppers"):

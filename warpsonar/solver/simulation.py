@@ -1,12 +1,12 @@
 """The time loop of any layout: clock, stop criteria, snapshots, progress, blow-up check, summary.
 
-A :class:`Simulation` is built from a :class:`~warpsonar.scene.Scene` (the physics) and a
+A :class:`Simulation` is built from a :class:`~warpsonar.scene.description.Scene` (the physics) and a
 layout (the discretisation: none for the whole domain on one tile at the scene's ``[grid]``,
-``"auto"``, a :class:`~warpsonar.layout.TileLayout` or resolved tiles). It discretises the
-scene once on the host (:func:`~warpsonar.discretisation.discretise`: the tiles and their
+``"auto"``, a :class:`~warpsonar.coupling.layout.TileLayout` or resolved tiles). It discretises the
+scene once on the host (:func:`~warpsonar.coupling.discretisation.discretise`: the tiles and their
 coupling, media, Δt, where each source and receiver lies), prepares the device state (one
-:class:`~warpsonar.stepper.TileStepper` per array; several tiles also their interface,
-:class:`~warpsonar.tiled.CoupledTiles`) and runs ``steps`` leapfrog steps, recording every
+:class:`~warpsonar.solver.stepper.TileStepper` per array; several tiles also their interface,
+:class:`~warpsonar.solver.coupled.CoupledTiles`) and runs ``steps`` leapfrog steps, recording every
 receiver at every step. :meth:`Simulation.run` returns a :class:`SimulationResult`, complete or
 not: a blow-up or an interruption stops the loop and keeps what was computed.
 """
@@ -20,12 +20,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .discretisation import discretise, layer_profiles, needs_density, node_sound_speed, time_stepping
-from .errors import SceneError
-from .interpolation import held_at_zero
-from .progress import ProgressBar
-from .stepper import SourceOperator, TileStepper
-from .tiling import Tile
+from warpsonar.coupling.discretisation import discretise, layer_profiles, needs_density, node_sound_speed, time_stepping
+from warpsonar.errors import SceneError
+from warpsonar.grid.points import held_at_zero
+from warpsonar.solver.progress import ProgressBar
+from warpsonar.solver.stepper import SourceOperator, TileStepper
+from warpsonar.grid.tiles import Tile
 
 log = logging.getLogger("warpsonar")
 
@@ -79,7 +79,7 @@ class RunSummary:
 class SimulationResult:
     """Receiver and source time series, snapshots and the run summary. ``tile`` is the first
     array, ``tiles`` all of them. ``snapshots`` is, for several tiles, the composite on the
-    finest grid (:mod:`warpsonar.mosaic`) and ``tile_snapshots`` each tile's own nodes at the same
+    finest grid (:mod:`warpsonar.coupling.mosaic`) and ``tile_snapshots`` each tile's own nodes at the same
     times (empty for one tile)."""
 
     time: np.ndarray                      # [n_samples] s
@@ -116,12 +116,12 @@ class Simulation:
         The physical description.
     layout
         None (the scene's ``[grid]`` on one tile, or ``tile``), ``"auto"``
-        (:func:`~warpsonar.layout.auto_layout`), a :class:`~warpsonar.layout.TileLayout` or
+        (:func:`~warpsonar.coupling.layout.auto_layout`), a :class:`~warpsonar.coupling.layout.TileLayout` or
         resolved tiles.
     device
         ``"cpu"`` or ``"cuda:0"`` (any Warp device name).
     tile
-        One tile to run instead of the scene's (:func:`~warpsonar.tiling.single_tile`).
+        One tile to run instead of the scene's (:func:`~warpsonar.grid.tiles.single_tile`).
     threads
         CPU threads for the update (default: the usable cores that pay for the cells).
     check_interval
@@ -133,13 +133,13 @@ class Simulation:
         ``"rows"`` or ``"cell"`` to force one form of the update (tests compare them).
     courant
         Overrides ``scene.grid.courant`` (fraction of the stable limit; one tile takes it below 1,
-        several at most :data:`~warpsonar.tiled.COUPLING_MARGIN`).
+        several at most :data:`~warpsonar.coupling.tiled.COUPLING_MARGIN`).
     allow_unstable
         Accept a ``courant`` above those bounds (to study instability; the blow-up check stays on).
     averaging
         Overrides ``scene.grid.averaging``: how a variable-density tile averages materials where
         an interface cuts its cells, ``"harmonic"`` (the interface at its exact position,
-        warpsonar/media.py) or ``"staircase"`` (each node and face takes the material at its own
+        warpsonar/grid/media.py) or ``"staircase"`` (each node and face takes the material at its own
         point).
     time_step
         A Δt (s) to use instead of courant × the limit (several runs compared sample by sample
@@ -159,8 +159,7 @@ class Simulation:
                  check_interval: int = 25, growth_limit: float = 1e3, form: str | None = None,
                  courant: float | None = None, allow_unstable: bool = False, averaging: str | None = None,
                  time_step: float | None = None, variable_density: bool | None = None, fold: bool | None = None):
-        from . import device as _device
-
+        from warpsonar.solver import device as _device
         self.scene = scene
         self.device = _device.resolve(device)
         d = discretise(scene, layout, tile=tile, courant=courant, allow_unstable=allow_unstable,
@@ -180,7 +179,7 @@ class Simulation:
             self.steppers = self._steppers(threads=threads, form=form, fold=fold)
             self.workers = self.steppers[0].threads_used
         else:
-            from .tiled import CoupledTiles
+            from warpsonar.solver.coupled import CoupledTiles
 
             self._coupled = CoupledTiles(d, lambda **kw: self._steppers(form=form, fold=fold, **kw), self.device,
                                          threads=threads, form=form)
@@ -196,7 +195,7 @@ class Simulation:
                      sum(st.pml_bytes for st in self.steppers) / 2 ** 20)
 
     def _steppers(self, **options) -> list[TileStepper]:
-        """One :class:`~warpsonar.stepper.TileStepper` per array of the discretisation."""
+        """One :class:`~warpsonar.solver.stepper.TileStepper` per array of the discretisation."""
         d, g = self.discretisation, self.scene.grid
         out = []
         for part in d.parts:
@@ -337,7 +336,7 @@ class Simulation:
         after every snapshot interval (or every ``check_interval`` steps without snapshots).
         """
         if self.snapshot_every and self._coupled is not None:
-            from .mosaic import Mosaic
+            from warpsonar.coupling.mosaic import Mosaic
 
             self._mosaic = Mosaic(self.tiles, self.coupling.own_rows, self.scene.domain, self.coupling.own_masks)
         bar = ProgressBar(self.steps, self.cells, enabled=progress)

@@ -1,10 +1,10 @@
-"""Scene files: TOML text to a validated :class:`~warpsonar.scene.Scene` (``[domain]``,
+"""Scene files: TOML text to a validated :class:`~warpsonar.scene.description.Scene` (``[domain]``,
 ``[water]``, ``[boundary]``, ``[seabed]``, ``[[object]]``, ``[[source]]`` ... ``[output]``;
 docs/scene.md lists every key).
 
 Unknown sections and keys, wrong types and out-of-range values are refused with one sentence
 that names the key (with the closest valid one when there is one); the dataclasses of
-:mod:`warpsonar.scene` do the value checks, under the key prefix this parser sets.
+:mod:`warpsonar.scene.description` do the value checks, under the key prefix this parser sets.
 """
 
 from __future__ import annotations
@@ -15,13 +15,14 @@ import tomllib
 
 import numpy as np
 
-from .checks import check_string, describe_value, key_context
-from .errors import SceneError, suggest
-from .scene import (OBJECT_MATERIALS, OBJECT_SHAPES, SEABED_KINDS, Boundary, ChannelSoundSpeed, Circle,
-                    Domain, Fluid, MunkSoundSpeed, Polygon, SeabedSpec, SedimentLayer, GridSpec, OutputSpec,
-                    PointSource, ProfileSoundSpeed, Receiver, ReceiverArray, Scene, SoundSpeed, SourceArray,
-                    TilesRule, TimeSpec, UniformSoundSpeed, Water, _outside, _pair)
-from .signals import signal_from_table
+from warpsonar.checks import check_string, describe_value, key_context
+from warpsonar.errors import SceneError, suggest
+from warpsonar.scene.description import (OBJECT_MATERIALS, OBJECT_SHAPES, SEABED_KINDS, Boundary, ChannelSoundSpeed,
+                                         Circle, Domain, Fluid, MunkSoundSpeed, Polygon, SeabedSpec, SedimentLayer,
+                                         GridSpec, OutputSpec, PointSource, ProfileSoundSpeed, Receiver,
+                                         ReceiverArray, Scene, SoundSpeed, SourceArray, TilesRule, TimeSpec,
+                                         UniformSoundSpeed, Water, _outside, _pair)
+from warpsonar.scene.signals import signal_from_table
 
 
 _SECTIONS = ("domain", "water", "boundary", "seabed", "object", "source", "source_array", "receiver",
@@ -308,7 +309,7 @@ def _object(entry: dict, key: str):
 
 def _seabed(table: dict, domain: Domain, base: pathlib.Path) -> SeabedSpec:
     """``[seabed]``: its kind and one shape (flat ``depth``, ``profile``, ``file`` or ``fractal``)."""
-    from .seabed import FlatSeabed, FractalSeabed, ProfileSeabed
+    from warpsonar.scene.seabed import FlatSeabed, FractalSeabed, ProfileSeabed
 
     given = [k for k in _FLUID_KEYS if k in table]
     has_layers = "layer" in table
@@ -397,7 +398,7 @@ def _check_unique(built: dict[str, list], single: str, array: str) -> None:
 
 def load_scene(path: str | pathlib.Path) -> Scene:
     """Read and parse a scene file; relative file names inside it refer to its folder."""
-    from .checks import read_text_file
+    from warpsonar.checks import read_text_file
 
     path = pathlib.Path(path)
     text = read_text_file(path, "scene file")

@@ -7,7 +7,7 @@ receiver, the error against a reference: max |error| / peak and the relative L2 
 
 The reference is the exact solution where the scene has one (:func:`exact_traces`: free
 space, a half-space or an ideal waveguide by image sources, a point source over a flat fluid
-bottom by wavenumber integration — :mod:`warpsonar.exact`), evaluated at each run's own sample
+bottom by wavenumber integration — :mod:`warpsonar.studies.exact`), evaluated at each run's own sample
 times; otherwise (``reference = "fine"``, or no exact solution) a run on one tile at half the
 finest configuration's spacing, order 8 and courant 0.25, whose own error is estimated by
 Richardson extrapolation from a second run at twice its spacing:
@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import SceneError
+from warpsonar.errors import SceneError
 
 log = logging.getLogger("warpsonar")
 
@@ -131,7 +131,7 @@ class StudyResult:
 
     def write_hdf5(self, path) -> Path:
         """Everything, atomically: per configuration its figures, traces and reference traces."""
-        from .output import write_atomic
+        from warpsonar.output import write_atomic
 
         def write(f):
             f.attrs["scene"] = self.scene_text
@@ -189,8 +189,8 @@ class StudyResult:
 def exact_traces(scene):
     """A function (times → [n_receivers, n_t] exact pressure) for scenes with an exact
     solution, and a description; (None, why not) otherwise."""
-    from . import exact
-    from .scene import UniformSoundSpeed
+    from warpsonar.studies import exact
+    from warpsonar.scene.description import UniformSoundSpeed
 
     if not isinstance(scene.water.sound_speed, UniformSoundSpeed):
         return None, "the water's sound speed varies"
@@ -206,7 +206,7 @@ def exact_traces(scene):
     src = scene.sources
     recs = scene.receivers
     if sb is not None:
-        from .seabed import FlatSeabed
+        from warpsonar.scene.seabed import FlatSeabed
 
         if not isinstance(sb.shape, FlatSeabed):
             return None, "the seabed is not flat"
@@ -264,9 +264,9 @@ def exact_traces(scene):
 
 def _run(scene, layout, repeat: int, device: str, threads: int | None = 1):
     """(median seconds, all seconds, the last result, device bytes, tiles) of one configuration:
-    a :class:`~warpsonar.simulation.Simulation` of the layout (no layout: the scene's own
+    a :class:`~warpsonar.solver.simulation.Simulation` of the layout (no layout: the scene's own
     single tile)."""
-    from .simulation import Simulation
+    from warpsonar.solver.simulation import Simulation
 
     walls, res, nbytes, n_tiles = [], None, 0, 1
     for _ in range(repeat):
@@ -293,8 +293,8 @@ def _errors(p: np.ndarray, ref: np.ndarray) -> tuple[tuple, tuple]:
 def _fine_reference(scene, configs, device):
     """A single-tile run at half the finest spacing, order 8, courant 0.25; and its Richardson
     error estimate from a run at twice that spacing."""
-    from .layout import resolve_layout
-    from .simulation import Simulation
+    from warpsonar.coupling.layout import resolve_layout
+    from warpsonar.solver.simulation import Simulation
 
     h = scene.spacing()
     for c in configs:
@@ -369,7 +369,7 @@ def run_study(scene, configurations, reference: str = "exact", repeat: int = 3, 
 
 def configurations_from_files(paths) -> tuple[Configuration, ...]:
     """One configuration per tile-layout file (named after the file)."""
-    from .layout import load_layout
+    from warpsonar.coupling.layout import load_layout
 
     return tuple(Configuration(Path(p).stem, load_layout(p)) for p in paths)
 

@@ -7,7 +7,7 @@ A sidescan platform moves along-track (y); each ping insonifies the across-track
 range, z depth) below and beside it. Line k (k = 0 … lines − 1) is the 2-D scene of that plane
 at ``y_k = k · line_spacing``:
 
-* **the seabed**, varied per line: a :class:`~warpsonar.seabed.FractalSeabed` of seed s gets
+* **the seabed**, varied per line: a :class:`~warpsonar.scene.seabed.FractalSeabed` of seed s gets
   seed ``s + k`` in line k (a different, reproducible realisation per line, everything else of
   the fractal unchanged; ``vary_seabed=False`` keeps seed s in every line). Flat, profile and
   file seabeds are the same in every line. The lines are therefore independent slices (their
@@ -16,8 +16,8 @@ at ``y_k = k · line_spacing``:
   gives it an along-track extent ``(y0, y1)`` (m): then it is in line k only when
   ``y0 <= y_k <= y1`` (a cylinder lying across the lines, a mine of some length);
 * **the platform**: where the scene puts the sources and receivers, or, with ``track`` (a
-  :class:`~warpsonar.pings.Track` with ``pings == lines``), moved per line as
-  :func:`~warpsonar.pings.ping_scenes` moves them (heave, a drifting altitude, a bi-static set-up);
+  :class:`~warpsonar.sonar.pings.Track` with ``pings == lines``), moved per line as
+  :func:`~warpsonar.sonar.pings.ping_scenes` moves them (heave, a drifting altitude, a bi-static set-up);
 * snapshots are switched off (a line keeps its traces only); every line runs with the same time
   step Δt, the smallest of the lines' own (usually they are all equal), so that the lines share
   one time axis.
@@ -69,11 +69,11 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from . import __version__
-from .checks import check_integer, check_number, describe_value, key_name
-from .checks import set_field as _set
-from .errors import SceneError, suggest
-from .pings import Track, ping_scenes
+from warpsonar import __version__
+from warpsonar.checks import check_integer, check_number, describe_value, key_name
+from warpsonar.checks import set_field as _set
+from warpsonar.errors import SceneError, suggest
+from warpsonar.sonar.pings import Track, ping_scenes
 
 log = logging.getLogger("warpsonar")
 
@@ -124,7 +124,7 @@ class SidescanSpec:
     ``matched_filter`` (pulse compression before the envelope); ``tvg`` (the spreading exponent n
     of the time-varying gain, None: no gain); ``vary_seabed`` (a fractal seabed's seed + k in
     line k); ``object_extent`` ({object name: (y0, y1) m}, stored as sorted pairs); ``track``
-    (a :class:`~warpsonar.pings.Track` of ``lines`` pings, or None)."""
+    (a :class:`~warpsonar.sonar.pings.Track` of ``lines`` pings, or None)."""
 
     lines: int
     line_spacing: float = DEFAULT_LINE_SPACING
@@ -176,7 +176,7 @@ class SidescanSpec:
 
 
 def _line_seabed(seabed, k: int, vary: bool):
-    from .seabed import FractalSeabed
+    from warpsonar.scene.seabed import FractalSeabed
 
     if seabed is None or not vary or not isinstance(seabed.shape, FractalSeabed):
         return seabed, None
@@ -187,8 +187,8 @@ def _line_seabed(seabed, k: int, vary: bool):
 def line_scenes(scene, spec: SidescanSpec, quick: bool = False) -> list:
     """The scene of every line (module docstring), all built and validated: a
     :class:`~warpsonar.errors.SceneError` names the line (and its y) that fails."""
-    from .runner import quick_scene
-    from .scene import OutputSpec
+    from warpsonar.runner import quick_scene
+    from warpsonar.scene.description import OutputSpec
 
     if not isinstance(spec, SidescanSpec):
         raise SceneError(f"spec must be a SidescanSpec, got {describe_value(spec)}")
@@ -222,10 +222,10 @@ def line_scenes(scene, spec: SidescanSpec, quick: bool = False) -> list:
 def _solver_digest() -> str:
     """A digest of the solver's own source (kernels, stepper, media, loop): a line computed by
     another revision of the numerics is never reused, even under the same version number."""
-    root = Path(__file__).resolve().parent
+    root = Path(__file__).resolve().parents[1]
     h = hashlib.sha256()
-    for path in sorted([*root.glob("kernels/*.py"), *(root / n for n in (
-            "stepper.py", "media.py", "simulation.py", "discretisation.py", "interpolation.py", "pml.py", "stencils.py", "signals.py"))]):
+    for path in sorted([*root.glob("kernels/*.py"), *root.glob("grid/*.py"), *(root / n for n in (
+            "solver/stepper.py", "solver/simulation.py", "coupling/discretisation.py", "scene/signals.py"))]):
         h.update(path.read_bytes())
     return h.hexdigest()
 
@@ -247,14 +247,14 @@ def _fingerprint(scene, dt: float, device: str, line: str = "") -> str:
 
 
 def _time_step(scene, density: bool) -> float:
-    """The Δt a :class:`~warpsonar.simulation.Simulation` of ``scene`` would choose."""
-    from .discretisation import needs_density, time_stepping
-    from .tiling import single_tile
+    """The Δt a :class:`~warpsonar.solver.simulation.Simulation` of ``scene`` would choose."""
+    from warpsonar.coupling.discretisation import needs_density, time_stepping
+    from warpsonar.grid.tiles import single_tile
 
     tile = single_tile(scene)
     medium = None
     if density or needs_density(scene):
-        from .media import medium_grid
+        from warpsonar.grid.media import medium_grid
 
         medium = medium_grid(scene, tile)
     return time_stepping(scene, tile, scene.grid.courant, medium)[2]
@@ -293,7 +293,7 @@ class LineRecord:
 def _run_line(scene, device: str, threads, dt: float, density: bool = False) -> dict:
     """Run one line (in this process or on a Dask worker); plain arrays and numbers back.
     ``density``: the variable-density operator, as every line of a run uses it if one needs it."""
-    from .simulation import Simulation
+    from warpsonar.solver.simulation import Simulation
 
     sim = Simulation(scene, device=device, threads=threads, time_step=dt, variable_density=density or None)
     try:
@@ -323,7 +323,7 @@ def _record(k: int, raw: dict, extra: dict) -> LineRecord:
 
 def _write_line_group(g, rec: LineRecord) -> None:
     """``receivers/`` and ``sources/`` of one line into group ``g``, as warpsonar.output lays them out."""
-    from .output import _attach, _scale
+    from warpsonar.output import _attach, _scale
 
     for kind, data, pos, names, units in (
             ("receivers", rec.receiver_pressure, rec.receiver_positions, rec.receiver_names, "Pa"),
@@ -364,7 +364,7 @@ def _read_line_group(g, k: int) -> LineRecord:
 
 def _atomic(path: Path, write) -> Path:
     """Call ``write(h5file)`` on a temporary file beside ``path``, then rename it (output.py)."""
-    from .output import write_atomic
+    from warpsonar.output import write_atomic
 
     return write_atomic(path, write)
 
@@ -415,7 +415,7 @@ def line_intensity(rec: LineRecord, receiver: str | None, matched: bool, tvg: fl
                    sound_speed: float) -> np.ndarray:
     """The intensity of one finished line (module docstring): envelope of the receiver's trace,
     matched-filtered first and multiplied by the TVG if asked."""
-    from .processing import envelope, matched_filter, time_varying_gain
+    from warpsonar.processing import envelope, matched_filter, time_varying_gain
 
     idx = 0 if receiver is None else rec.receiver_names.index(receiver)
     trace = np.asarray(rec.receiver_pressure[idx], dtype=np.float64)
@@ -596,17 +596,17 @@ def sidescan(scene, lines: int, line_spacing: float = DEFAULT_LINE_SPACING, *, r
     png = Path(png) if png is not None else None
     if png is not None:
         try:
-            from . import plotting  # noqa: F401
+            from warpsonar import plotting  # noqa: F401
         except ImportError:
             raise SceneError("the waterfall PNG needs matplotlib: pip install 'warpsonar[plot]', or give no png") \
                 from None
     if scheduler != "serial":
         _dask()
     scenes = line_scenes(scene, spec, quick=quick)
-    from .device import resolve
+    from warpsonar.solver.device import resolve
 
     dev = str(resolve(device))
-    from .discretisation import needs_density
+    from warpsonar.coupling.discretisation import needs_density
 
     # one discretisation for every line: the variable-density operator for all if one needs it
     density = any(needs_density(sc) for sc in scenes)
@@ -718,7 +718,7 @@ def _assemble(output: Path, png, scene, spec: SidescanSpec, done: dict, status: 
                "failed": f"{int((~complete).sum())} of {spec.lines} lines did not finish"}[status]
 
     def write(f):
-        from .output import _attach, _scale
+        from warpsonar.output import _attach, _scale
 
         g = f.create_group("sidescan")
         tsc = _scale(g, "time", times, "s", "time")
@@ -740,7 +740,7 @@ def _assemble(output: Path, png, scene, spec: SidescanSpec, done: dict, status: 
         lines.attrs["description"] = "each line's raw traces, laid out as a warpsonar run file"
         for k in sorted(done):
             _write_line_group(lines.create_group(str(k)), done[k])
-        import warp
+        from warpsonar.output import warp_version
 
         attrs = dict(status=status, complete=status == "complete", message=message, lines=spec.lines,
                      lines_complete=int(complete.sum()), line_spacing=spec.line_spacing,
@@ -748,7 +748,7 @@ def _assemble(output: Path, png, scene, spec: SidescanSpec, done: dict, status: 
                      vary_seabed=spec.vary_seabed,
                      object_extent="; ".join(f"{n}: {a:g} to {b:g} m" for n, (a, b) in spec.object_extent),
                      track=spec.track.describe() if spec.track is not None else "none",
-                     warpsonar_version=__version__, warp_version=warp.config.version,
+                     warpsonar_version=__version__, warp_version=warp_version(),
                      machine=f"{platform.node()} {platform.machine()} {platform.processor() or ''}".strip(),
                      created=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
                      scene_toml=getattr(scene, "text", ""))
@@ -760,7 +760,7 @@ def _assemble(output: Path, png, scene, spec: SidescanSpec, done: dict, status: 
     log.info("sidescan: wrote %s (%s, %d of %d lines)", output, status, int(complete.sum()), spec.lines)
     png_path = None
     if png is not None and complete.any():
-        from .plotting import plot_sidescan
+        from warpsonar.plotting import plot_sidescan
 
         png_path = plot_sidescan(read_sidescan(output), png)
     return SidescanResult(path=output, png=png_path, time=times, line_position=y, intensity=intensity,

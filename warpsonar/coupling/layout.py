@@ -6,7 +6,7 @@ and a finite-difference ``order``), read from a TOML file of ``[[tile]]`` tables
 (:func:`load_layout`, :func:`parse_layout`; the files live in ``tiles/``, the format is in
 docs/tiles.md) or chosen from the scene (:func:`auto_layout`).
 
-:func:`resolve_layout` turns a layout into :class:`~warpsonar.tiling.Tile` objects for one
+:func:`resolve_layout` turns a layout into :class:`~warpsonar.grid.tiles.Tile` objects for one
 scene and validates it before anything is allocated: the tiles cover the domain exactly (no gap,
 no overlap, nothing outside); every tile is a whole number of cells; neighbours that share an
 edge have an integer spacing ratio of 1 to 8, the same on both axes; the coarser tile's nodes on
@@ -33,17 +33,17 @@ from typing import Any
 
 import numpy as np
 
-from .checks import (
-    check_number,
-    check_optional_number,
-    check_order,
-    describe_value,
-    key_context,
-    key_name,
-)
-from .checks import set_field as _set
-from .errors import SceneError
-from .tiling import Tile, absorbing_cells, cells_along
+from warpsonar.checks import (
+                              check_number,
+                              check_optional_number,
+                              check_order,
+                              describe_value,
+                              key_context,
+                              key_name,
+                              )
+from warpsonar.checks import set_field as _set
+from warpsonar.errors import SceneError
+from warpsonar.grid.tiles import Tile, absorbing_cells, cells_along
 
 log = logging.getLogger("warpsonar")
 
@@ -664,7 +664,7 @@ def resolve_layout(layout: TileLayout, scene) -> tuple[Tile, ...]:
     cells of the coarsest of those tiles, at least 10 of them. A layout of one tile
     covering the domain at the scene's spacing and order gives ``single_tile(scene)``.
     """
-    from .scene import Scene
+    from warpsonar.scene.description import Scene
 
     if not isinstance(layout, TileLayout):
         raise SceneError(f"resolve_layout needs a TileLayout (load_layout, parse_layout or auto_layout), "
@@ -754,7 +754,7 @@ def parse_layout(text: str, name: str = "tile layout") -> TileLayout:
     ``tile1``, ... in file order unless they give a ``name``. Unknown keys, wrong types and bad
     values raise SceneError with one sentence naming the key, e.g. ``tile[1].dx``.
     """
-    from .scenefile import _check_keys
+    from warpsonar.scene.reader import _check_keys
 
     if not isinstance(text, str):
         raise SceneError(f"{name} must be TOML text (a string), got {describe_value(text)}")
@@ -789,7 +789,7 @@ def parse_layout(text: str, name: str = "tile layout") -> TileLayout:
 
 def load_layout(path: str | pathlib.Path) -> TileLayout:
     """Read and parse a tile-layout file (``tiles/NAME.toml``)."""
-    from .checks import read_text_file
+    from warpsonar.checks import read_text_file
 
     path = pathlib.Path(path)
     text = read_text_file(path, "tile layout file")
@@ -824,7 +824,7 @@ def _object_patches(scene, d, nx, nz, hx, hz, reach, band_top, need_coarse, need
     of the domain when fewer than ``need_coarse`` coarse cells would remain beyond it; patches
     whose interfaces would meet are merged, and one that comes that close to the band (top
     ``band_top``) is marked to join it (then the list ends with "band": the band grows upward)."""
-    from .interface import edge_cells
+    from warpsonar.coupling.interface import edge_cells
 
     if not scene.objects:
         return []
@@ -880,7 +880,7 @@ def auto_layout(scene, *, water_ppw: float | None = None, water_order: int | Non
     around the objects in the water.
 
     Each setting comes from the call, else from the scene's ``[tiles]`` rule
-    (:class:`~warpsonar.scene.TilesRule`), else from :data:`AUTO_DEFAULTS` (water 9 points per
+    (:class:`~warpsonar.scene.description.TilesRule`), else from :data:`AUTO_DEFAULTS` (water 9 points per
     wavelength at order 8, the band at order 4 and the scene's own points per wavelength,
     reaching one wavelength); a reach given in the call (``band`` or ``band_wavelengths``)
     replaces the rule's.
@@ -899,7 +899,7 @@ def auto_layout(scene, *, water_ppw: float | None = None, water_order: int | Non
     a seabed and objects (or with a seabed below the domain) the layout is one coarse tile.
     ``fine_ppw`` defaults to the scene's.
     """
-    from .scene import Scene
+    from warpsonar.scene.description import Scene
 
     if not isinstance(scene, Scene):
         raise SceneError(f"auto_layout needs a Scene, got {describe_value(scene)}")
@@ -936,7 +936,7 @@ def auto_layout(scene, *, water_ppw: float | None = None, water_order: int | Non
     else:
         reach = lam * check_number(1.0 if band_wavelengths is None else band_wavelengths,
                                    "auto_layout band_wavelengths", "wavelengths", positive=True)
-    header = (f"# automatic layout (warpsonar.layout.auto_layout): water ppw {water_ppw:g} order {water_order}, "
+    header = (f"# automatic layout (warpsonar.coupling.layout.auto_layout): water ppw {water_ppw:g} order {water_order}, "
               f"fine ppw {fine_ppw:g} order {fine_order}, ratio {m}")
 
     def layout(specs: list[TileSpec], note: str) -> TileLayout:
@@ -969,7 +969,7 @@ def auto_layout(scene, *, water_ppw: float | None = None, water_order: int | Non
         need_coarse = max(need_coarse, water_order)
         need_band = max(need_band, fine_order)
     else:
-        from .interface import BELOW, edge_cells
+        from warpsonar.coupling.interface import BELOW, edge_cells
 
         water_coarse = m > 1 or water_order > fine_order     # at ratio 1 the higher order plays coarse
         if water_coarse:

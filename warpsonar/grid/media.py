@@ -47,14 +47,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .stencils import staggered_coefficients
+from warpsonar.grid.stencils import staggered_coefficients
+from warpsonar.scene.description import AVERAGINGS
 
 #: 20 log10(e): dB per neper.
 DB_PER_NEPER = 20.0 / math.log(10.0)
 #: Relaxation mechanisms of a lossy medium and the band they cover (fractions of the top frequency).
 MECHANISMS = 3
 BAND = (0.1, 1.25)
-AVERAGINGS = ("harmonic", "staircase")
 
 
 # --------------------------------------------------------------------------- losses
@@ -136,7 +136,7 @@ class GridMaterial:
 
 
 def grid_material(material, relax: Relaxation | None, f_ref: float, water_density: float) -> GridMaterial:
-    """A scene material (a :class:`~warpsonar.scene.Fluid`, "rigid" or "pressure-release")."""
+    """A scene material (a :class:`~warpsonar.scene.description.Fluid`, "rigid" or "pressure-release")."""
     L = 0 if relax is None else len(relax.taus)
     if material == "rigid":
         return GridMaterial(0.0, 0.0, (0.0,) * L, rigid=True)
@@ -194,7 +194,7 @@ class MediumGrid:
     def max_time_step(self, order: int, spacings: tuple[float, float], node_weights=None) -> float:
         """Largest stable Δt of the leapfrog with this medium (the bound of :meth:`speed_bound`).
 
-        ``node_weights`` W (a tile of a tiled run, whose K here is K/W, warpsonar/tiled.py): the
+        ``node_weights`` W (a tile of a tiled run, whose K here is K/W, warpsonar/coupling/tiled.py): the
         Gershgorin bound of the similar matrix W^{1/2} L W^{−1/2} instead, whose row sums are
         (K_i/√W_i) Σ_j |A_ij| / √W_j with A = D⁻(b D⁺) — so that one light row among unit ones
         (the interface's W < 1 on a fine row that the band reads) does not set the bound as if

@@ -2,18 +2,18 @@
 
 :func:`discretise` turns (scene, layout) into a :class:`Discretisation`: everything a run
 decides before it allocates device memory, computed once and shared by the
-:class:`~warpsonar.simulation.Simulation` that runs it. One tile is a layout with no edges:
+:class:`~warpsonar.solver.simulation.Simulation` that runs it. One tile is a layout with no edges:
 
 - **one tile** (the scene's ``[grid]``, or a layout that resolves to a single array): the
   constant-density update where the scene allows it (a scalar or per-node sound speed, the
   seabed's pressure-release rows: an exact odd mirror for a flat seabed), the variable-density
-  (flux) operator otherwise (warpsonar/media.py); Δt = ``courant`` × the CFL limit of that
+  (flux) operator otherwise (warpsonar/grid/media.py); Δt = ``courant`` × the CFL limit of that
   operator, ``courant`` < 1;
 - **several tiles** (tiles of one spacing and order side by side first joined into one array):
-  the energy-conserving coupling of warpsonar/interface.py (a stack) or warpsonar/patches.py
+  the energy-conserving coupling of warpsonar/coupling/interface.py (a stack) or warpsonar/coupling/patches.py
   (fine rectangles in coarse water), every tile on the flux operator with the coupling's weights
   folded into its coefficients; Δt = ``courant`` × the smallest of the tiles' own limits,
-  ``courant`` ≤ :data:`~warpsonar.tiled.COUPLING_MARGIN`.
+  ``courant`` ≤ :data:`~warpsonar.coupling.tiled.COUPLING_MARGIN`.
 
 The reported ``courant`` is always Δt over the limit it was measured against, whether Δt came
 from ``courant`` or from ``time_step``.
@@ -26,15 +26,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import SceneError
-from .interpolation import PointStencil, point_stencil
-from .stencils import cfl_limit, max_time_step
-from .tiling import Tile, join_side_by_side, single_tile
+from warpsonar.errors import SceneError
+from warpsonar.grid.points import PointStencil, point_stencil
+from warpsonar.grid.stencils import cfl_limit, max_time_step
+from warpsonar.grid.tiles import Tile, join_side_by_side, single_tile
 
 
 def needs_density(scene) -> bool:
     """Whether the scene needs the variable-density operator (a fluid or rigid seabed, losses,
-    or any object: objects of every material are laid on the grid by warpsonar/media.py);
+    or any object: objects of every material are laid on the grid by warpsonar/grid/media.py);
     otherwise the cheaper constant-density update runs."""
     return bool(scene.has_variable_density() or scene.objects)
 
@@ -55,7 +55,7 @@ def layer_profiles(scene, tile: Tile, dt: float, c_max: float, at: str = "nodes"
     """CPML profiles of a tile's absorbing sides (none: an empty dict, nothing allocated), at
     the layer nodes or (variable density) at the faces between them, from the scene's
     ``[boundary.absorbing]`` (α at half the top frequency unless given)."""
-    from .pml import layer_profile
+    from warpsonar.grid.absorbing import layer_profile
 
     spec = scene.boundary.absorbing
     f_alpha = spec.alpha_frequency if spec.alpha_frequency is not None else 0.5 * scene.max_frequency()
@@ -72,7 +72,7 @@ def time_stepping(scene, tile: Tile, courant: float, medium=None):
     """(c at the nodes, c_max, Δt, steps) of one tile: Δt = courant × the CFL limit of the
     tile's order for its spacings and the fastest node, and the fewest steps that cover the
     duration. With a ``medium`` (variable density) the limit is that of its operator
-    (:meth:`~warpsonar.media.MediumGrid.max_time_step`) and c at the nodes is None."""
+    (:meth:`~warpsonar.grid.media.MediumGrid.max_time_step`) and c at the nodes is None."""
     if medium is not None:
         c_nodes, c_max = None, float(scene.max_sound_speed())
         dt = courant * medium.max_time_step(tile.order, tile.spacing)
@@ -150,9 +150,9 @@ class Discretisation:
 
 def layout_tiles(scene, layout=None, tile: Tile | None = None) -> tuple[Tile, ...]:
     """The resolved tiles of ``layout``: None (the scene's ``[grid]`` as one tile, or ``tile``),
-    ``"auto"`` (:func:`~warpsonar.layout.auto_layout`), a
-    :class:`~warpsonar.layout.TileLayout`, a :class:`~warpsonar.tiling.Tile` or resolved tiles."""
-    from .layout import TileLayout, auto_layout, resolve_layout
+    ``"auto"`` (:func:`~warpsonar.coupling.layout.auto_layout`), a
+    :class:`~warpsonar.coupling.layout.TileLayout`, a :class:`~warpsonar.grid.tiles.Tile` or resolved tiles."""
+    from warpsonar.coupling.layout import TileLayout, auto_layout, resolve_layout
 
     if layout is not None and tile is not None:
         raise SceneError("give a layout or a tile, not both")
@@ -179,7 +179,7 @@ def discretise(scene, layout=None, *, tile: Tile | None = None, courant: float |
                allow_unstable: bool = False, averaging: str | None = None, time_step: float | None = None,
                variable_density: bool | None = None) -> Discretisation:
     """``scene`` on ``layout`` (:func:`layout_tiles`), on the host: the options as for
-    :class:`~warpsonar.simulation.Simulation`. Raises SceneError of one sentence for a layout,
+    :class:`~warpsonar.solver.simulation.Simulation`. Raises SceneError of one sentence for a layout,
     an option or a point the discretisation cannot take."""
     tiles, members = join_side_by_side(layout_tiles(scene, layout, tile))
     courant = scene.grid.courant if courant is None else float(courant)
@@ -201,7 +201,7 @@ def _one_tile(scene, t, members, courant, allow_unstable, averaging, time_step, 
                          "variable-density operator: give time_order = 2 or leave variable_density out")
     medium = None
     if variable_density or needs_density(scene) or t.time_order == 4:
-        from .media import medium_grid
+        from warpsonar.grid.media import medium_grid
 
         medium = medium_grid(scene, t, averaging=averaging)
     c_nodes, c_max, dt, steps = time_stepping(scene, t, courant, medium)
@@ -228,8 +228,8 @@ def _one_tile(scene, t, members, courant, allow_unstable, averaging, time_step, 
 
 
 def _coupled(scene, tiles, members, courant, allow_unstable, averaging, time_step, variable_density):
-    from .tiled import (COUPLING_MARGIN, correction_regions, couple, physical_media, place, tiled_courant,
-                        tile_sides, weighted_media)
+    from warpsonar.coupling.tiled import (COUPLING_MARGIN, correction_regions, couple, physical_media, place,
+                                          tiled_courant, tile_sides, weighted_media)
 
     if variable_density is False:
         raise SceneError("variable_density = False, but a layout of several tiles runs the variable-density "

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import SceneError
+from warpsonar.errors import SceneError
 
 POINTS_PER_AXIS = {"bilinear": 2, "cubic": 4, "quintic": 6}
 

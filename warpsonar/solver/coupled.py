@@ -1,134 +1,28 @@
-"""Several tiles coupled: the interface's host-side design choices and the device state.
+"""The device state of several coupled tiles and one step of them.
 
-A layout of several tiles runs on :class:`~warpsonar.simulation.Simulation` like one tile;
-this module holds what only several tiles need. Tiles of one spacing and order side by side
-are first joined into one array (:func:`~warpsonar.tiling.join_side_by_side`). Several tiles
-form a stack of full-width tiles coupled across their horizontal edges by the
-energy-conserving interface of :mod:`warpsonar.interface` (tiles of one spacing and order by a
-copy of their rows into each other's ghost rows), or fine rectangles in a coarse array coupled
-on their sides and corners (:mod:`warpsonar.patches`); every tile uses the variable-density
-(flux) operator, the coupling's weights folded into its face and node coefficients. One step
-of :class:`CoupledTiles`:
+:class:`CoupledTiles` holds each tile's :class:`~warpsonar.solver.stepper.TileStepper` (built
+without a pool of its own), the interface's fill, copy and scatter launches (kernels/halo.py)
+and one :class:`~warpsonar.solver.workers.StepPool` that runs a whole step:
 
-    1. fill the fine tiles' bands from their coarse neighbours, copy the ghost rows (kernels/halo.py)
+    1. fill the fine tiles' bands from their coarse neighbours, copy the ghost rows
     2. each tile's own step: receivers, ghost nodes, fluxes, update, absorbing strips, sources
     3. scatter the bands' divergences back to the unknowns they were interpolated from
 
-The time step is ``courant`` × the smallest of the tiles' own limits (their weighted
-operators' bounds with the interface's node weights, media.py), and a tiled run takes
-``courant`` ≤ :data:`COUPLING_MARGIN`: the coupled operator's own limit, measured by
-:func:`coupled_time_step_limit`, lies above that smallest bound in every layout measured
-(docs/tiles.md), and the margin keeps it so for the layouts not measured.
+for both parities prepared once and captured as one graph per worker (no per-tile Python work
+per step). The host side (the coupling, the weighted media, Δt) is
+warpsonar/coupling/tiled.py.
 """
 
 from __future__ import annotations
 
-import logging
 import math
-from dataclasses import replace
-from types import SimpleNamespace
 
 import numpy as np
 import warp as wp
 
-from .errors import SceneError
-from .interpolation import point_stencil
-from .stepper import default_threads
-from .workers import StepPool
-
-log = logging.getLogger("warpsonar")
-
-#: The largest ``courant`` a tiled run takes: Δt at most this fraction of the smallest of the
-#: tiles' own bounds. The coupled operator's measured limit lies above that bound (by 0.06–5.8 %,
-#: :func:`coupled_time_step_limit`); the margin covers the layouts and media not measured.
-COUPLING_MARGIN = 0.9
-
-
-def tiled_courant(courant: float, allow_unstable: bool = False) -> float:
-    """``courant`` if a layout of several tiles may take it (in (0, :data:`COUPLING_MARGIN`]; any
-    positive value with ``allow_unstable``), else a SceneError of one sentence."""
-    if not 0 < courant <= (math.inf if allow_unstable else COUPLING_MARGIN):
-        raise SceneError(f"grid.courant = {courant:g} must be in (0, {COUPLING_MARGIN:g}] for a layout of several "
-                         f"tiles (the margin kept below the tiles' own stability bound)")
-    return courant
-
-
-def couple(scene, tiles):
-    """The :class:`~warpsonar.interface.StackCoupling` of resolved ``tiles`` for ``scene`` (tiles
-    of one kind side by side already joined: :func:`~warpsonar.tiling.join_side_by_side`): a
-    stack of full-width tiles, else fine rectangles in a coarse array (:mod:`warpsonar.patches`);
-    or a SceneError of one sentence for a layout the interface cannot couple."""
-    from .interface import is_stack, stack_coupling
-    from .patches import patch_coupling
-
-    b = scene.boundary
-    try:
-        if not is_stack(tiles):
-            return patch_coupling(tiles, b)
-        return stack_coupling(tiles, (b.left, b.right), top_bottom=(b.top, b.bottom))
-    except ValueError as exc:
-        raise SceneError(str(exc)) from None
-
-
-def per_node(a) -> np.ndarray:
-    """A factor of :class:`~warpsonar.interface.TileFactors` as a 2-D array (a stack's are per row)."""
-    a = np.asarray(a)
-    return a[:, None] if a.ndim == 1 else a
-
-
-def physical_media(scene, coupling, averaging: str | None = None) -> list:
-    """Per tile of a coupling, its materials as the scene gives them (no interface weights),
-    averaged across interfaces by ``averaging`` (default: the scene's ``grid.averaging``)."""
-    from .media import medium_grid
-
-    return [medium_grid(scene, t, averaging=averaging or scene.grid.averaging) for t in coupling.tiles]
-
-
-def correction_regions(scene, coupling, sides, physical=None) -> list:
-    """Per tile of a coupling, where its time correction runs (``stepper.correction_region``
-    of its physical medium, on the unknowns it owns; None for a tile of time order 2).
-    ``physical``: the tiles' :func:`physical_media`, where the caller has them."""
-    from .interpolation import MIRROR_SIGN
-    from .media import medium_grid
-    from .stepper import correction_region
-
-    out = []
-    tiles = coupling.tiles
-    for k, t in enumerate(tiles):
-        if t.time_order != 4:
-            out.append(None)
-            continue
-        signs = [MIRROR_SIGN[getattr(sides[k], s)] for s in ("top", "bottom", "left", "right")]
-        copies = (any(e.copy and e.lower == k and tiles[e.upper].time_order == 4 for e in coupling.edges),
-                  any(e.copy and e.upper == k and tiles[e.lower].time_order == 4 for e in coupling.edges))
-        medium = physical[k] if physical is not None else medium_grid(scene, t, averaging=scene.grid.averaging)
-        out.append(correction_region(t, medium, signs, coupling.update_rows[k], owned=coupling.owned(k),
-                                     copies=copies))
-    return out
-
-
-def weighted_media(scene, coupling, physical=None):
-    """Per tile of a coupling, its materials with the interface's weights folded in (B·θ or
-    B·τ on the faces, K/W and the relaxed moduli /W on the unknowns, 0 on band and edge rows),
-    and the stable time step of each (before ``courant``; the bound of W^{1/2} L W^{−1/2},
-    :meth:`~warpsonar.media.MediumGrid.max_time_step`). ``physical``: the tiles'
-    :func:`physical_media`, where the caller has them."""
-    from .media import MediumGrid
-
-    media, limits = [], []
-    physical = physical if physical is not None else physical_media(scene, coupling)
-    for t, fa, m in zip(coupling.tiles, coupling.factors, physical):
-        fn = per_node(fa.node)
-        live = fn > 0
-        node = np.where(live, fn, 1.0)
-        K = np.where(live, m.k_unrelaxed / node, 0.0)
-        w = None if m.weights is None else np.where(live[None], m.weights / node[None], 0.0)
-        m = MediumGrid(k_unrelaxed=K, bx=m.bx * per_node(fa.x_face),
-                       bz=m.bz * per_node(fa.z_face), weights=w, taus=m.taus, averaging=m.averaging,
-                       x_reach=m.x_reach, z_reach=m.z_reach)
-        media.append(m)
-        limits.append(m.max_time_step(t.order, t.spacing, node_weights=fn))
-    return media, limits
+from warpsonar.coupling.tiled import per_node
+from warpsonar.solver.stepper import default_threads
+from warpsonar.solver.workers import StepPool
 
 
 #: Whole tiles go to workers when the fullest worker then has at most this much more than the
@@ -153,44 +47,8 @@ def balance(tiles, workers: int) -> tuple[list[int], bool]:
     return [k % workers for k in range(len(tiles))], True
 
 
-def tile_sides(boundary, n: int, coupling=None) -> list:
-    """Each tile's side kinds in a stack of ``n``: the scene's own at the top, bottom, left and
-    right of the domain, "interface" between tiles (a patch layout's from its coupling)."""
-    if coupling is not None and coupling.side_kinds:
-        return [SimpleNamespace(**kinds) for kinds in coupling.side_kinds]
-    b = boundary
-    return [SimpleNamespace(top=b.top if k == 0 else "interface", bottom=b.bottom if k == n - 1 else "interface",
-                            left=b.left, right=b.right) for k in range(n)]
-
-
-def place(coupling, sides, position, kind: str, what: str, source: bool = False):
-    """(tile index, stencil) of the tile that owns a point: the finest whose own rows (band and
-    edge rows excluded) hold the whole interpolation stencil (``kind``, else bilinear). A
-    ``source``'s weights are also divided by its nodes' interface weights W (W ü = −A u + f)."""
-    x, z = position
-    cands = []
-    for k, t in enumerate(coupling.tiles):
-        own = coupling.owned(k)
-        rows, cols = np.nonzero(own.any(axis=1))[0], np.nonzero(own.any(axis=0))[0]
-        z0, z1 = t.z[0] + rows[0] * t.dz, t.z[0] + rows[-1] * t.dz
-        x0, x1 = t.x[0] + cols[0] * t.dx, t.x[0] + cols[-1] * t.dx
-        if x0 - 1e-12 <= x <= x1 + 1e-12 and z0 - 1e-12 <= z <= z1 + 1e-12:
-            cands.append(k)
-    cands.sort(key=lambda k: coupling.tiles[k].dx)              # the finest first
-    for interp in (kind, "bilinear"):
-        for k in cands:
-            own = coupling.owned(k)
-            st = point_stencil(coupling.tiles[k], sides[k], x, z, interp, what, source=source)
-            if own[st.rows, st.cols].all():
-                if source:
-                    node = np.broadcast_to(per_node(coupling.factors[k].node), own.shape)
-                    st = replace(st, weights=st.weights / node[st.rows, st.cols])
-                return k, st
-    raise SceneError(f"{what} at ({x:g}, {z:g}) m lies in no tile's own nodes")
-
-
 def coupled_time_step_limit(ts, iterations: int = 400, seed: int = 0) -> float:
-    """The largest stable Δt of a :class:`~warpsonar.simulation.Simulation`'s coupled operator, 2 / √λ_max of
+    """The largest stable Δt of a :class:`~warpsonar.solver.simulation.Simulation`'s coupled operator, 2 / √λ_max of
     W⁻¹A, by power iteration on the solver's own step: from pⁿ = pⁿ⁻¹ = x (unknowns only) one
     step gives pⁿ⁺¹ = x − Δt² W⁻¹A x. Power iteration approaches λ_max from below, so the limit
     it returns is an upper estimate; an interface mode above the tiles' own spectrum is an
@@ -223,13 +81,13 @@ def coupled_time_step_limit(ts, iterations: int = 400, seed: int = 0) -> float:
 
 
 class CoupledTiles:
-    """The device state of several coupled tiles: each tile's :class:`~warpsonar.stepper.TileStepper`
+    """The device state of several coupled tiles: each tile's :class:`~warpsonar.solver.stepper.TileStepper`
     (built without a pool of its own), the interface's fill, copy and scatter launches
-    (kernels/halo.py) and one :class:`~warpsonar.workers.StepPool` that runs a whole step, for both
+    (kernels/halo.py) and one :class:`~warpsonar.solver.workers.StepPool` that runs a whole step, for both
     parities prepared once and captured as one graph per worker (no per-tile Python work per
-    step). ``threads``: CPU workers (default :func:`~warpsonar.stepper.default_threads` of all
-    the cells). Built by :class:`~warpsonar.simulation.Simulation` from a
-    :class:`~warpsonar.discretisation.Discretisation` of several tiles."""
+    step). ``threads``: CPU workers (default :func:`~warpsonar.solver.stepper.default_threads` of all
+    the cells). Built by :class:`~warpsonar.solver.simulation.Simulation` from a
+    :class:`~warpsonar.coupling.discretisation.Discretisation` of several tiles."""
 
     def __init__(self, disc, steppers_of, device, threads: int | None = None, form: str | None = None):
         self.scene, self.coupling, self.device = disc.scene, disc.coupling, device
@@ -245,7 +103,7 @@ class CoupledTiles:
         self._prepare()
 
     def _prepare(self):
-        from .kernels.halo import edge_kernels, halo_kernels
+        from warpsonar.kernels.halo import edge_kernels, halo_kernels
 
         dev = self.device
         hk = halo_kernels(self.scene.grid.dtype)
@@ -341,7 +199,7 @@ class CoupledTiles:
         self._pool = StepPool(self._programs(), dev)
 
     def _programs(self) -> list:
-        """Each worker's phases of one step (:class:`~warpsonar.workers.StepPool`). With one
+        """Each worker's phases of one step (:class:`~warpsonar.solver.workers.StepPool`). With one
         worker, one phase: the fills, each tile's step, the scatters. With W workers (the CPU
         row form, one fill and one scatter launch per edge) each tile has a head worker
         (:func:`balance`), and its row bands, when tiles are split, are dealt out from there:
@@ -412,15 +270,15 @@ class CoupledTiles:
 
 
 def TiledSimulation(scene, layout, **options):
-    """Deprecated: :class:`~warpsonar.simulation.Simulation` runs any layout,
+    """Deprecated: :class:`~warpsonar.solver.simulation.Simulation` runs any layout,
     ``Simulation(scene, layout, ...)``."""
     import warnings
 
-    from .simulation import Simulation
+    from warpsonar.solver.simulation import Simulation
 
     warnings.warn("TiledSimulation(scene, layout, ...) is now Simulation(scene, layout, ...)", FutureWarning,
                   stacklevel=2)
     return Simulation(scene, layout, **options)
 
 
-__all__ = ["CoupledTiles", "TiledSimulation", "COUPLING_MARGIN", "coupled_time_step_limit", "tiled_courant"]
+__all__ = ["CoupledTiles", "TiledSimulation", "balance", "coupled_time_step_limit"]

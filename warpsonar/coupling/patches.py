@@ -1,6 +1,6 @@
 """Fine patches in a coarse tile: tiles of two kinds side by side, with vertical edges and corners.
 
-A stack of full-width tiles (:func:`warpsonar.interface.stack_coupling`) couples tiles across
+A stack of full-width tiles (:func:`warpsonar.coupling.interface.stack_coupling`) couples tiles across
 horizontal edges only. This module couples the other layouts of two kinds of tile: the coarse
 tiles, joined into one array over their bounding box (the *coarse array*; where a fine tile
 lies it holds no unknowns), and each fine rectangle (its tiles joined: a *patch*), coupled on
@@ -10,7 +10,7 @@ fine-patch corner of ``benchmarks/interface_prototype.py`` (``Patch2D``), genera
 rectangle with up to four coupled sides:
 
 * **Band values.** Each patch is extended across each coupled side by the band of the
-  straight edge (:func:`~warpsonar.interface.closure`): across the side the centred lattice
+  straight edge (:func:`~warpsonar.coupling.interface.closure`): across the side the centred lattice
   Lagrange (degree ``q``, reading the patch's own nodes at multiples of the coarse spacing),
   along it the ``qt``-point Lagrange over coarse nodes; in the block diagonal to a corner where
   two coupled sides meet, the tensor product of the two across-side stencils on the coarse
@@ -47,10 +47,11 @@ from functools import lru_cache
 import numpy as np
 import scipy.sparse as sp
 
-from .interface import StackCoupling, TileFactors, _csr, closure, edge_cells, lagrange, lattice_stencil
-from .interpolation import MIRROR_SIGN, trapezoid_weights
-from .stencils import staggered_coefficients
-from .tiling import Tile, join_runs
+from warpsonar.coupling.interface import (StackCoupling, TileFactors, _csr, closure, edge_cells, lagrange,
+                                          lattice_stencil)
+from warpsonar.grid.points import MIRROR_SIGN, trapezoid_weights
+from warpsonar.grid.stencils import staggered_coefficients
+from warpsonar.grid.tiles import Tile, join_runs
 
 SIDES = ("top", "bottom", "left", "right")
 #: Outward direction of each side: (axis: 0 = x, 1 = z; sign of the index beyond it).
@@ -568,11 +569,11 @@ class _Builder:
 
     def _edge_maps(self, n, buffers):
         """The straight band of each patch's coupled top and bottom side as the separable
-        :class:`~warpsonar.interface.EdgeMap` of a stack's edge (kernels/halo.py's row loops),
+        :class:`~warpsonar.coupling.interface.EdgeMap` of a stack's edge (kernels/halo.py's row loops),
         over the patch's whole width: the corner blocks' columns read nothing there (no taps
         along, the fine rows masked), so the fill leaves 0 in them for the corner gathers of
         :meth:`_maps` to overwrite, and the scatter hands nothing back from them."""
-        from .interface import separable_map
+        from warpsonar.coupling.interface import separable_map
 
         out = []
         jmax, below, r = self.nc.jmax, self.below, self.r

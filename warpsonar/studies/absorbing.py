@@ -13,9 +13,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .scene import (AbsorbingLayer, Boundary, Domain, GridSpec, OutputSpec, PointSource, Receiver, Scene,
-                    TimeSpec, Water)
-from .signals import Ricker
+from warpsonar.scene.description import (AbsorbingLayer, Boundary, Domain, GridSpec, OutputSpec, PointSource,
+                                         Receiver, Scene, TimeSpec, Water)
+from warpsonar.scene.signals import Ricker
 
 
 @dataclass(frozen=True)
@@ -51,7 +51,7 @@ def absorbing_reflection(geometry: str = "normal", cells: int = 20, order: int =
     ``"corner"``: the top side pressure-release (a sea surface), the others absorbing, the
     source and receiver near the top-left corner, so that the surface meets a layer.
     """
-    from .simulation import Simulation
+    from warpsonar.solver.simulation import Simulation
 
     lam = c / frequency
     h = lam / ppw

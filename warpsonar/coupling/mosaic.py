@@ -9,7 +9,7 @@ finest row linearly in z between the nearest owned rows above and below (from wh
 tiles hold them). A node of any tile is thus reproduced exactly, and between a coarse tile's
 last own row and the fine tile's first the composite is the straight line between them.
 
-A layout of fine patches in a coarse array (warpsonar/patches.py) gives ``masks``, each tile's
+A layout of fine patches in a coarse array (warpsonar/coupling/patches.py) gives ``masks``, each tile's
 own nodes: each tile's own bounding rows and columns are interpolated bilinearly onto the
 finest nodes they span, the coarse array first, then the patches over it.
 """

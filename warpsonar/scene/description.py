@@ -27,11 +27,12 @@ from typing import Any, Callable
 
 import numpy as np
 
-from .errors import SceneError, suggest
-from .checks import (check_integer, check_number, check_optional_number, check_order, check_string,
-                     describe_value, key_context, key_name)
-from .checks import set_field as _set
-from .signals import Scaled, Signal
+from warpsonar.errors import SceneError, suggest
+from warpsonar.checks import (check_integer, check_number, check_optional_number, check_order, check_string,
+                              describe_value, key_context, key_name)
+from warpsonar.checks import set_field as _set
+from warpsonar.grid.stencils import ORDERS, cfl_limit
+from warpsonar.scene.signals import Scaled, Signal
 
 log = logging.getLogger(__name__)
 
@@ -41,13 +42,10 @@ __all__ = [
     "SourceArray", "ReceiverArray", "GridSpec", "TimeSpec", "OutputSpec", "TilesRule", "Scene", "SeabedSpec",
     "SEABED_KINDS", "Fluid", "SedimentLayer", "SceneObject", "Circle", "Polygon", "OBJECT_MATERIALS",
     "OBJECT_SHAPES", "MAX_ATTENUATION",
-    "parse_scene", "load_scene", "ORDERS", "CFL_LIMITS_2D", "DTYPES", "INTERPOLATIONS",
+    "parse_scene", "load_scene", "ORDERS", "DTYPES", "AVERAGINGS", "INTERPOLATIONS",
     "DEFAULT_PPW",
 ]
 
-ORDERS = (2, 4, 6, 8)
-#: Largest stable r = c Δt / h of the leapfrog pressure form in 2-D (design brief §3).
-CFL_LIMITS_2D = {2: 0.7071, 4: 0.6124, 6: 0.5752, 8: 0.5546}
 DTYPES = ("float32", "float64")
 AVERAGINGS = ("harmonic", "staircase")
 INTERPOLATIONS = ("bilinear", "cubic", "quintic")
@@ -728,7 +726,7 @@ class GridSpec:
     "float64". ``time_order``: 2, the leapfrog, or 4, the leapfrog with its modified-equation
     correction (fourth order in time where the buoyancy is constant, kernels/correction.py;
     the variable-density operator runs). ``averaging`` of materials where an interface cuts the cells of a
-    variable-density tile: "harmonic" (the interface at its exact position, warpsonar/media.py)
+    variable-density tile: "harmonic" (the interface at its exact position, warpsonar/grid/media.py)
     or "staircase" (each node and face takes the material at its own point, for comparison).
     ``interpolation`` of sources/receivers off the nodes: "bilinear", "cubic" or
     "quintic". A ppw below 4 is logged as a warning.
@@ -760,7 +758,7 @@ class GridSpec:
         _set(self, "time_order", check_order(self.time_order, key_name(self, "time_order"), time=True))
         ck = key_name(self, "courant")
         courant = check_number(self.courant, ck)
-        limit = CFL_LIMITS_2D[self.order]
+        limit = cfl_limit(self.order)
         if courant >= 1:
             raise SceneError(
                 f"{ck} = {courant:g} must be below 1: the leapfrog scheme is unstable above the "
@@ -776,8 +774,8 @@ class GridSpec:
 
     @property
     def cfl_limit(self) -> float:
-        """Largest stable r = c Δt / h for this order in 2-D (design brief §3)."""
-        return CFL_LIMITS_2D[self.order]
+        """Largest stable r = c Δt / h for this order in 2-D (:func:`~warpsonar.grid.stencils.cfl_limit`)."""
+        return cfl_limit(self.order)
 
 
 # --------------------------------------------------------------------------- media: sediments, seabed, objects
@@ -844,7 +842,7 @@ SEABED_KINDS = ("pressure-release", "rigid", "fluid")
 
 @dataclass(frozen=True)
 class SeabedSpec:
-    """The seabed: its ``shape`` (a :class:`warpsonar.seabed.Seabed`: flat, profile or fractal,
+    """The seabed: its ``shape`` (a :class:`warpsonar.scene.seabed.Seabed`: flat, profile or fractal,
     the depth z_b(x) in m) and its ``kind``:
 
     * ``"pressure-release"`` (the default, the seed paper's seabed): p = 0 on and below it;
@@ -863,7 +861,7 @@ class SeabedSpec:
     layers: tuple[SedimentLayer, ...] = ()
 
     def __post_init__(self):
-        from .seabed import Seabed
+        from warpsonar.scene.seabed import Seabed
 
         kk = key_name(self, "kind")
         check_string(self.kind, kk, SEABED_KINDS)
@@ -1307,7 +1305,7 @@ class TimeSpec:
 @dataclass(frozen=True)
 class TilesRule:
     """The scene's ``[tiles]`` table: run it on an automatic tile layout
-    (:func:`warpsonar.layout.auto_layout`, docs/tiles.md) chosen by this rule — coarse water at
+    (:func:`warpsonar.coupling.layout.auto_layout`, docs/tiles.md) chosen by this rule — coarse water at
     ``water_ppw`` points per wavelength and ``water_order``, a fine band of ``fine_order`` at
     ``fine_ppw`` (default: the scene's own points per wavelength) reaching ``band`` m (or
     ``band_wavelengths`` wavelengths; default one) around the seabed. A key left out takes
@@ -1335,7 +1333,7 @@ class TilesRule:
                              f"given: choose the band's reach in m or in wavelengths")
 
     def options(self) -> dict:
-        """The keys given, as :func:`~warpsonar.layout.auto_layout` arguments."""
+        """The keys given, as :func:`~warpsonar.coupling.layout.auto_layout` arguments."""
         return {k: v for k, v in dataclasses.asdict(self).items() if v is not None}
 
 
@@ -1592,4 +1590,4 @@ class Scene:
 
 
 # the scene-file reader (it builds the classes above)
-from .scenefile import load_scene, parse_scene  # noqa: E402
+from warpsonar.scene.reader import load_scene, parse_scene  # noqa: E402

@@ -7,7 +7,7 @@ pressure-release (p = 0) and rigid (∂p/∂n = 0) conditions are imposed. Devic
 ``halo = order / 2`` ghost nodes on every side.
 
 A scene without a layout runs on one tile (:func:`single_tile`); a layout (``tiles/``,
-warpsonar/layout.py) resolves to several, and tiles of one kind side by side run as one array
+warpsonar/coupling/layout.py) resolves to several, and tiles of one kind side by side run as one array
 (:func:`join_side_by_side`).
 """
 
@@ -19,8 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import SceneError
-from .stencils import ORDERS, TIME_ORDERS, cfl_limit
+from warpsonar.errors import SceneError
+from warpsonar.grid.stencils import ORDERS, TIME_ORDERS, cfl_limit
 
 log = logging.getLogger("warpsonar")
 
@@ -110,7 +110,7 @@ def cells_along(length: float, h_max: float) -> int:
 def absorbing_cells(scene) -> int:
     """Cells of every absorbing layer: ``[boundary.absorbing] cells`` or one wavelength at the
     scene's highest frequency (at least 10)."""
-    from .pml import default_cells
+    from warpsonar.grid.absorbing import default_cells
 
     cells = scene.boundary.absorbing.cells
     if cells is not None:

@@ -35,9 +35,9 @@ tile over the same domain.
 Geometry: here, tiles stacked in z, each spanning the whole width, coupled across horizontal
 edges (the seed paper's scene class: a coarse water column over a fine seabed band). Tiles of
 one kind side by side reach here already joined into one array
-(:func:`warpsonar.tiling.join_side_by_side`: a T-junction of one kind is a straight edge).
+(:func:`warpsonar.grid.tiles.join_side_by_side`: a T-junction of one kind is a straight edge).
 Other layouts of two kinds — fine rectangles in a coarse array, with vertical edges and
-corners — are coupled by :mod:`warpsonar.patches` from the same 1-D tables.
+corners — are coupled by :mod:`warpsonar.coupling.patches` from the same 1-D tables.
 """
 
 from __future__ import annotations
@@ -49,7 +49,7 @@ import numpy as np
 import scipy.optimize as so
 import scipy.sparse as sp
 
-from .stencils import staggered_coefficients
+from warpsonar.grid.stencils import staggered_coefficients
 
 
 def _beta(order):
@@ -421,7 +421,7 @@ class StackCoupling:
     copy_maps: tuple = ()         # the copy edges' row copies (the CPU form; their gathers are in fills)
     own_masks: tuple = ()         # per tile, [nz1, nx1] bool of the nodes it owns (a patch layout; else own_rows)
     side_kinds: tuple = ()        # per tile, {side: kind} (a patch layout; a stack's are tiled.tile_sides)
-    separable: bool = True        # False: the CPU form needs gathers beside edge_maps (``rest``; warpsonar/patches.py)
+    separable: bool = True        # False: the CPU form needs gathers beside edge_maps (``rest``; warpsonar/coupling/patches.py)
     patches: tuple = ()           # the fine rectangles of a patch layout (patches.Patch)
     gather_owners: dict = None    # {"fills": [...], "scatters": [...]}: the tile each gather works for
     rest: tuple = ()              # (fills, scatters, owners): the gathers edge_maps leave (a patch layout, CPU)
@@ -575,8 +575,8 @@ def stack_coupling(tiles, side_kinds, nb: int = 4, q: int = 5, qt: int = 5,
     ``top_bottom`` the kinds of the scene's sides ("pressure-release", "absorbing"; the
     outer edge of an absorbing layer is p = 0): the interpolation mirrors at them as the p
     ghosts do, and nodes held at p = 0 never enter a map."""
-    from .interpolation import MIRROR_SIGN, trapezoid_weights
-    from .tiling import Tile
+    from warpsonar.grid.points import MIRROR_SIGN, trapezoid_weights
+    from warpsonar.grid.tiles import Tile
 
     tiles = sorted(tiles, key=lambda t: t.z[0])
     if not is_stack(tiles):

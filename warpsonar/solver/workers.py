@@ -25,7 +25,7 @@ import threading
 import numpy as np
 import warp as wp
 
-from .kernels.barrier import barrier_kernel
+from warpsonar.kernels.barrier import barrier_kernel
 
 log = logging.getLogger("warpsonar")
 

@@ -34,10 +34,10 @@ from typing import Any
 
 import numpy as np
 
-from .checks import (check_integer, check_number, check_optional_number, check_string,  # noqa: F401
-                     describe_value, key_context, key_name)
-from .checks import set_field as _set
-from .errors import SceneError, suggest
+from warpsonar.checks import (check_integer, check_number, check_optional_number, check_string,  # noqa: F401
+                              describe_value, key_context, key_name)
+from warpsonar.checks import set_field as _set
+from warpsonar.errors import SceneError, suggest
 
 log = logging.getLogger(__name__)
 

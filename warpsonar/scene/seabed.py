@@ -26,8 +26,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .checks import check_integer, check_number, key_name, set_field
-from .errors import SceneError
+from warpsonar.checks import check_integer, check_number, key_name, set_field
+from warpsonar.errors import SceneError
 
 
 class Seabed:

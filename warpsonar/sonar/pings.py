@@ -33,9 +33,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .checks import check_integer, check_number, check_string, describe_value, key_name
-from .checks import set_field as _set
-from .errors import SceneError
+from warpsonar.checks import check_integer, check_number, check_string, describe_value, key_name
+from warpsonar.checks import set_field as _set
+from warpsonar.errors import SceneError
 
 __all__ = ["MOVING", "Track", "ping_scenes", "platform_positions", "moving_elements"]
 
@@ -138,7 +138,7 @@ def _fmt(p) -> str:
 
 
 def ping_scenes(scene, track: Track) -> list:
-    """One :class:`~warpsonar.scene.Scene` per ping of ``track``: ``scene`` with its moving
+    """One :class:`~warpsonar.scene.description.Scene` per ping of ``track``: ``scene`` with its moving
     sources and/or receivers translated by d_k (module docstring), everything else the same.
 
     Every ping is checked before any is returned: a moved element outside the domain raises a

@@ -6,7 +6,7 @@ ones), runs it for many steps and measures
 * ``growth``: the slope of log max|p| against the step over the second half of the run, per
   step (0 for a bounded field; a mode growing as e^{γn} shows γ);
 * ``energy drift``: |E/E₀ − 1| of the discrete energy the leapfrog conserves
-  (:mod:`warpsonar.energy`), for closed lossless cases;
+  (:mod:`warpsonar.solver.energy`), for closed lossless cases;
 * a blow-up: max|p| above 10⁶ × its start (or not finite) stops the case at once.
 
 A case passes when nothing blew up, the last quarter's max|p| is at most twice the first
@@ -29,12 +29,12 @@ from typing import Callable
 
 import numpy as np
 
-from .energy import discrete_energy
-from .tiled import per_node
-from .scene import (Boundary, Circle, Domain, FieldSoundSpeed, Fluid, GridSpec, OutputSpec, PointSource, Receiver,
-                    Scene, SeabedSpec, TimeSpec, Water)
-from .seabed import FractalSeabed
-from .signals import Ricker
+from warpsonar.solver.energy import discrete_energy
+from warpsonar.coupling.tiled import per_node
+from warpsonar.scene.description import (Boundary, Circle, Domain, FieldSoundSpeed, Fluid, GridSpec, OutputSpec,
+                                         PointSource, Receiver, Scene, SeabedSpec, TimeSpec, Water)
+from warpsonar.scene.seabed import FractalSeabed
+from warpsonar.scene.signals import Ricker
 
 log = logging.getLogger("warpsonar")
 
@@ -140,7 +140,7 @@ def _float_precision(dtype):
 
 def _stack(hc, oc, r, of, zi, D, L=0.048, sides="pressure-release", fine_seabed=False, open_=False):
     """A coarse tile over a fine one (ratio r) in a box, as (scene, kw, layout)."""
-    from .layout import parse_layout
+    from warpsonar.coupling.layout import parse_layout
 
     lay = parse_layout(f"[[tile]]\nname = 'coarse'\nx = [0.0, {L!r}]\nz = [0.0, {zi!r}]\ndx = {hc!r}\norder = {oc}\n"
                        f"[[tile]]\nname = 'fine'\nx = [0.0, {L!r}]\nz = [{zi!r}, {D!r}]\ndx = {hc / r!r}\n"
@@ -166,7 +166,7 @@ def _patch(open_=False):
     """A fine patch (2 mm order 8 around 1 mm order 4) in a box: inside the closed water, coupled
     on all four sides (four corners), random data; or on the absorbing bottom (three sides, two
     corners) holding a rough lossy sediment, a pulse. As (scene, kw, layout)."""
-    from .layout import parse_layout
+    from warpsonar.coupling.layout import parse_layout
 
     def build(quick):
         h, n, a, b = 2e-3, 60, 20, 40
@@ -199,7 +199,7 @@ def _patch(open_=False):
 def _thin_copy(quick, time_order=2):
     """Three order-8 tiles of one spacing (copy edges), the middle one 8 cells thick (the least a
     copy of 7 rows each way allows), closed, random c: (scene, kw, layout)."""
-    from .layout import parse_layout
+    from warpsonar.coupling.layout import parse_layout
 
     scene = _box(8, n=(39, 40), courant=0.9, water=_random_water((39, 40), seed=8), time_order=time_order)
     z = (0.0, 0.016, 0.024, 0.04)
@@ -284,7 +284,7 @@ def case_names() -> tuple[str, ...]:
 
 def run_case(case: StabilityCase, quick: bool = False, device: str = "cpu") -> StabilityResult:
     """Run one case and judge it (see the module docstring)."""
-    from .simulation import Simulation
+    from warpsonar.solver.simulation import Simulation
 
     built = case.build(quick)
     scene, kw = built[0], built[1]
