@@ -34,7 +34,7 @@ What is measured, and why
 * The image maximum against the scatterer: its range |p − r_T| and angle from the array
   centre, the errors in range cells c/(2B) and in beam widths λ0/(N d) rad (2/N rad: 7.2° for
   N = 16, 3.6° for N = 32). A delay-and-sum image of a point scatterer peaks at its place to
-  within the resolution (issue 6 acceptance: one range cell and one beam width). The echo
+  within the resolution (one range cell and one beam width). The echo
   comes from the cylinder's lit face, at R − a, so the range is compared with both R and R − a.
 * The resolution of the image: the −3 dB extent of the peak along the radial line
   (``range_width_3db``, against the −3 dB width of the replica's own compressed envelope

@@ -14,7 +14,7 @@ round values typical of medium sand, a sound-speed ratio of 1.13 and a density r
 to water, with a loss at the low end of the sands' ~0.5–1 dB per wavelength (compare the
 sediment tables of the APL-UW High-Frequency Ocean Environmental Models Handbook, APL-UW
 TR 9407, 1994, and of D. R. Jackson & M. D. Richardson, *High-Frequency Seafloor Acoustics*,
-Springer 2007); they are also the sand of issue 5's acceptance tests, Rayleigh's
+Springer 2007); they are also the sand of the fluid-seabed tests, Rayleigh's
 normal-incidence reflection coefficient R = (ρ₂c₂ − ρ₁c₁)/(ρ₂c₂ + ρ₁c₁) = 0.3658 (−8.7 dB;
 the loss changes |R| by 2e-5 and its phase by −0.6°), critical angle 61.9°. The solver's
 variable-density operator places the interface at its exact position (the materials are

@@ -1,5 +1,5 @@
 """A coarse water column over a fine seabed band: the same scene on one uniform fine tile and
-on tiles, both against the exact solution (the seed paper's scene class, issue 4's example).
+on tiles, both against the exact solution (the seed paper's scene class).
 
 The physics
 -----------

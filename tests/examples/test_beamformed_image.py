@@ -6,7 +6,7 @@ Quick size: 16 elements at λ0/2 = 10 mm, a projector at the array centre, a 50-
 (range cell c/(2B) = 15 mm), a rigid cylinder of radius 5 mm at R = 0.3 m and 20° below
 broadside, four absorbing sides, 8 points per wavelength at 100 kHz. The bounds are the
 quick-size measurements (2-core CPU, float32) with the margin given in each comment; the
-acceptance bounds of issue 6 (one range cell, one beam width) are asserted as they are, and
+bounds of one range cell and one beam width are asserted as they are, and
 tighter ones from the measurements beside them.
 """
 
@@ -33,7 +33,7 @@ def test_beamformed_image_writes_its_figure_and_output(image):
 
 def test_the_image_peaks_at_the_scatterer(image):
     _, fig = image
-    # issue 6 acceptance: within one range cell c/(2B) = 15 mm and one beam width
+    # within one range cell c/(2B) = 15 mm and one beam width
     # λ0/(N d) = 2/16 rad = 7.16° of the scatterer. Measured: range 0.2952 m against R = 0.3 m
     # (-4.8 mm, -0.32 cells: the echo comes from the lit face at R - a = 0.295 m), angle
     # 20.22° (+0.03 beam widths); full size (32 elements, 16 points per wavelength) -5.2 mm and

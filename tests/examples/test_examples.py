@@ -63,7 +63,7 @@ def test_sonar_array_main_lobe_and_side_lobe_match_the_array_factor(array):
     # (band averaging and a finite range widen the lobe and raise the side lobes slightly), so
     # the width bound is a physical tolerance, wider than the numerics: measured 11.63° vs 11.34°
     # (2.6 %) and -12.37 dB vs -12.90 dB (0.5 dB); at full size 0.5 % and 0.03 dB. The side lobe
-    # is held to issue 6's 1 dB.
+    # is held to 1 dB.
     width, width_af = fig["width_3db"], fig["width_3db_af"]
     assert abs(width / width_af - 1) <= 0.15, f"-3 dB width {width:.2f} vs {width_af:.2f} deg"
     side, side_af = fig["side_lobe_db"], fig["side_lobe_af_db"]

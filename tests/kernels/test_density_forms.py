@@ -273,7 +273,7 @@ def test_time_step_bound_is_the_staggered_cfl_limit_in_a_uniform_medium():
     med = MediumGrid(k_unrelaxed=np.full((nz1, nx1), 1000.0 * 1500.0 ** 2), bx=np.full((nz1, nx1 - 1), 1e-3),
                      bz=np.full((nz1 - 1, nx1), 1e-3), weights=None, taus=np.zeros(0), averaging="harmonic")
     assert med.max_time_step(4, tile.spacing) * 1500.0 / 1e-3 == pytest.approx(staggered_cfl_limit(4), rel=1e-12)
-    assert staggered_cfl_limit(4) == pytest.approx(0.6061, abs=1e-4)      # brief §3
+    assert staggered_cfl_limit(4) == pytest.approx(0.6061, abs=1e-4)
     assert staggered_cfl_limit(8) == pytest.approx(0.5497, abs=1e-4)
 
 

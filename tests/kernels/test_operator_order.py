@@ -1,6 +1,6 @@
 """The discrete Laplacian of every order converges at that order on a smooth field
 (the spatial order is checked on the operator: at high order the leapfrog time error
-dominates a trace's error, brief §3)."""
+dominates a trace's error)."""
 
 import numpy as np
 import pytest

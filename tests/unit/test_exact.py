@@ -231,7 +231,7 @@ def test_d2_coefficients_match_reference(ref):
                          [(2, 0.7071, 0.5774, 0.7071), (4, 0.6124, 0.5000, 0.6061),
                           (6, 0.5752, 0.4697, None), (8, 0.5546, 0.4529, 0.5497)])
 def test_cfl_limits(order, two_d, three_d, staggered_2d):
-    # design brief section 3, measured with numpy
+    # measured with a numpy implementation of the scheme
     assert round(exact.cfl_limit(order), 4) == two_d
     assert round(exact.cfl_limit(order, 3), 4) == three_d
     if staggered_2d is not None:
@@ -276,7 +276,7 @@ def test_discrete_omega_anisotropic_spacing():
 
 
 def test_phase_error_ppw_table():
-    # design brief section 3: PPW for 0.1 % worst-direction phase error, 2-D
+    # PPW for 0.1 % worst-direction phase error, 2-D
     assert round(exact.ppw_for_phase_error(4, 1e-3, 0.0), 1) == 9.6
     assert round(exact.ppw_for_phase_error(4, 1e-3, 0.5), 1) == 11.8
     assert round(exact.ppw_for_phase_error(8, 1e-3, 0.0), 1) == 4.8

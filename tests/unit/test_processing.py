@@ -45,7 +45,7 @@ def gaussian_pulse(t, t0, sigma, f=F0):
 
 
 def test_processing_does_not_import_warp():
-    # the processing layer is pure numpy/scipy (design brief §6 rule 9): usable without Warp
+    # the processing layer is pure numpy/scipy: usable without Warp
     code = "import sys, warpsonar.processing; sys.exit('warp' in sys.modules)"
     done = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True,
                           check=False)

@@ -1,4 +1,4 @@
-"""``warpsonar study`` (issue 7): configurations run side by side, errors against the exact
+"""``warpsonar study``: configurations run side by side, errors against the exact
 solution (or a fine reference run) falling with refinement, consistent timings, outputs."""
 
 import statistics
@@ -54,7 +54,7 @@ def study():
 
 def test_errors_fall_with_refinement_at_the_expected_rate(study):
     """Order 4 at a fixed courant 0.5: the leapfrog's second-order time error dominates
-    (brief §3), so the error falls as h²: measured 4.28 → 2.26 → 1.18 % (rate 1.86)."""
+   , so the error falls as h²: measured 4.28 → 2.26 → 1.18 % (rate 1.86)."""
     err = [r.error for r in study.results]
     assert err[0] > err[1] > err[2]
     rate = np.log(err[0] / err[2]) / np.log(20 / 10)

@@ -1,5 +1,5 @@
 """Closed pressure-release box: discrete energy, an exact discrete eigenmode, long-run
-stability at courant 0.99, and detection of an unstable run (issue 2 acceptance)."""
+stability at courant 0.99, and detection of an unstable run."""
 
 import dataclasses
 

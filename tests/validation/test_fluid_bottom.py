@@ -1,4 +1,4 @@
-"""A fluid seabed (issue 5 acceptance): the normal-incidence reflection from water over sand
+"""A fluid seabed: the normal-incidence reflection from water over sand
 against Rayleigh's R, the interface at its exact position wherever it falls on the grid, and a
 point source over a flat fluid bottom against the exact wavenumber-integration solution."""
 
@@ -52,7 +52,7 @@ def reflected(ppw, offset, averaging="harmonic"):
 
 def test_rayleigh_coefficient_of_water_over_sand():
     r, t = rayleigh_reflection(0.0, C1, R1, C2, R2)
-    assert r.real == pytest.approx(0.3658, abs=1e-4)                 # brief §2
+    assert r.real == pytest.approx(0.3658, abs=1e-4)                 # Rayleigh: (Z2 − Z1)/(Z2 + Z1)
     assert 20 * np.log10(r.real) == pytest.approx(-8.74, abs=0.01)
     crit = np.degrees(np.arcsin(C1 / C2))
     assert crit == pytest.approx(61.93, abs=0.01)

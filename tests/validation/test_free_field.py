@@ -1,4 +1,4 @@
-"""Receiver traces against exact solutions, absolute amplitude included (issue 2 acceptance).
+"""Receiver traces against exact solutions, absolute amplitude included.
 
 Errors are max |p − p_exact| / max |p_exact| over a window that ends before any wave reflected
 by a side of the domain can reach the receiver (the walls are placed for that).
@@ -49,7 +49,7 @@ def free_field_error(sig_toml: str, ppw_f0: float, order: int, courant: float, d
 @pytest.mark.parametrize("sig", [RICKER, TONE], ids=["ricker", "tone-burst"])
 def test_free_field_order4_20ppw_within_2_percent(sig):
     err, res = free_field_error(sig, 20, order=4, courant=0.5)
-    # brief §3 measured 1.4 % for this case with a numpy prototype
+    # a numpy implementation of the same scheme gives 1.4 % for this case
     assert err <= 0.02, f"max error {100 * err:.2f} % of the peak"
     assert res.summary.complete
 
@@ -77,5 +77,5 @@ def test_pressure_release_waveguide_order4_within_2_percent(sig):
     res = _run(scene)
     ex = exact.waveguide_2d(s, offset, zs, zr, res.time, C, depth=depth)
     err = np.max(np.abs(res.receiver_pressure[0] - ex)) / np.max(np.abs(ex))
-    # brief §3: 0.46 % at courant 0.25 (numpy prototype)
+    # a numpy implementation of the same scheme gives 0.46 % at courant 0.25
     assert err <= 0.02, f"max error {100 * err:.2f} % of the peak"

@@ -1,6 +1,6 @@
-"""Sediment absorption (dB per wavelength, constant Q) and stiff contrasts run long (issue 5
-acceptance): plane-wave decay against the requested loss, and 10⁵ steps with an air-like pocket
-in water over rock, at every order, with no growth."""
+"""Sediment absorption (dB per wavelength, constant Q) and stiff contrasts run long: plane-wave
+decay against the requested loss, and 10⁵ steps with an air-like pocket in water over rock, at
+every order, with no growth."""
 
 import numpy as np
 import pytest

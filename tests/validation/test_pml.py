@@ -1,5 +1,5 @@
 """Absorbing layers (CPML): reflection levels against a reference run with no reflection in the
-window, and late-time stability (issue 3 acceptance)."""
+window, and late-time stability."""
 
 import numpy as np
 import pytest

@@ -1,4 +1,4 @@
-"""Rigid and pressure-release bodies in a variable-density tile (issue 5): a flat rigid seabed
+"""Rigid and pressure-release bodies in a variable-density tile: a flat rigid seabed
 against the image solution, the staircase's position error when the wall falls between faces,
 and bodies whose inside stays still."""
 

@@ -1,4 +1,4 @@
-"""``warpsonar stability`` (issue 7): every case of the suite behaves, and an unstable
+"""``warpsonar stability``: every case of the suite behaves, and an unstable
 configuration is caught and stopped before it overflows."""
 
 import math

@@ -1,4 +1,4 @@
-"""The shipped study scene (issue 7 acceptance): on ``examples/scenes/seabed_column.toml`` the
+"""The shipped study scene: on ``examples/scenes/seabed_column.toml`` the
 error against the exact solution falls with refinement at the scheme's order."""
 
 import numpy as np

@@ -1,4 +1,4 @@
-"""Tiles (issue 4 acceptance): a single-tile layout is the core solver; a stack of tiles with
+"""Tiles: a single-tile layout is the core solver; a stack of tiles with
 refinement ratios 2, 3 and 4 and mixed orders conserves the coupled discrete energy; a tone
 burst crosses a 1:3 interface with a small reflection and the fine run's transmitted wave."""
 

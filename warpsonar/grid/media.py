@@ -171,7 +171,7 @@ class MediumGrid:
         """Per node, the speeds (c_x, c_z) of the weighted Gershgorin bound of the operator
         K D⁻(b D⁺): its largest eigenvalue is at most max (2B)² (c_x²/Δx² + c_z²/Δz²) with
         B = Σ|β_m| and c_x² = K Σ_m |β_m| (b_{i+m−½} + b_{i−m+½}) / (2B). Equal to c in a
-        uniform medium (so the limit is then the staggered CFL limit, brief §3)."""
+        uniform medium (so the limit is then the staggered CFL limit)."""
         beta = np.abs(staggered_coefficients(order))
         B = beta.sum()
         M = len(beta)
@@ -233,12 +233,6 @@ class MediumGrid:
         rows = row_sums(self.bx, 1, spacings[0]) + row_sums(self.bz, 0, spacings[1])
         lam = np.max(self.k_unrelaxed * np.sqrt(W) * rows)
         return max(plain, 2.0 / math.sqrt(lam))
-
-    def effective_speed(self, order: int) -> float:
-        """The largest speed of the bound (m/s): what the CFL limit is computed with."""
-        cx, cz = self.speed_bound(order)
-        return float(max(cx.max(), cz.max()))
-
 
 class _Column:
     """The materials along vertical lines at abscissae X: regions of the seabed stack (water,

@@ -10,7 +10,7 @@ Von Neumann analysis (the worst mode has k h = π on every axis) gives the CFL l
 
     c Δt sqrt(S₂ Σ_d 1/h_d²) / 2 ≤ 1,    S₂ = |a_0| + 2 Σ_j |a_j|,
 
-which for equal spacings is r = c Δt / h ≤ 2 / sqrt(D S₂) (Fornberg 1988; brief §3).
+which for equal spacings is r = c Δt / h ≤ 2 / sqrt(D S₂) (Fornberg 1988).
 """
 
 from __future__ import annotations
@@ -84,7 +84,7 @@ def staggered_coefficients(order: int) -> np.ndarray:
 
 def staggered_cfl_limit(order: int, dims: int = 2) -> float:
     """Largest stable r = c Δt / h of the staggered (variable-density) operator D⁻(b D⁺) on a
-    grid of equal spacings: r ≤ 1 / (sqrt(dims) Σ|β_m|), 0.6061 for order 4 in 2-D (brief §3)."""
+    grid of equal spacings: r ≤ 1 / (sqrt(dims) Σ|β_m|), 0.6061 for order 4 in 2-D."""
     return 1.0 / (sqrt(dims) * float(np.abs(staggered_coefficients(order)).sum()))
 
 

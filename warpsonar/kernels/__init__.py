@@ -2,7 +2,7 @@
 
 Each factory takes one coefficient table and emits both of a device's fast forms: a per-cell
 Warp-language kernel (CUDA) and, where it pays, a row-loop kernel whose thread runs a native
-C++ loop over a band of rows that the CPU compiler vectorises (brief §4). Tests run both forms
+C++ loop over a band of rows that the CPU compiler vectorises. Tests run both forms
 on the CPU and compare them, so the CUDA path is exercised without a GPU.
 """
 

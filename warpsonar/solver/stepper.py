@@ -757,9 +757,6 @@ class TileStepper:
             return float("nan")
         return float(self._max.numpy()[0])
 
-    def step_index(self) -> int:
-        return int(self.clock.numpy()[0])
-
     def receiver_record(self, n: int) -> np.ndarray:
         """The first ``n`` samples of every receiver, float64 [n_receivers, n]."""
         return np.array(self.record.numpy()[:self.n_receivers, :n], dtype=np.float64)

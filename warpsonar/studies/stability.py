@@ -276,10 +276,6 @@ CASES: tuple[StabilityCase, ...] = (
 )
 
 
-def case_names() -> tuple[str, ...]:
-    return tuple(c.name for c in CASES)
-
-
 # --------------------------------------------------------------------------- running
 
 def run_case(case: StabilityCase, quick: bool = False, device: str = "cpu") -> StabilityResult:
