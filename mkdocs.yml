@@ -10,6 +10,24 @@ validation:
   absolute_links: warn
   unrecognized_links: warn
   anchors: warn
+plugins:
+  - search
+  - mkdocstrings:
+      handlers:
+        python:
+          paths: [.]
+          options:
+            docstring_style: numpy
+            show_source: false
+            show_root_heading: true
+            show_root_full_path: true
+            show_signature_annotations: false
+            separate_signature: true
+            members_order: source
+            filters: ["!^_"]
+            heading_level: 3
+            merge_init_into_class: true
+            show_if_no_docstring: false
 markdown_extensions:
   - toc:
       permalink: true
@@ -29,6 +47,7 @@ nav:
   - Sidescan: sidescan.md
   - Signal processing: processing.md
   - Python API: api.md
+  - API reference: reference.md
   - Exact solutions: exact.md
   - Validation: validation.md
   - Examples:

@@ -28,7 +28,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from warpsonar.scene.description import load_scene  # noqa: E402
+from warpsonar.scene import load_scene  #noqa: E402
 from warpsonar.studies.accuracy import configurations_from_files, run_study  # noqa: E402
 
 

@@ -22,8 +22,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from warpsonar.scene.description import (AbsorbingLayer, Boundary, Domain, Fluid, GridSpec, OutputSpec,  # noqa: E402
-                                         PointSource, Receiver, Scene, SeabedSpec, TimeSpec, Water)
+from warpsonar.scene import (AbsorbingLayer, Boundary, Domain, Fluid, GridSpec, OutputSpec, PointSource,  # noqa: E402
+                             Receiver, Scene, SeabedSpec, TimeSpec, Water)
 from warpsonar.scene.seabed import FlatSeabed  # noqa: E402
 from warpsonar.scene.signals import Ricker  # noqa: E402
 from warpsonar.solver.simulation import Simulation  # noqa: E402

@@ -25,7 +25,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from warpsonar.coupling.layout import load_layout, resolve_layout  # noqa: E402
-from warpsonar.scene.description import load_scene  # noqa: E402
+from warpsonar.scene import load_scene  #noqa: E402
 from warpsonar.solver.simulation import Simulation  # noqa: E402
 
 from bench_workers import publish, seconds_per_step  # noqa: E402

@@ -34,8 +34,8 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from warpsonar.coupling.layout import parse_layout  # noqa: E402
-from warpsonar.scene.description import (Boundary, Domain, GridSpec, OutputSpec, PointSource, Receiver,  # noqa: E402
-                                         Scene, TimeSpec, Water)
+from warpsonar.scene import (Boundary, Domain, GridSpec, OutputSpec, PointSource, Receiver, Scene,  # noqa: E402
+                             TimeSpec, Water)
 from warpsonar.scene.signals import Ricker  # noqa: E402
 from warpsonar.solver.simulation import Simulation  # noqa: E402
 

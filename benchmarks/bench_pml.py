@@ -24,8 +24,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from warpsonar.scene.description import (AbsorbingLayer, Boundary, Domain, GridSpec, OutputSpec,  # noqa: E402
-                                         PointSource, Receiver, Scene, TimeSpec, Water)
+from warpsonar.scene import (AbsorbingLayer, Boundary, Domain, GridSpec, OutputSpec, PointSource,  # noqa: E402
+                             Receiver, Scene, TimeSpec, Water)
 from warpsonar.scene.signals import Ricker  # noqa: E402
 from warpsonar.solver.simulation import Simulation  # noqa: E402
 

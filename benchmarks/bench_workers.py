@@ -36,8 +36,8 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from warpsonar.coupling.layout import load_layout  # noqa: E402
-from warpsonar.scene.description import (Boundary, Domain, GridSpec, OutputSpec, PointSource, Receiver,  # noqa: E402
-                                         Scene, TimeSpec, Water, load_scene)
+from warpsonar.scene import (Boundary, Domain, GridSpec, OutputSpec, PointSource, Receiver, Scene,  # noqa: E402
+                             TimeSpec, Water, load_scene)
 from warpsonar.scene.signals import Ricker  # noqa: E402
 from warpsonar.solver.simulation import Simulation  # noqa: E402
 

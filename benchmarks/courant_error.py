@@ -21,7 +21,7 @@ import sys
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from warpsonar.scene.description import load_scene  # noqa: E402
+from warpsonar.scene import load_scene  #noqa: E402
 from warpsonar.solver.simulation import Simulation  # noqa: E402
 from warpsonar.studies.accuracy import exact_traces  # noqa: E402
 

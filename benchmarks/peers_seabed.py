@@ -530,7 +530,7 @@ def main(argv=None) -> int:
     import numpy as np
 
     import warpsonar
-    from warpsonar.scene.description import load_scene
+    from warpsonar.scene import load_scene
 
     scene = load_scene(ROOT / "examples" / "scenes" / "seabed_column.toml")
     ladders = {k: list(v) for k, v in (QUICK_LADDERS if a.quick else LADDERS).items()}

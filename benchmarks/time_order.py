@@ -38,7 +38,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from warpsonar.coupling.layout import load_layout  # noqa: E402
-from warpsonar.scene.description import load_scene  # noqa: E402
+from warpsonar.scene import load_scene  #noqa: E402
 from warpsonar.studies.accuracy import exact_traces, trace_spline  # noqa: E402
 from warpsonar.solver.simulation import Simulation  # noqa: E402
 

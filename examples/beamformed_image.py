@@ -96,7 +96,7 @@ from warpsonar.processing import (
                                   matched_filter,
                                   )
 from warpsonar.runner import run_scene
-from warpsonar.scene.description import parse_scene
+from warpsonar.scene import parse_scene
 
 C = 1500.0                  # m/s
 F0 = 75e3                   # Hz, centre frequency of the chirp

@@ -163,7 +163,7 @@ from scipy.signal import hilbert
 
 from warpsonar.processing import envelope, histogram_equalise, log_normalise
 from warpsonar.runner import run_scene
-from warpsonar.scene.description import parse_scene
+from warpsonar.scene import parse_scene
 
 C = 1500.0                  # m/s, isovelocity water
 RHO = 1000.0                # kg/m³, water

@@ -100,7 +100,7 @@ from pathlib import Path
 
 import numpy as np
 
-from warpsonar.scene.description import parse_scene
+from warpsonar.scene import parse_scene
 from warpsonar.sonar.sidescan import read_sidescan, sidescan
 
 C = 1500.0                  # m/s, isovelocity water

@@ -74,7 +74,7 @@ import numpy as np
 from warpsonar.studies import exact
 from warpsonar.processing import envelope, log_normalise
 from warpsonar.runner import run_scene
-from warpsonar.scene.description import parse_scene
+from warpsonar.scene import parse_scene
 
 C = 1500.0                  # m/s
 F0 = 75e3                   # Hz, carrier of the tone burst

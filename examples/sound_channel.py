@@ -82,7 +82,7 @@ import numpy as np
 from warpsonar.studies import exact
 from warpsonar.processing import log_normalise
 from warpsonar.runner import run_scene
-from warpsonar.scene.description import ChannelSoundSpeed, parse_scene
+from warpsonar.scene import ChannelSoundSpeed, parse_scene
 
 C_AXIS = 1480.0             # m/s on the channel axis
 GRADIENT = 400.0            # (m/s) per m on either side of it: c_axis / g = 3.7 m

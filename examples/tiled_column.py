@@ -112,7 +112,7 @@ def make_figure(runs, exact, names, png):
 def main(argv=None) -> dict:
     from warpsonar.coupling.layout import load_layout
     from warpsonar.output import write_result
-    from warpsonar.scene.description import load_scene
+    from warpsonar.scene import load_scene
     from warpsonar.studies.accuracy import exact_traces
 
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])

@@ -151,7 +151,7 @@ def make_figure(runs, diffs, scene, png):
 
 def main(argv=None) -> dict:
     from warpsonar.output import write_result
-    from warpsonar.scene.description import load_scene
+    from warpsonar.scene import load_scene
 
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--quick", action="store_true", help="a shorter run: the first echoes only")

@@ -38,7 +38,7 @@ def scene_text(*, x=(0.0, 0.1), z=(0.0, 0.1), c=1500.0, top="pressure-release", 
 
 
 def make_scene(**kw):
-    from warpsonar.scene.description import parse_scene
+    from warpsonar.scene import parse_scene
 
     return parse_scene(scene_text(**kw))
 

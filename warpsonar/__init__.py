@@ -1,12 +1,12 @@
 """warpsonar: FDTD simulation of the active-sonar process on tiles, with NVIDIA Warp kernels.
 
 The layers, each importing only those before it (docs/index.md draws the map):
-:mod:`warpsonar.scene` (the physical description) → :mod:`warpsonar.grid` (one tile's
-discretisation) → :mod:`warpsonar.coupling` (layouts of several tiles, their interface, the
-discretisation of a scene on a layout) → :mod:`warpsonar.kernels` (Warp kernels) →
-:mod:`warpsonar.solver` (device state and the time loop) → :mod:`warpsonar.output` (HDF5),
-:mod:`warpsonar.processing` (signal processing), :mod:`warpsonar.studies` → :mod:`warpsonar.sonar`,
-:mod:`warpsonar.plan`, :mod:`warpsonar.runner` → :mod:`warpsonar.cli`.
+``warpsonar.scene`` (the physical description) → ``warpsonar.grid`` (one tile's
+discretisation) → ``warpsonar.coupling`` (layouts of several tiles, their interface, the
+discretisation of a scene on a layout) → ``warpsonar.kernels`` (Warp kernels) →
+``warpsonar.solver`` (device state and the time loop) → ``warpsonar.output`` (HDF5),
+``warpsonar.processing`` (signal processing), ``warpsonar.studies`` → ``warpsonar.sonar``,
+``warpsonar.plan``, ``warpsonar.runner`` → ``warpsonar.cli``.
 """
 
 __version__ = "0.1.0"

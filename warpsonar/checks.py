@@ -2,9 +2,9 @@
 
 Frozen dataclasses (scene, signals, layers) check their fields with these helpers on
 construction. Through the Python API a field is named ``ClassName.field``; while a scene file
-is parsed, :func:`key_context` sets a prefix so that the same checks name the file's key, for
+is parsed, ``key_context`` sets a prefix so that the same checks name the file's key, for
 example ``source[0].signal.frequency``. Every failure is a
-:class:`~warpsonar.errors.SceneError`.
+``SceneError``.
 """
 
 from __future__ import annotations

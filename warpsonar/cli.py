@@ -168,7 +168,7 @@ def _setup_logging(verbose: int, quiet: bool):
 
 def _cmd_run(args) -> int:
     from warpsonar.runner import RunFailed, builtin_scene, run_scene
-    from warpsonar.scene.description import load_scene
+    from warpsonar.scene import load_scene
 
     scene = load_scene(args.scene) if args.scene else builtin_scene("reference")
     if args.threads is not None and args.threads < 1:
@@ -196,7 +196,7 @@ def _cmd_run(args) -> int:
 def _cmd_plan(args) -> int:
     from warpsonar.plan import plan_scene
     from warpsonar.runner import builtin_scene
-    from warpsonar.scene.description import load_scene
+    from warpsonar.scene import load_scene
 
     scene = load_scene(args.scene) if args.scene else builtin_scene("reference")
     if args.tiles or scene.tiles is not None:            # a [tiles] rule: its automatic layout
@@ -307,7 +307,7 @@ def _object_lines(values) -> dict:
 
 
 def _cmd_sidescan(args) -> int:
-    from warpsonar.scene.description import load_scene
+    from warpsonar.scene import load_scene
     from warpsonar.sonar.sidescan import DEFAULT_LINE_SPACING, SidescanFailed, sidescan
 
     for opt, value, least in (("--lines", args.lines, 1), ("--workers", args.workers, 1),
@@ -339,7 +339,7 @@ def _cmd_sidescan(args) -> int:
 
 
 def _cmd_study(args) -> int:
-    from warpsonar.scene.description import load_scene
+    from warpsonar.scene import load_scene
     from warpsonar.studies.accuracy import Configuration, StudyFailed, configurations_from_files, run_study
 
     if args.threads < 1:

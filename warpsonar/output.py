@@ -82,7 +82,7 @@ def warp_version() -> str:
 
 
 def write_result(result, path, extra_attrs: dict | None = None) -> Path:
-    """Write a :class:`~warpsonar.solver.simulation.SimulationResult` to ``path`` atomically."""
+    """Write a ``SimulationResult`` to ``path`` atomically."""
     path = Path(path)
     s, t = result.summary, result.tile
 
@@ -185,7 +185,7 @@ class OutputFile:
 
 
 def read_output(path) -> OutputFile:
-    """Read a file written by :func:`write_result`."""
+    """Read a file written by ``write_result``."""
     with h5py.File(path, "r") as f:
         attrs = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()}
         snap = f.get("snapshots")

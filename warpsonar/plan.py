@@ -16,9 +16,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from warpsonar.errors import SceneError
-from warpsonar.grid.points import point_stencil
 from warpsonar.grid.stencils import cfl_limit
-from warpsonar.grid.tiles import Tile, single_tile
+from warpsonar.scene import SIDES
+from warpsonar.grid.tiles import Tile
 
 log = logging.getLogger("warpsonar")
 
@@ -153,45 +153,66 @@ def _wall_node_count(medium, m: int) -> int:
     return int(np.count_nonzero(wall_nodes(medium, m)))
 
 
+def plan_run(scene, layout=None, device: str = "cpu", calibrate: bool = True, courant: float | None = None) -> Plan:
+    """The ``Plan`` of a run of ``scene`` on ``layout`` (as for
+    ``Simulation``: None, ``"auto"``, a
+    ``TileLayout`` or resolved tiles) on ``device``. The
+    discretisation is the run's own (``discretise``: its
+    tiles, Δt, steps, media and where each source and receiver lies); nothing of the grid is
+    allocated on the device (the materials and the interface's maps are built on the host: the
+    time step depends on them; a calibration, if asked for, runs a small copy of the same
+    kernels)."""
+    from warpsonar.coupling.discretisation import discretise
+
+    d = discretise(scene, layout, courant=courant)
+    joined = tuple(f"tiles {', '.join(repr(n) for n in names)} (one spacing and order, side by side) run as one "
+                   f"array '{'+'.join(names)}'" for names in d.members if len(names) > 1)
+    plan = _plan_one(d, device, calibrate) if d.single else _plan_coupled(d, device, calibrate)
+    return dataclasses.replace(plan, notes=joined + plan.notes)
+
+
 def plan_scene(scene, device: str = "cpu", calibrate: bool = True, courant: float | None = None) -> Plan:
-    """The :class:`Plan` of a scene's run on ``device``; nothing of the grid is allocated on
-    the device (a variable-density scene builds its material arrays on the host: the time step
-    depends on them; a calibration, if asked for, runs a small tile of the same kernels)."""
-    from warpsonar.coupling.discretisation import needs_density, time_stepping
+    """The ``Plan`` of a scene's run on its own ``[grid]`` (``plan_run`` without a layout)."""
+    return plan_run(scene, None, device=device, calibrate=calibrate, courant=courant)
 
-    g = scene.grid
-    tile = single_tile(scene)
-    r = g.courant if courant is None else courant
-    medium = None
-    if needs_density(scene) or tile.time_order == 4:
-        from warpsonar.grid.media import medium_grid
 
-        medium = medium_grid(scene, tile, averaging=g.averaging)
-    c_nodes, c_max, dt, steps = time_stepping(scene, tile, r, medium)
-    it = 4 if g.dtype == "float32" else 8
-    field = medium is None and not np.isscalar(c_nodes)
-    m = tile.halo
-    pml_sides = [s for s, n in zip(("top", "bottom", "left", "right"), tile.pml) if n]
+def plan_layout(scene, layout, device: str = "cpu", calibrate: bool = True) -> Plan:
+    """The ``Plan`` of a scene on a tile layout (``warpsonar plan --tiles``): ``plan_run``."""
+    return plan_run(scene, layout, device=device, calibrate=calibrate)
+
+
+def _layer_bytes(tile: Tile, it: int, density: bool) -> int:
+    """Device bytes of a tile's absorbing strips: ψ and ζ with the profiles (constant density:
+    ψ across the stencil's reach, 4 profiles per cell; variable density: ψ on the faces, ζ on the
+    nodes, 6 profiles)."""
     nz1, nx1 = tile.shape
-    layer_bytes = 0
-    for side in pml_sides:
-        n = tile.pml[("top", "bottom", "left", "right").index(side)]
-        along = nz1 if side in ("left", "right") else nx1
-        if medium is None:
-            layer_bytes += it * (along * (n + 2 * m) + along * n + 4 * n)
-        else:                                   # ψ on the faces, ζ on the nodes, 6 profiles
-            layer_bytes += it * (2 * along * n + 6 * n)
-    stencils = [point_stencil(tile, scene.boundary, *s.position, g.interpolation) for s in scene.sources]
-    rec = [point_stencil(tile, scene.boundary, *p.position, g.interpolation) for p in scene.receivers]
-    seabed = scene.seabed is not None and medium is None
-    if seabed:
-        zb = scene.seabed.shape.depth(tile.x_nodes())
-        seabed = bool(np.ceil((zb - tile.z[0]) / tile.dz - 1e-9).min() <= tile.nz)
-    nbytes = _stepper_bytes(dict(tile=tile, itemsize=it, n_samples=steps + 1, n_sources=len(stencils),
-                                 n_receivers=len(rec), field=field,
-                                 source_entries=sum(len(s.rows) for s in stencils),
-                                 receiver_points=max((len(s.rows) for s in rec), default=1),
-                                 layer_bytes=layer_bytes, seabed=seabed, density=medium is not None))
+    total = 0
+    for side, n in zip(SIDES, tile.pml):
+        if n:
+            along = nz1 if side in ("left", "right") else nx1
+            total += it * (2 * along * n + 6 * n) if density else it * (along * (n + 2 * tile.halo) + along * n + 4 * n)
+    return total
+
+
+def _stepper_counts(part, it: int, n_samples: int, field: bool, seabed: bool, density: bool) -> int:
+    src, rec = [st for _, st in part.sources], [st for _, st in part.receivers]
+    return _stepper_bytes(dict(tile=part.tile, itemsize=it, n_samples=n_samples, n_sources=len(src),
+                               n_receivers=len(rec), field=field, source_entries=sum(len(s.rows) for s in src),
+                               receiver_points=max((len(s.rows) for s in rec), default=1),
+                               layer_bytes=_layer_bytes(part.tile, it, density), seabed=seabed, density=density))
+
+
+def _plan_one(d, device: str, calibrate: bool) -> Plan:
+    """A one-tile discretisation's plan."""
+    scene, part = d.scene, d.parts[0]
+    tile, medium, g = part.tile, part.medium, scene.grid
+    it = 4 if g.dtype == "float32" else 8
+    field = medium is None and not np.isscalar(part.sound_speed)
+    m = tile.halo
+    pml_sides = [s for s, n in zip(SIDES, tile.pml) if n]
+    layer_bytes = _layer_bytes(tile, it, medium is not None)
+    seabed = part.seabed_rows is not None and int(part.seabed_rows.min()) < tile.shape[0]
+    nbytes = _stepper_counts(part, it, d.n_samples, field, seabed, medium is not None)
     if medium is not None:
         nbytes += _density_bytes(tile, it, medium)
     f_max = scene.max_frequency()
@@ -208,8 +229,8 @@ def plan_scene(scene, device: str = "cpu", calibrate: bool = True, courant: floa
             kernels.append(f"rigid walls: {_wall_node_count(medium, m)} nodes next to narrowed stencils")
         else:
             left_out.append("rigid-wall corrections: no rigid body")
-        from warpsonar.solver.energy import side_signs
         from warpsonar.grid.correction import correction_region
+        from warpsonar.grid.sides import side_signs
 
         region = correction_region(tile, medium, side_signs(scene.boundary)) if tile.time_order == 4 else None
         n_corr, corr_bytes = _correction(tile, region, it)
@@ -233,19 +254,19 @@ def plan_scene(scene, device: str = "cpu", calibrate: bool = True, courant: floa
     left_out.append("interface buffers: one tile")
     rate, how = None, ""
     if calibrate:
-        rate, how = _calibrate(scene, tile, dt, device)
-    return Plan(tiles=(TilePlan(tile=tile, ppw=ppw, courant=r, device_bytes=nbytes, layer_bytes=layer_bytes,
+        rate, how = _calibrate(scene, tile, d.dt, device)
+    return Plan(tiles=(TilePlan(tile=tile, ppw=ppw, courant=d.courant, device_bytes=nbytes, layer_bytes=layer_bytes,
                                 sound_speed_array=field),),
-                dt=dt, steps=steps, dtype=g.dtype, kernels=tuple(kernels), left_out=tuple(left_out),
-                device_bytes=nbytes, cell_updates=tile.cells * steps,
-                cell_updates_per_simulated_second=tile.cells / dt, calibrated_mcells_per_second=rate,
+                dt=d.dt, steps=d.steps, dtype=g.dtype, kernels=tuple(kernels), left_out=tuple(left_out),
+                device_bytes=nbytes, cell_updates=tile.cells * d.steps,
+                cell_updates_per_simulated_second=tile.cells / d.dt, calibrated_mcells_per_second=rate,
                 calibration=how)
 
 
 def _calibrate(scene, tile: Tile, dt: float, device: str, nodes: int = 384, steps: int = 60) -> tuple[float, str]:
     """Mcells/s of the same kernels (order, precision, sound-speed kind, absorbing sides) on a
     tile of at most ``nodes``² domain nodes at the scene's spacing."""
-    from warpsonar.scene.description import Domain, OutputSpec, PointSource, Receiver, Scene, TimeSpec
+    from warpsonar.scene import Domain, OutputSpec, PointSource, Receiver, Scene, TimeSpec
     from warpsonar.solver.simulation import Simulation
 
     nx = min(nodes, tile.nx + 1 - sum(tile.pml[2:]))
@@ -256,7 +277,8 @@ def _calibrate(scene, tile: Tile, dt: float, device: str, nodes: int = 384, step
     small = Scene(domain=dom, water=scene.water, boundary=scene.boundary,
                   sources=(PointSource(centre, scene.sources[0].signal, "calibration"),),
                   receivers=(Receiver(centre, "calibration"),),
-                  grid=dataclasses.replace(scene.grid, ppw=None, dx=max(tile.dx, tile.dz)),
+                  grid=dataclasses.replace(scene.grid, ppw=None, dx=max(tile.dx, tile.dz), order=tile.order,
+                                           time_order=tile.time_order),
                   time=TimeSpec((steps + 20) * dt), output=OutputSpec())
     sim = Simulation(small, device=device)
     try:
@@ -272,72 +294,33 @@ def _calibrate(scene, tile: Tile, dt: float, device: str, nodes: int = 384, step
     return cells * steps / sec / 1e6, f"calibrated on {device} with {steps} steps of a {shape}-node tile"
 
 
-def plan_layout(scene, layout, device: str = "cpu", calibrate: bool = True) -> Plan:
-    """The :class:`Plan` of a scene on a tile layout (``warpsonar plan --tiles``): every tile
-    (band rows included), every interface, Δt and steps as the run will take them, the device
-    bytes of every tile and of the interface maps (as :meth:`Simulation.device_bytes`),
-    the kernels and what was left out. The host builds the tiles' materials and the interface's
-    maps (the time step depends on them); nothing is allocated on the device. A layout of one
-    tile is :func:`plan_scene` of that tile."""
+def _plan_coupled(d, device: str, calibrate: bool) -> Plan:
+    """A discretisation of several coupled tiles: every tile (band rows included), every
+    interface, the device bytes of every tile and of the interface maps (as
+    ``device_bytes``)."""
+    from warpsonar.coupling.stack import map_bytes
     from warpsonar.solver import device as _device
-    from warpsonar.coupling.interface import map_bytes
-    from warpsonar.coupling.layout import TileLayout, auto_layout, resolve_layout
-    from warpsonar.grid.tiles import join_side_by_side
 
-    if isinstance(layout, str) and layout == "auto":
-        layout = auto_layout(scene)
-    tiles = tuple(resolve_layout(layout, scene)) if isinstance(layout, TileLayout) else tuple(layout)
-    tiles, members = join_side_by_side(tiles)
-    joined = tuple(f"tiles {', '.join(repr(n) for n in names)} (one spacing and order, side by side) run as one "
-                   f"array '{'+'.join(names)}'" for names in members if len(names) > 1)
-    g = scene.grid
-    if len(tiles) == 1:
-        sc = scene.with_grid(dx=tiles[0].dx, order=tiles[0].order, time_order=tiles[0].time_order)
-        plan = plan_scene(sc, device=device, calibrate=calibrate)
-        return dataclasses.replace(plan, notes=joined + plan.notes)
-    from warpsonar.coupling.tiled import (correction_regions, couple, physical_media, place, tile_sides, tiled_courant,
-                                          weighted_media)
-
-    cp = couple(scene, tiles)
+    scene, cp, g = d.scene, d.coupling, d.scene.grid
     it = 4 if g.dtype == "float32" else 8
-    physical = physical_media(scene, cp)
-    media, limits = weighted_media(scene, cp, physical)
-    dt = tiled_courant(g.courant) * min(limits)
-    steps = max(1, int(np.ceil(scene.time.duration / dt * (1 - 1e-12))))
-    sides = tile_sides(scene.boundary, len(cp.tiles), cp)     # sources and receivers: as the run places them
-    owners_s = [place(cp, sides, s.position, g.interpolation, s.name) for s in scene.sources]
-    owners_r = [place(cp, sides, r.position, g.interpolation, r.name) for r in scene.receivers]
     tplans, total, corrections = [], 0, []
-    regions = correction_regions(scene, cp, sides, physical)
     f_max = scene.max_frequency()
-    for k, (t, m) in enumerate(zip(cp.tiles, media)):
-        nz1, nx1 = t.shape
-        layer = 0
-        for side, cells in zip(("top", "bottom", "left", "right"), t.pml):
-            if cells:
-                along = nz1 if side in ("left", "right") else nx1
-                layer += it * (2 * along * cells + 6 * cells)
-        src = [st for kk, st in owners_s if kk == k]
-        rec = [st for kk, st in owners_r if kk == k]
-        nbytes = _stepper_bytes(dict(tile=t, itemsize=it, n_samples=steps + 1, n_sources=len(src),
-                                     n_receivers=len(rec), field=False,
-                                     source_entries=sum(len(s.rows) for s in src),
-                                     receiver_points=max((len(s.rows) for s in rec), default=1),
-                                     layer_bytes=layer, seabed=False, density=True))
-        nbytes += _density_bytes(t, it, m)
-        n_corr, corr_bytes = _correction(t, regions[k], it)
+    for part in d.parts:
+        t = part.tile
+        nbytes = _stepper_counts(part, it, d.n_samples, False, False, True) + _density_bytes(t, it, part.medium)
+        n_corr, corr_bytes = _correction(t, part.correction, it)
         nbytes += corr_bytes
         if n_corr:
             corrections.append(f"tile '{t.name}': " + _correction_kernel(n_corr, t.cells, t.halo, g.dtype))
         total += nbytes
         ppw = scene.min_sound_speed() / (f_max * max(t.dx, t.dz))
-        tplans.append(TilePlan(tile=t, ppw=ppw, courant=dt / limits[k], device_bytes=nbytes, layer_bytes=layer,
-                               sound_speed_array=True))
+        tplans.append(TilePlan(tile=t, ppw=ppw, courant=d.dt / part.limit, device_bytes=nbytes,
+                               layer_bytes=_layer_bytes(t, it, True), sound_speed_array=True))
     cpu = _device.resolve(device).is_cpu
     separable = cpu and cp.separable                      # the interface's CPU form (kernels/halo.py)
     maps = map_bytes(cp, it, separable=cpu)
     total += maps
-    cells = sum(t.cells for t in cp.tiles)
+    cells = d.cells
     edges = tuple(_edge_note(cp, e) for e in cp.edges) + tuple(_patch_note(cp, p) for p in cp.patches)
     kernels = tuple(f"variable-density update o{o} {g.dtype} (cell and row forms{_folds(o)})"
                     for o in sorted({t.order for t in cp.tiles}))
@@ -347,22 +330,22 @@ def plan_layout(scene, layout, device: str = "cpu", calibrate: bool = True) -> P
                 "interface: band fill and scatter (gathers, one thread per node)",)
     kernels += tuple(corrections)
     left_out = ("the constant-density update: every tile of a tiled layout uses the flux form",)
-    notes = joined + (f"interface maps: {maps / 2 ** 20:.2f} MiB",) + tuple(f"interface: {e}" for e in edges)
+    notes = (f"interface maps: {maps / 2 ** 20:.2f} MiB",) + tuple(f"interface: {e}" for e in edges)
     rate, how = None, ""
     if calibrate:
         try:
-            rate, how = _calibrate_layout(scene, tiles, dt, device, cells, whole=not cp.separable)
+            rate, how = _calibrate_layout(scene, d.tiles, d.dt, device, cells, whole=not cp.separable)
         except SceneError as exc:          # a scene whose miniature cannot be built: say so, plan on
             notes += (f"no run-time estimate: the layout's miniature could not be built ({exc})",)
-    return Plan(tiles=tuple(tplans), dt=dt, steps=steps, dtype=g.dtype, kernels=kernels, left_out=left_out,
-                device_bytes=total, cell_updates=cells * steps, cell_updates_per_simulated_second=cells / dt,
+    return Plan(tiles=tuple(tplans), dt=d.dt, steps=d.steps, dtype=g.dtype, kernels=kernels, left_out=left_out,
+                device_bytes=total, cell_updates=cells * d.steps, cell_updates_per_simulated_second=cells / d.dt,
                 calibrated_mcells_per_second=rate, calibration=how, notes=notes)
 
 
 def _edge_note(cp, e) -> str:
     """One edge of a coupling as the plan names it: a copy edge's rows, or a blended edge's band
-    and the cells each of its tiles needs across it (interface.edge_cells)."""
-    from warpsonar.coupling.interface import edge_cells
+    and the cells each of its tiles needs across it (stack.edge_cells)."""
+    from warpsonar.coupling.stack import edge_cells
 
     up, lo, c, f = (cp.tiles[k] for k in (e.upper, e.lower, e.coarse, e.fine))
     if e.copy:
@@ -392,11 +375,11 @@ def _calibrate_layout(scene, tiles, dt: float, device: str, cells: int, columns:
                       steps: int = 200, whole: bool = False) -> tuple[float, str]:
     """Mcells/s of a *miniature* of the layout on this device: the same tiles (orders, spacings,
     depths, absorbing layers), edges and interface, ``columns`` cells of the coarsest tile wide,
-    run by a :class:`~warpsonar.solver.simulation.Simulation` with the workers the full run would take
+    run by a ``Simulation`` with the workers the full run would take
     (a stack's work per step grows with its width; a one-tile calibration would leave out the
     interface's fills and scatters). ``whole``: the layout itself, 50 steps (fine patches in a
     coarse array: a narrower copy would cut the patches)."""
-    from warpsonar.scene.description import Domain, OutputSpec, PointSource, Receiver, TimeSpec
+    from warpsonar.scene import Domain, OutputSpec, PointSource, Receiver, TimeSpec
     from warpsonar.solver.simulation import Simulation
     from warpsonar.solver.stepper import default_threads
 

@@ -1,17 +1,17 @@
 """Figures of output files (matplotlib, the ``plot`` extra): snapshots, traces with envelopes,
 beam patterns in dB (polar), beamformed images, and the sidescan waterfall.
 
-:func:`plot_output` picks the panels by what a run file holds (``docs/cli.md``):
+``plot_output`` picks the panels by what a run file holds (``docs/cli.md``):
 
 * **snapshots** of |p| when the file has snapshots (up to three);
 * **traces** of every receiver with its Hilbert envelope (always);
 * a **beam pattern** (dB, polar) when the receivers lie on an arc around the first source
   (at least 5, all at the same distance within 1 %, spanning at least 10°);
-* a **beamformed image** (near-field delay-and-sum, :func:`~warpsonar.processing.focus`) when
+* a **beamformed image** (near-field delay-and-sum, ``focus``) when
   the receivers form a line array (at least 3, on a straight line, equally spaced within 1 %).
 
-A sidescan file (:mod:`warpsonar.sonar.sidescan`) is plotted as its waterfall
-(:func:`plot_sidescan`). Images of fields use :func:`field_image`: linear, log-normalised,
+A sidescan file (``warpsonar.sonar.sidescan``) is plotted as its waterfall
+(``plot_sidescan``). Images of fields use ``field_image``: linear, log-normalised,
 histogram-equalised, or log-normalised and then histogram-equalised (the seed paper's
 processing, ``"log-equalised"``).
 """
@@ -79,7 +79,7 @@ def water_mask(scene, x, z) -> np.ndarray | None:
 
 def plot_snapshot(ax, field, x, z, t, scale="log", sources=None, receivers=None, mask=None):
     """|p| image in the seed paper's style: black = 0, white = the largest |p|, z down
-    (``mask``: where ``"log-equalised"`` equalises, e.g. :func:`water_mask`)."""
+    (``mask``: where ``"log-equalised"`` equalises, e.g. ``water_mask``)."""
     img = field_image(field, scale, mask=mask)
     ax.imshow(img, cmap="gray", origin="upper", extent=(x[0], x[-1], z[-1], z[0]), vmin=0, vmax=1,
               aspect="equal", interpolation="nearest")
@@ -164,7 +164,7 @@ def _scene_of(f):
     if not text:
         return None
     try:
-        from warpsonar.scene.description import parse_scene
+        from warpsonar.scene import parse_scene
 
         return parse_scene(text, name="the file's scene")
     except Exception:                           # noqa: BLE001 - a figure should not fail on this
@@ -181,7 +181,7 @@ def _emission_peak(signal, dt) -> tuple[float, float]:
 
 
 def beamformed_image(f, order=None, pixels: int = 160):
-    """The near-field delay-and-sum image (:func:`~warpsonar.processing.focus`) of a run file
+    """The near-field delay-and-sum image (``focus``) of a run file
     whose receivers form a line array: focused on a grid over the scene's domain (``pixels``
     along its longer side), transmitter at the first source, each trace gated to zero until
     its direct arrival from the transmitter has passed (|r_k − r_T| / c plus the pulse's
@@ -236,7 +236,7 @@ def plot_focused_image(ax, img, sources=None, receivers=None, dynamic_range_db: 
 # --------------------------------------------------------------------------- figures
 
 def output_panels(f) -> list[str]:
-    """The panels :func:`plot_output` draws for run file ``f`` with ``kind="auto"``."""
+    """The panels ``plot_output`` draws for run file ``f`` with ``kind="auto"``."""
     panels = []
     if f.snapshots is not None and f.snapshots.shape[0] > 1:
         panels.append("snapshots")
@@ -257,8 +257,8 @@ def _why_not(kind: str) -> str:
 
 
 def plot_output(f, path, scale: str = "log", max_snapshots: int = 3, kind: str = "auto") -> Path:
-    """A PNG of run file ``f`` (an :class:`~warpsonar.output.OutputFile`): the panels of
-    :func:`output_panels` (``kind="auto"``), or the one panel ``kind`` names."""
+    """A PNG of run file ``f`` (an ``OutputFile``): the panels of
+    ``output_panels`` (``kind="auto"``), or the one panel ``kind`` names."""
     if kind not in PLOT_KINDS:
         raise SceneError(f"kind = '{kind}' is not one of {', '.join(PLOT_KINDS)}")
     src = f.source_positions[0] if len(f.source_positions) else None
@@ -311,7 +311,7 @@ def plot_output(f, path, scale: str = "log", max_snapshots: int = 3, kind: str =
 
 
 def plot_sidescan(sf, path, dynamic_range_db: float = 60.0) -> Path:
-    """The waterfall of a sidescan file (:func:`warpsonar.sonar.sidescan.read_sidescan`): intensity
+    """The waterfall of a sidescan file (``warpsonar.sonar.sidescan.read_sidescan``): intensity
     against slant range c t / 2 (m, c the file's ``sound_speed``) across and line position (m)
     up, log-normalised (``dynamic_range_db``) and then histogram-equalised over the finished
     lines (unfinished lines stay black)."""

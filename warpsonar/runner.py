@@ -33,7 +33,7 @@ def builtin_scene_text(name: str = "reference") -> str:
 
 
 def builtin_scene(name: str = "reference"):
-    from warpsonar.scene.description import parse_scene
+    from warpsonar.scene import parse_scene
 
     return parse_scene(builtin_scene_text(name), base_dir=".", name=f"built-in scene '{name}'")
 
@@ -55,11 +55,11 @@ def run_scene(scene, output=None, device: str = "cpu", progress: bool | None = N
               **simulation_options) -> SimulationResult:
     """Simulate ``scene`` and write its HDF5 file (``output`` or the scene's ``[output] file``).
 
-    Returns the :class:`SimulationResult`. A blow-up still writes the file (marked incomplete)
-    and then raises :class:`RunFailed`; Ctrl-C writes it and re-raises ``KeyboardInterrupt``.
-    ``output=False`` skips the file. ``callback`` goes to :meth:`Simulation.run`; other
-    keywords (``courant``, ``allow_unstable``, ``check_interval``, ...) to :class:`Simulation`.
-    ``layout``: a :class:`~warpsonar.coupling.layout.TileLayout` (or ``"auto"``, or resolved tiles) to
+    Returns the ``SimulationResult``. A blow-up still writes the file (marked incomplete)
+    and then raises ``RunFailed``; Ctrl-C writes it and re-raises ``KeyboardInterrupt``.
+    ``output=False`` skips the file. ``callback`` goes to ``Simulation.run``; other
+    keywords (``courant``, ``allow_unstable``, ``check_interval``, ...) to ``Simulation``.
+    ``layout``: a ``TileLayout`` (or ``"auto"``, or resolved tiles) to
     run on tiles; a layout's text goes into the file's attributes.
     Without one, a scene with a ``[tiles]`` rule runs on its automatic layout.
     """

@@ -9,7 +9,7 @@ import warp as wp
 
 from conftest import scene_text
 from warpsonar.kernels.correction import correction_kernels
-from warpsonar.scene.description import parse_scene
+from warpsonar.scene import parse_scene
 from warpsonar.solver.simulation import Simulation
 from warpsonar.grid.stencils import d2_coefficients
 

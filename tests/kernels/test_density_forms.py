@@ -341,8 +341,8 @@ def test_energy_is_conserved_around_a_rigid_body(order, form):
 
 
 def _seabed_scene(dtype="float64"):
-    from warpsonar.scene.description import (Boundary, Circle, Domain, Fluid, GridSpec, OutputSpec, PointSource,
-                                             Receiver, Scene, SeabedSpec, TimeSpec, Water)
+    from warpsonar.scene import (Boundary, Circle, Domain, Fluid, GridSpec, OutputSpec, PointSource, Receiver, Scene,
+                                 SeabedSpec, TimeSpec, Water)
     from warpsonar.scene.seabed import FractalSeabed
     from warpsonar.scene.signals import Ricker
 

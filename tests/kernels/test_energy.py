@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from warpsonar.solver.energy import discrete_energy
-from warpsonar.scene.description import (Boundary, Circle, Domain, FieldSoundSpeed, Fluid, GridSpec, OutputSpec,
-                                         PointSource, Receiver, Scene, SeabedSpec, TimeSpec, Water)
+from warpsonar.scene import (Boundary, Circle, Domain, FieldSoundSpeed, Fluid, GridSpec, OutputSpec, PointSource,
+                             Receiver, Scene, SeabedSpec, TimeSpec, Water)
 from warpsonar.scene.seabed import FlatSeabed
 from warpsonar.scene.signals import Ricker
 from warpsonar.solver.simulation import Simulation

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from warpsonar.coupling.layout import parse_layout
-from warpsonar.scene.description import (Boundary, Domain, Fluid, GridSpec, OutputSpec, PointSource, Receiver, Scene,
-                                         SeabedSpec, TimeSpec, Water)
+from warpsonar.scene import (Boundary, Domain, Fluid, GridSpec, OutputSpec, PointSource, Receiver, Scene, SeabedSpec,
+                             TimeSpec, Water)
 from warpsonar.scene.seabed import FlatSeabed
 from warpsonar.scene.signals import Ricker
 from warpsonar.solver.simulation import Simulation

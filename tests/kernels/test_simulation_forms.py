@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from conftest import scene_text
-from warpsonar.scene.description import parse_scene
+from warpsonar.scene import parse_scene
 from warpsonar.solver.simulation import Simulation
 
 ARRAY = """
@@ -92,8 +92,8 @@ def test_a_captured_step_graph_equals_the_launches_one_by_one():
 def seabed_scene(dtype="float64"):
     """Water over a lossy sediment with a rigid cylinder in the water, absorbing sides and
     bottom: the variable-density operator, folded in the open water."""
-    from warpsonar.scene.description import (Boundary, Circle, Domain, Fluid, GridSpec, OutputSpec, PointSource,
-                                             Receiver, Scene, SeabedSpec, TimeSpec, Water)
+    from warpsonar.scene import (Boundary, Circle, Domain, Fluid, GridSpec, OutputSpec, PointSource, Receiver, Scene,
+                                 SeabedSpec, TimeSpec, Water)
     from warpsonar.scene.seabed import FlatSeabed
     from warpsonar.scene.signals import Ricker
 

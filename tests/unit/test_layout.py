@@ -24,7 +24,7 @@ from warpsonar.coupling.layout import (
                                        resolve_layout,
                                        )
 from warpsonar.runner import builtin_scene
-from warpsonar.scene.description import SeabedSpec, TilesRule
+from warpsonar.scene import SeabedSpec, TilesRule
 from warpsonar.scene.seabed import FlatSeabed, ProfileSeabed
 from warpsonar.coupling.tiled import couple
 from warpsonar.grid.tiles import join_side_by_side, single_tile
@@ -405,7 +405,7 @@ def test_auto_layout_absorbs_thin_coarse_remnants_into_the_band():
     layout = auto_layout(sc, band=0.002)
     assert layout.names == ("water", "band") and layout.tile("band").z[1] == 0.2
     resolve_layout(layout, sc)
-    # "too few" is what the coupling needs (interface.edge_cells), not just the stencil's halo:
+    # "too few" is what the coupling needs (stack.edge_cells), not just the stencil's halo:
     # 2 cm below a 1:3 band is 7 coarse cells, fewer than the blend's 17; every auto layout couples
     for depth, names in ((0.17, ("water", "band")), (0.1, ("water", "band", "below"))):
         sc = with_seabed(builtin_scene("reference"), FlatSeabed(depth))
@@ -429,7 +429,7 @@ def test_auto_layout_puts_fine_patches_around_objects_in_the_water():
     snapped to coarse nodes) inside the coarse water, and the layout couples; objects that close
     to each other share one patch; an object near the band makes the band grow upward instead
     (a patch rising from the band would need a concave corner)."""
-    from warpsonar.scene.description import Circle, load_scene
+    from warpsonar.scene import Circle, load_scene
     from warpsonar.grid.tiles import join_side_by_side
 
     base = load_scene(ROOT / "examples" / "scenes" / "seabed_target.toml")      # a cylinder on the seabed
@@ -458,7 +458,7 @@ def test_auto_layout_puts_fine_patches_around_objects_in_the_water():
 def test_every_shipped_layout_resolves_against_its_scene(path):
     """Each tiles/*.toml covers the scene tiles/README.md names for it, and passes every check."""
     from warpsonar.coupling.layout import resolve_layout
-    from warpsonar.scene.description import load_scene
+    from warpsonar.scene import load_scene
 
     root = Path(__file__).resolve().parents[2]
     scenes = {"seabed_column_deep": "examples/scenes/seabed_column_deep.toml",

@@ -4,7 +4,7 @@ import pytest
 
 from conftest import scene_text
 from warpsonar.plan import plan_scene
-from warpsonar.scene.description import parse_scene
+from warpsonar.scene import parse_scene
 from warpsonar.solver.simulation import Simulation
 
 TONE = '{ type = "tone-burst", frequency = 75e3, cycles = 4 }'

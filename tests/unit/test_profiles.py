@@ -7,7 +7,7 @@ import pytest
 
 from conftest import scene_text
 from warpsonar.errors import SceneError
-from warpsonar.scene.description import ChannelSoundSpeed, MunkSoundSpeed, parse_scene
+from warpsonar.scene import ChannelSoundSpeed, MunkSoundSpeed, parse_scene
 
 
 def test_munk_canonical_values():

@@ -10,10 +10,9 @@ import numpy as np
 import pytest
 
 from warpsonar.errors import SceneError
-from warpsonar.scene.description import (BOUNDARY_KINDS, Boundary, Domain, FieldSoundSpeed,
-                                         FunctionSoundSpeed, GridSpec, OutputSpec, PointSource,
-                                         ProfileSoundSpeed, Receiver, ReceiverArray, Scene, SourceArray,
-                                         TimeSpec, UniformSoundSpeed, Water, load_scene, parse_scene)
+from warpsonar.scene import (BOUNDARY_KINDS, Boundary, Domain, FieldSoundSpeed, FunctionSoundSpeed, GridSpec,
+                             OutputSpec, PointSource, ProfileSoundSpeed, Receiver, ReceiverArray, Scene, SourceArray,
+                             TimeSpec, UniformSoundSpeed, Water, load_scene, parse_scene)
 from warpsonar.scene.signals import Ricker, Scaled, ToneBurst
 
 BASE = """\

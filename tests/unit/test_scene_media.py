@@ -10,25 +10,9 @@ import numpy as np
 import pytest
 
 from warpsonar.errors import SceneError
-from warpsonar.scene.description import (
-                                         OBJECT_MATERIALS,
-                                         SEABED_KINDS,
-                                         Boundary,
-                                         Circle,
-                                         Domain,
-                                         Fluid,
-                                         GridSpec,
-                                         OutputSpec,
-                                         PointSource,
-                                         Polygon,
-                                         Receiver,
-                                         Scene,
-                                         SeabedSpec,
-                                         SedimentLayer,
-                                         TimeSpec,
-                                         Water,
-                                         parse_scene,
-                                         )
+from warpsonar.scene import (OBJECT_MATERIALS, SEABED_KINDS, Boundary, Circle, Domain, Fluid, GridSpec, OutputSpec,
+                             PointSource, Polygon, Receiver, Scene, SeabedSpec, SedimentLayer, TimeSpec, Water,
+                             parse_scene)
 from warpsonar.scene.seabed import FlatSeabed, FractalSeabed, ProfileSeabed
 from warpsonar.scene.signals import ToneBurst
 

@@ -6,7 +6,7 @@ import pytest
 
 from warpsonar.errors import SceneError
 from warpsonar.sonar.pings import Track
-from warpsonar.scene.description import parse_scene
+from warpsonar.scene import parse_scene
 from warpsonar.scene.seabed import FractalSeabed
 from warpsonar.sonar.sidescan import SidescanSpec, line_scenes, sidescan
 

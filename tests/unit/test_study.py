@@ -9,8 +9,8 @@ import pytest
 
 from conftest import ROOT
 from warpsonar.coupling.layout import parse_layout
-from warpsonar.scene.description import (Boundary, Domain, Fluid, GridSpec, OutputSpec, PointSource, ProfileSoundSpeed,
-                                         Receiver, Scene, SeabedSpec, TimeSpec, Water)
+from warpsonar.scene import (Boundary, Domain, Fluid, GridSpec, OutputSpec, PointSource, ProfileSoundSpeed, Receiver,
+                             Scene, SeabedSpec, TimeSpec, Water)
 from warpsonar.scene.seabed import FlatSeabed
 from warpsonar.scene.signals import Ricker
 from warpsonar.studies.accuracy import Configuration, exact_traces, run_study

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from conftest import make_scene
-from warpsonar.scene.description import FieldSoundSpeed, Water
+from warpsonar.scene import FieldSoundSpeed, Water
 from warpsonar.solver.simulation import Simulation
 from warpsonar.grid.stencils import d2_coefficients, discrete_omega
 

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from warpsonar.studies.exact import fluid_bottom_2d, rayleigh_reflection
-from warpsonar.scene.description import (Boundary, Domain, Fluid, GridSpec, OutputSpec, PointSource, Receiver, Scene,
-                                         SeabedSpec, TimeSpec, Water)
+from warpsonar.scene import (Boundary, Domain, Fluid, GridSpec, OutputSpec, PointSource, Receiver, Scene, SeabedSpec,
+                             TimeSpec, Water)
 from warpsonar.scene.seabed import FlatSeabed
 from warpsonar.scene.signals import ToneBurst
 from warpsonar.solver.simulation import Simulation
@@ -143,7 +143,7 @@ def test_a_layer_of_the_half_space_material_changes_nothing():
     no interface (the traces agree to round-off), a layer of softer mud is a second echo."""
     import dataclasses
 
-    from warpsonar.scene.description import SedimentLayer
+    from warpsonar.scene import SedimentLayer
 
     base = column(0.25 + 0.3 * C1 / (PULSE.max_frequency() * 15), 15)
     same = dataclasses.replace(base, seabed=dataclasses.replace(base.seabed, layers=(SedimentLayer(0.031, SAND),)))

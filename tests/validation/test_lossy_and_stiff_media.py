@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from warpsonar.grid.media import attenuation_db_per_wavelength, constant_q, loss_tangent
-from warpsonar.scene.description import (Boundary, Circle, Domain, Fluid, GridSpec, OutputSpec, PointSource, Receiver,
-                                         Scene, SeabedSpec, TimeSpec, Water)
+from warpsonar.scene import (Boundary, Circle, Domain, Fluid, GridSpec, OutputSpec, PointSource, Receiver, Scene,
+                             SeabedSpec, TimeSpec, Water)
 from warpsonar.scene.seabed import FlatSeabed
 from warpsonar.scene.signals import Ricker, ToneBurst
 from warpsonar.solver.simulation import Simulation

@@ -15,8 +15,8 @@ from warpsonar.errors import SceneError
 from warpsonar.coupling.layout import parse_layout
 from warpsonar.output import read_output, write_result
 from warpsonar.runner import run_scene
-from warpsonar.scene.description import (Boundary, Domain, Fluid, GridSpec, OutputSpec, PointSource, Receiver, Scene,
-                                         SeabedSpec, TimeSpec, Water)
+from warpsonar.scene import (Boundary, Domain, Fluid, GridSpec, OutputSpec, PointSource, Receiver, Scene, SeabedSpec,
+                             TimeSpec, Water)
 from warpsonar.scene.seabed import FlatSeabed
 from warpsonar.scene.signals import Ricker
 from warpsonar.solver.simulation import Simulation

@@ -11,8 +11,7 @@ from warpsonar.solver.energy import tiled_energy
 from warpsonar.errors import SceneError
 from warpsonar.coupling.layout import parse_layout
 from warpsonar.coupling.mosaic import Mosaic
-from warpsonar.scene.description import (Boundary, Domain, GridSpec, OutputSpec, PointSource, Receiver, Scene,
-                                         TimeSpec, Water)
+from warpsonar.scene import Boundary, Domain, GridSpec, OutputSpec, PointSource, Receiver, Scene, TimeSpec, Water
 from warpsonar.scene.signals import Ricker, ToneBurst
 from warpsonar.solver.simulation import Simulation
 from warpsonar.coupling.tiled import per_node

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from conftest import scene_text
-from warpsonar.scene.description import parse_scene
+from warpsonar.scene import parse_scene
 from warpsonar.solver.simulation import Simulation
 from warpsonar.studies.absorbing import absorbing_reflection
 

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from warpsonar.studies.exact import waveguide_2d
-from warpsonar.scene.description import (Boundary, Circle, Domain, Fluid, GridSpec, OutputSpec, PointSource, Polygon,
-                                         Receiver, Scene, SeabedSpec, TimeSpec, Water)
+from warpsonar.scene import (Boundary, Circle, Domain, Fluid, GridSpec, OutputSpec, PointSource, Polygon, Receiver,
+                             Scene, SeabedSpec, TimeSpec, Water)
 from warpsonar.scene.seabed import FlatSeabed
 from warpsonar.scene.signals import Ricker
 from warpsonar.solver.simulation import Simulation

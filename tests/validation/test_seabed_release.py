@@ -6,7 +6,7 @@ import pytest
 
 from conftest import scene_text
 from warpsonar.studies import exact
-from warpsonar.scene.description import parse_scene
+from warpsonar.scene import parse_scene
 from warpsonar.solver.simulation import Simulation
 
 C, F0 = 1500.0, 75e3

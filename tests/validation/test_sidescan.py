@@ -26,7 +26,7 @@ import h5py
 import numpy as np
 import pytest
 
-from warpsonar.scene.description import parse_scene
+from warpsonar.scene import parse_scene
 from warpsonar.sonar.sidescan import VOLATILE_ATTRS, read_sidescan, sidescan
 
 C = 1500.0

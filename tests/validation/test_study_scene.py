@@ -6,7 +6,7 @@ import pytest
 
 from conftest import ROOT
 from warpsonar.coupling.layout import parse_layout
-from warpsonar.scene.description import load_scene
+from warpsonar.scene import load_scene
 from warpsonar.studies.accuracy import Configuration, run_study
 
 

@@ -11,8 +11,8 @@ import pytest
 
 from warpsonar.solver.energy import discrete_energy, tiled_energy
 from warpsonar.coupling.layout import parse_layout
-from warpsonar.scene.description import (Boundary, Domain, Fluid, GridSpec, OutputSpec, PointSource, Receiver, Scene,
-                                         SeabedSpec, TimeSpec, Water)
+from warpsonar.scene import (Boundary, Domain, Fluid, GridSpec, OutputSpec, PointSource, Receiver, Scene, SeabedSpec,
+                             TimeSpec, Water)
 from warpsonar.scene.seabed import FlatSeabed
 from warpsonar.scene.signals import Ricker
 from warpsonar.solver.simulation import Simulation

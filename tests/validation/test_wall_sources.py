@@ -7,8 +7,7 @@ its field (−6 dB), 30 % too little 0.4 cells from it."""
 import numpy as np
 import pytest
 
-from warpsonar.scene.description import (Boundary, Domain, GridSpec, OutputSpec, PointSource, Receiver, Scene,
-                                         TimeSpec, Water)
+from warpsonar.scene import Boundary, Domain, GridSpec, OutputSpec, PointSource, Receiver, Scene, TimeSpec, Water
 from warpsonar.scene.signals import Ricker
 from warpsonar.solver.simulation import Simulation
 

@@ -1,6 +1,6 @@
-"""Several tiles, on the host (numpy): tile-layout files and the automatic layout
-(:mod:`.layout`), the energy-conserving interface between tiles of different spacing and order
-(:mod:`.interface`: the 1-D design and the stack maps), fine rectangles in coarse water
-(:mod:`.patches`), the weighted media, Δt and placement of a coupled layout (:mod:`.tiled`),
-composite snapshots (:mod:`.mosaic`), and the discretisation of a scene on any layout
-(:mod:`.discretisation`), which a simulation, ``plan`` and ``sidescan`` share. No Warp import."""
+"""Several tiles, on the host (numpy, no Warp): tile-layout files and the automatic layout
+(``layout``), the 1-D design of an edge between tiles of different spacing and order
+(``interface``), a stack's maps and the maps every coupling hands the solver (``stack``), fine
+rectangles in coarse water (``patches``), the weighted media, Δt and placement of a coupled
+layout (``tiled``), composite snapshots (``mosaic``), and the discretisation of a scene on any
+layout (``discretisation``), which a simulation, ``plan`` and ``sidescan`` share."""

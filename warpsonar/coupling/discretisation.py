@@ -1,8 +1,8 @@
 """A scene on a tile layout, discretised on the host: tiles, coupling, media, Δt, placement.
 
-:func:`discretise` turns (scene, layout) into a :class:`Discretisation`: everything a run
+``discretise`` turns (scene, layout) into a ``Discretisation``: everything a run
 decides before it allocates device memory, computed once and shared by the
-:class:`~warpsonar.solver.simulation.Simulation` that runs it. One tile is a layout with no edges:
+``Simulation`` that runs it. One tile is a layout with no edges:
 
 - **one tile** (the scene's ``[grid]``, or a layout that resolves to a single array): the
   constant-density update where the scene allows it (a scalar or per-node sound speed, the
@@ -13,7 +13,7 @@ decides before it allocates device memory, computed once and shared by the
   the energy-conserving coupling of warpsonar/coupling/interface.py (a stack) or warpsonar/coupling/patches.py
   (fine rectangles in coarse water), every tile on the flux operator with the coupling's weights
   folded into its coefficients; Δt = ``courant`` × the smallest of the tiles' own limits,
-  ``courant`` ≤ :data:`~warpsonar.coupling.tiled.COUPLING_MARGIN`.
+  ``courant`` ≤ ``COUPLING_MARGIN``.
 
 The reported ``courant`` is always Δt over the limit it was measured against, whether Δt came
 from ``courant`` or from ``time_step``.
@@ -30,6 +30,7 @@ from warpsonar.errors import SceneError
 from warpsonar.grid.points import PointStencil, point_stencil
 from warpsonar.grid.stencils import cfl_limit, max_time_step
 from warpsonar.grid.tiles import Tile, join_side_by_side, single_tile
+from warpsonar.scene import SIDES
 
 
 def needs_density(scene) -> bool:
@@ -60,7 +61,7 @@ def layer_profiles(scene, tile: Tile, dt: float, c_max: float, at: str = "nodes"
     spec = scene.boundary.absorbing
     f_alpha = spec.alpha_frequency if spec.alpha_frequency is not None else 0.5 * scene.max_frequency()
     out = {}
-    for side, cells in zip(("top", "bottom", "left", "right"), tile.pml):
+    for side, cells in zip(SIDES, tile.pml):
         if cells:
             h = tile.dz if side in ("top", "bottom") else tile.dx
             out[side] = layer_profile(cells, h, dt, c_max, spec.reflection, spec.kappa_max, spec.power,
@@ -72,7 +73,7 @@ def time_stepping(scene, tile: Tile, courant: float, medium=None):
     """(c at the nodes, c_max, Δt, steps) of one tile: Δt = courant × the CFL limit of the
     tile's order for its spacings and the fastest node, and the fewest steps that cover the
     duration. With a ``medium`` (variable density) the limit is that of its operator
-    (:meth:`~warpsonar.grid.media.MediumGrid.max_time_step`) and c at the nodes is None."""
+    (``max_time_step``) and c at the nodes is None."""
     if medium is not None:
         c_nodes, c_max = None, float(scene.max_sound_speed())
         dt = courant * medium.max_time_step(tile.order, tile.spacing)
@@ -90,7 +91,8 @@ class TilePart:
     with ``sound_speed`` at the nodes), the sources and receivers it holds (scene indices and
     stencils), its absorbing layers' profiles (``layers`` at nodes, ``face_layers`` at faces),
     a pressure-release seabed's first row per column (constant density only), the rows that hold
-    unknowns and the time correction's region (several tiles only)."""
+    unknowns and the time correction's region (several tiles only), and its own stable Δt
+    (``limit``: the run's Δt is ``courant`` times the smallest)."""
 
     tile: Tile
     sides: object
@@ -100,6 +102,7 @@ class TilePart:
     receivers: tuple[tuple[int, PointStencil], ...]
     layers: dict
     face_layers: dict | None
+    limit: float
     seabed_rows: np.ndarray | None = None
     rows: tuple[int, int] | None = None
     correction: object = None
@@ -107,7 +110,7 @@ class TilePart:
 
 @dataclass(frozen=True)
 class Discretisation:
-    """A scene on its arrays (:func:`discretise`): ``parts`` (one per array), the coupling
+    """A scene on its arrays (``discretise``): ``parts`` (one per array), the coupling
     between them (None for one tile), the layout's tile names of each array (``members``), Δt,
     the step count, the ``courant`` number Δt / ``limit`` and the fastest sound speed."""
 
@@ -150,8 +153,8 @@ class Discretisation:
 
 def layout_tiles(scene, layout=None, tile: Tile | None = None) -> tuple[Tile, ...]:
     """The resolved tiles of ``layout``: None (the scene's ``[grid]`` as one tile, or ``tile``),
-    ``"auto"`` (:func:`~warpsonar.coupling.layout.auto_layout`), a
-    :class:`~warpsonar.coupling.layout.TileLayout`, a :class:`~warpsonar.grid.tiles.Tile` or resolved tiles."""
+    ``"auto"`` (``auto_layout``), a
+    ``TileLayout``, a ``Tile`` or resolved tiles."""
     from warpsonar.coupling.layout import TileLayout, auto_layout, resolve_layout
 
     if layout is not None and tile is not None:
@@ -178,8 +181,8 @@ def _checked_time_step(time_step: float, limit: float, allow_unstable: bool, wha
 def discretise(scene, layout=None, *, tile: Tile | None = None, courant: float | None = None,
                allow_unstable: bool = False, averaging: str | None = None, time_step: float | None = None,
                variable_density: bool | None = None) -> Discretisation:
-    """``scene`` on ``layout`` (:func:`layout_tiles`), on the host: the options as for
-    :class:`~warpsonar.solver.simulation.Simulation`. Raises SceneError of one sentence for a layout,
+    """``scene`` on ``layout`` (``layout_tiles``), on the host: the options as for
+    ``Simulation``. Raises SceneError of one sentence for a layout,
     an option or a point the discretisation cannot take."""
     tiles, members = join_side_by_side(layout_tiles(scene, layout, tile))
     courant = scene.grid.courant if courant is None else float(courant)
@@ -222,7 +225,7 @@ def _one_tile(scene, t, members, courant, allow_unstable, averaging, time_step, 
     part = TilePart(tile=t, sides=b, medium=medium, sound_speed=c_nodes, sources=sources, receivers=receivers,
                     layers=layer_profiles(scene, t, dt, c_max),
                     face_layers=layer_profiles(scene, t, dt, c_max, "faces") if medium is not None else None,
-                    seabed_rows=seabed_rows)
+                    limit=limit, seabed_rows=seabed_rows)
     return Discretisation(scene=scene, parts=(part,), members=members, coupling=None, dt=dt, steps=steps,
                           courant=dt / limit, limit=limit, c_max=c_max)
 
@@ -259,7 +262,7 @@ def _coupled(scene, tiles, members, courant, allow_unstable, averaging, time_ste
         parts.append(TilePart(tile=t, sides=sides[k], medium=m, sound_speed=None,
                               sources=tuple(placed["sources"][k]), receivers=tuple(placed["receivers"][k]),
                               layers=layer_profiles(scene, t, dt, c_max),
-                              face_layers=layer_profiles(scene, t, dt, c_max, "faces"),
+                              face_layers=layer_profiles(scene, t, dt, c_max, "faces"), limit=limits[k],
                               rows=cp.update_rows[k], correction=regions[k]))
     return Discretisation(scene=scene, parts=tuple(parts), members=members, coupling=cp, dt=dt, steps=steps,
                           courant=dt / limit, limit=limit, c_max=c_max)

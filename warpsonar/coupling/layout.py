@@ -1,19 +1,19 @@
 """Tile layouts: which tiles cover a scene's domain, each with its own spacing and order.
 
-A layout is data, kept apart from the scene's physics: a :class:`TileLayout` of
-:class:`TileSpec` (an extent in metres, a node spacing ``dx`` or points per wavelength ``ppw``,
+A layout is data, kept apart from the scene's physics: a ``TileLayout`` of
+``TileSpec`` (an extent in metres, a node spacing ``dx`` or points per wavelength ``ppw``,
 and a finite-difference ``order``), read from a TOML file of ``[[tile]]`` tables
-(:func:`load_layout`, :func:`parse_layout`; the files live in ``tiles/``, the format is in
-docs/tiles.md) or chosen from the scene (:func:`auto_layout`).
+(``load_layout``, ``parse_layout``; the files live in ``tiles/``, the format is in
+docs/tiles.md) or chosen from the scene (``auto_layout``).
 
-:func:`resolve_layout` turns a layout into :class:`~warpsonar.grid.tiles.Tile` objects for one
+``resolve_layout`` turns a layout into ``Tile`` objects for one
 scene and validates it before anything is allocated: the tiles cover the domain exactly (no gap,
 no overlap, nothing outside); every tile is a whole number of cells; neighbours that share an
 edge have an integer spacing ratio of 1 to 8, the same on both axes; the coarser tile's nodes on
 a shared edge are nodes of the finer one, and the edge runs from node to node of both; every
 tile is at least as thick as the halos that reach into it. Each failure is a
-:class:`~warpsonar.errors.SceneError` of one sentence that names the tiles at fault.
-:func:`interfaces` lists the shared edges of resolved tiles as :class:`Interface` records, the
+``SceneError`` of one sentence that names the tiles at fault.
+``interfaces`` lists the shared edges of resolved tiles as ``Interface`` records, the
 input of the halo exchange.
 
 This module imports numpy only; no Warp, no allocation of fields.
@@ -44,6 +44,7 @@ from warpsonar.checks import (
 from warpsonar.checks import set_field as _set
 from warpsonar.errors import SceneError
 from warpsonar.grid.tiles import Tile, absorbing_cells, cells_along
+from warpsonar.scene import SIDES
 
 log = logging.getLogger("warpsonar")
 
@@ -53,7 +54,6 @@ __all__ = ["MAX_RATIO", "SIDES", "Interface", "TileLayout", "TileSpec", "auto_la
 #: Largest spacing ratio between two tiles that share an edge.
 MAX_RATIO = 8
 #: Tile sides; z is positive down, so "top" is the side at the smaller z.
-SIDES = ("top", "bottom", "left", "right")
 _OPPOSITE = {"top": "bottom", "bottom": "top", "left": "right", "right": "left"}
 #: Relative tolerance of "a whole number": |n − round(n)| ≤ 1e-6 · round(n).
 _WHOLE = 1e-6
@@ -155,7 +155,7 @@ class TileSpec:
 
     ``x = (x0, x1)`` and ``z = (z0, z1)``: the extent in metres (z positive down). Exactly one
     of ``dx`` (the node spacing, m) and ``ppw`` (points per wavelength at the scene's highest
-    frequency and slowest sound speed; snapped by :func:`resolve_layout`). ``dz`` (m, only with
+    frequency and slowest sound speed; snapped by ``resolve_layout``). ``dz`` (m, only with
     ``dx``) gives a different spacing along z; by default the cells are square. ``order``: the
     finite-difference order, 2, 4, 6 or 8. ``time_order``: 2 (the leapfrog) or 4 (with its
     modified-equation correction, kernels/correction.py); None: the scene's ``[grid]
@@ -251,9 +251,9 @@ class TileSpec:
 
 @dataclass(frozen=True)
 class TileLayout:
-    """The tiles of a layout (:class:`TileSpec`, at least one, unique names, no two overlapping),
+    """The tiles of a layout (``TileSpec``, at least one, unique names, no two overlapping),
     the layout's TOML ``text`` (provenance; made from the tiles when empty) and ``source``, the
-    file or rule it came from. The checks that need a scene are :func:`resolve_layout`'s."""
+    file or rule it came from. The checks that need a scene are ``resolve_layout``'s."""
 
     tiles: tuple[TileSpec, ...]
     text: str = ""
@@ -329,7 +329,7 @@ class Interface:
     """An edge shared by two resolved tiles.
 
     ``a`` and ``b`` are the tile names, ``side_a`` / ``side_b`` the side of each that lies on
-    the edge (one of :data:`SIDES`; "top" is the smaller z), ``start`` and ``end`` the ends of
+    the edge (one of ``SIDES``; "top" is the smaller z), ``start`` and ``end`` the ends of
     the shared segment as (x, z) in m (increasing along the edge), ``ratio`` the coarser
     spacing over the finer one (1 to 8) and ``coarse`` the coarser tile's name (``a`` when the
     ratio is 1).
@@ -664,7 +664,7 @@ def resolve_layout(layout: TileLayout, scene) -> tuple[Tile, ...]:
     cells of the coarsest of those tiles, at least 10 of them. A layout of one tile
     covering the domain at the scene's spacing and order gives ``single_tile(scene)``.
     """
-    from warpsonar.scene.description import Scene
+    from warpsonar.scene import Scene
 
     if not isinstance(layout, TileLayout):
         raise SceneError(f"resolve_layout needs a TileLayout (load_layout, parse_layout or auto_layout), "
@@ -733,7 +733,7 @@ def _add_absorbing(tiles: list[Tile], scene, tol: float) -> list[Tile]:
             cells[(i, side)] = m
     out = []
     for i, t in enumerate(tiles):
-        pml = tuple(cells.get((i, s), 0) for s in ("top", "bottom", "left", "right"))
+        pml = tuple(cells.get((i, s), 0) for s in SIDES)
         if not any(pml):
             out.append(t)
             continue
@@ -748,7 +748,7 @@ def _add_absorbing(tiles: list[Tile], scene, tol: float) -> list[Tile]:
 # --------------------------------------------------------------------------- files
 
 def parse_layout(text: str, name: str = "tile layout") -> TileLayout:
-    """A :class:`TileLayout` from TOML text of ``[[tile]]`` tables (keys: docs/tiles.md).
+    """A ``TileLayout`` from TOML text of ``[[tile]]`` tables (keys: docs/tiles.md).
 
     ``name`` is how messages refer to the text (a file name). Tiles are named ``tile0``,
     ``tile1``, ... in file order unless they give a ``name``. Unknown keys, wrong types and bad
@@ -824,7 +824,7 @@ def _object_patches(scene, d, nx, nz, hx, hz, reach, band_top, need_coarse, need
     of the domain when fewer than ``need_coarse`` coarse cells would remain beyond it; patches
     whose interfaces would meet are merged, and one that comes that close to the band (top
     ``band_top``) is marked to join it (then the list ends with "band": the band grows upward)."""
-    from warpsonar.coupling.interface import edge_cells
+    from warpsonar.coupling.stack import edge_cells
 
     if not scene.objects:
         return []
@@ -880,7 +880,7 @@ def auto_layout(scene, *, water_ppw: float | None = None, water_order: int | Non
     around the objects in the water.
 
     Each setting comes from the call, else from the scene's ``[tiles]`` rule
-    (:class:`~warpsonar.scene.description.TilesRule`), else from :data:`AUTO_DEFAULTS` (water 9 points per
+    (``TilesRule``), else from ``AUTO_DEFAULTS`` (water 9 points per
     wavelength at order 8, the band at order 4 and the scene's own points per wavelength,
     reaching one wavelength); a reach given in the call (``band`` or ``band_wavelengths``)
     replaces the rule's.
@@ -894,12 +894,12 @@ def auto_layout(scene, *, water_ppw: float | None = None, water_order: int | Non
     point of the seabed, snapped outwards to coarse nodes and clipped to the domain; it spans
     the whole width. Coarse tiles fill the domain above ("water") and below ("below") it; one
     thinner than its interface needs is absorbed into the band. The scene's objects above the
-    band get fine patches (:func:`_object_patches`; the water then cut into strips "water0",
+    band get fine patches (``_object_patches``; the water then cut into strips "water0",
     "water1", ... around them); one near the band makes the band grow upward instead. Without
     a seabed and objects (or with a seabed below the domain) the layout is one coarse tile.
     ``fine_ppw`` defaults to the scene's.
     """
-    from warpsonar.scene.description import Scene
+    from warpsonar.scene import Scene
 
     if not isinstance(scene, Scene):
         raise SceneError(f"auto_layout needs a Scene, got {describe_value(scene)}")
@@ -963,13 +963,14 @@ def auto_layout(scene, *, water_ppw: float | None = None, water_order: int | Non
         return one_tile("the seabed lies below the domain: one coarse tile")
     need_coarse = max(water_order, fine_order) // 2               # coarse cells across an interface
     need_band = max(water_order // 2, math.ceil(fine_order // 2 / m))   # band thickness, coarse cells
-    # and what the coupling itself needs on each side of its edges (interface.edge_cells; a copy
+    # and what the coupling itself needs on each side of its edges (stack.edge_cells; a copy
     # edge at ratio 1 and one order: 2·halo)
     if m == 1 and water_order == fine_order:
         need_coarse = max(need_coarse, water_order)
         need_band = max(need_band, fine_order)
     else:
-        from warpsonar.coupling.interface import BELOW, edge_cells
+        from warpsonar.coupling.interface import BELOW
+        from warpsonar.coupling.stack import edge_cells
 
         water_coarse = m > 1 or water_order > fine_order     # at ratio 1 the higher order plays coarse
         if water_coarse:

@@ -2,7 +2,7 @@
 of the finest spacing over the domain (the snapshots of a tiled run).
 
 Tiles of a stack span the whole width and their spacings are integer ratios of the finest
-one, so every tile's node is a node of the finest grid. :class:`Mosaic` takes, per tile, the
+one, so every tile's node is a node of the finest grid. ``Mosaic`` takes, per tile, the
 rows it owns (the bands, ghost and edge rows that another tile owns left out) without the
 absorbing layers, interpolates each row linearly along x onto the finest columns, then every
 finest row linearly in z between the nearest owned rows above and below (from whichever

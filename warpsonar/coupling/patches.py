@@ -1,6 +1,6 @@
 """Fine patches in a coarse tile: tiles of two kinds side by side, with vertical edges and corners.
 
-A stack of full-width tiles (:func:`warpsonar.coupling.interface.stack_coupling`) couples tiles across
+A stack of full-width tiles (``warpsonar.coupling.stack.stack_coupling``) couples tiles across
 horizontal edges only. This module couples the other layouts of two kinds of tile: the coarse
 tiles, joined into one array over their bounding box (the *coarse array*; where a fine tile
 lies it holds no unknowns), and each fine rectangle (its tiles joined: a *patch*), coupled on
@@ -10,7 +10,7 @@ fine-patch corner of ``benchmarks/interface_prototype.py`` (``Patch2D``), genera
 rectangle with up to four coupled sides:
 
 * **Band values.** Each patch is extended across each coupled side by the band of the
-  straight edge (:func:`~warpsonar.coupling.interface.closure`): across the side the centred lattice
+  straight edge (``closure``): across the side the centred lattice
   Lagrange (degree ``q``, reading the patch's own nodes at multiples of the coarse spacing),
   along it the ``qt``-point Lagrange over coarse nodes; in the block diagonal to a corner where
   two coupled sides meet, the tensor product of the two across-side stencils on the coarse
@@ -47,13 +47,13 @@ from functools import lru_cache
 import numpy as np
 import scipy.sparse as sp
 
-from warpsonar.coupling.interface import (StackCoupling, TileFactors, _csr, closure, edge_cells, lagrange,
-                                          lattice_stencil)
-from warpsonar.grid.points import MIRROR_SIGN, trapezoid_weights
+from warpsonar.coupling.interface import closure, lagrange, lattice_stencil
+from warpsonar.coupling.stack import Coupling, TileFactors, csr_gather, edge_cells
+from warpsonar.grid.sides import MIRROR_SIGN, trapezoid_weights
 from warpsonar.grid.stencils import staggered_coefficients
 from warpsonar.grid.tiles import Tile, join_runs
+from warpsonar.scene import SIDES
 
-SIDES = ("top", "bottom", "left", "right")
 #: Outward direction of each side: (axis: 0 = x, 1 = z; sign of the index beyond it).
 _OUT = {"top": (1, -1), "bottom": (1, 1), "left": (0, -1), "right": (0, 1)}
 #: Nodes next to a corner whose W falls below this fraction of their own cell get W = 1 there.
@@ -108,7 +108,7 @@ def _close(a, b, tol):
     return abs(a - b) <= tol
 
 
-def patch_coupling(tiles, boundary, nb: int = 4, q: int = 5, qt: int = 5) -> StackCoupling:
+def patch_coupling(tiles, boundary, nb: int = 4, q: int = 5, qt: int = 5) -> Coupling:
     """Couple ``tiles`` of two kinds (tiles of one kind side by side already joined): the coarse
     ones as one array over their bounding box, each fine rectangle on its coupled sides.
     ``boundary`` has the scene's side kinds (``top``, ``bottom``, ``left``, ``right``). A
@@ -520,7 +520,7 @@ class _Builder:
         return self.fine(p, col - p.ext.get("left", 0), row - p.ext.get("top", 0), mirror)
 
     # ---------------------------------------------------------------- the coupling
-    def coupling(self) -> StackCoupling:
+    def coupling(self) -> Coupling:
         pads = [t.order // 2 for t in self.arrays]              # the z-faces' moments see beyond the sides
         padded = [self.coarse_factors(pads[0])] + [self.fine_factors(p, pads[p.index]) for p in self.patches]
         xf = [fx[m:-m, m:-m] for (fx, _), m in zip(padded, pads)]
@@ -551,7 +551,7 @@ class _Builder:
         edge_maps = self._edge_maps(n, buffers)
         own = tuple(~(band[k] | dead[k]) for k in range(len(self.arrays)))
         rows = tuple(slice(0, t.nz + 1) for t in self.arrays)
-        return StackCoupling(tiles=tuple(self.arrays), edges=(), factors=factors, fills=fills, scatters=scatters,
+        return Coupling(tiles=tuple(self.arrays), edges=(), factors=factors, fills=fills, scatters=scatters,
                              own_rows=rows, update_rows=tuple((0, t.nz + 1) for t in self.arrays),
                              buffers=tuple(buffers), own_masks=own,
                              side_kinds=tuple(self.sides), separable=False, patches=tuple(self.patches),
@@ -559,7 +559,7 @@ class _Builder:
 
     def _floor(self, xc, zc, node, band, dead):
         """W = 1 on the unknowns within (M_c + 6) coarse cells of the corner point (xc, zc) whose
-        W is below :data:`MASS_FLOOR` of their own cell."""
+        W is below ``MASS_FLOOR`` of their own cell."""
         C = self.C
         reach = (C.order // 2 + 6) * C.dx
         for k, t in enumerate(self.arrays):
@@ -569,11 +569,11 @@ class _Builder:
 
     def _edge_maps(self, n, buffers):
         """The straight band of each patch's coupled top and bottom side as the separable
-        :class:`~warpsonar.coupling.interface.EdgeMap` of a stack's edge (kernels/halo.py's row loops),
+        ``EdgeMap`` of a stack's edge (kernels/halo.py's row loops),
         over the patch's whole width: the corner blocks' columns read nothing there (no taps
         along, the fine rows masked), so the fill leaves 0 in them for the corner gathers of
-        :meth:`_maps` to overwrite, and the scatter hands nothing back from them."""
-        from warpsonar.coupling.interface import separable_map
+        ``_maps`` to overwrite, and the scatter hands nothing back from them."""
+        from warpsonar.coupling.stack import separable_map
 
         out = []
         jmax, below, r = self.nc.jmax, self.below, self.r
@@ -622,7 +622,7 @@ class _Builder:
         divergences, then the coarse array and the patch += through S), with the mass ratio (h/H)² and
         the trapezoid weights of rigid sides: the adjoint in the energy's inner product. ``skip``:
         sides whose straight band (not its corner blocks) a separable map fills instead
-        (:meth:`_edge_maps`, the CPU form); ``buffers`` grows by the buffers these maps use."""
+        (``_edge_maps``, the CPU form); ``buffers`` grows by the buffers these maps use."""
         fills, scatters, owners = [], [], {"fills": [], "scatters": []}
         tw = []
         for k, t in enumerate(self.arrays):
@@ -684,9 +684,9 @@ class _Builder:
                     fin[key] = fin.get(key, 0.0) + w
                     s_adj.setdefault(key, {})
                     s_adj[key][tgt] = s_adj[key].get(tgt, 0.0) + w * tw[k][row, col]
-            fills += [_csr(B, 0, from_c), _csr(B, k, from_f), _csr(k, B, final, mode="set2")]
-            scatters += [_csr(S, k, s_adj, mode="set", level="prev"), _csr(0, S, c_adj, mode="add", level="prev"),
-                         _csr(k, S, f_adj, mode="add", level="prev")]
+            fills += [csr_gather(B, 0, from_c), csr_gather(B, k, from_f), csr_gather(k, B, final, mode="set2")]
+            scatters += [csr_gather(S, k, s_adj, mode="set", level="prev"), csr_gather(0, S, c_adj, mode="add", level="prev"),
+                         csr_gather(k, S, f_adj, mode="add", level="prev")]
             owners["fills"] += [k, k, k]
             owners["scatters"] += [k, k, k]
         return fills, scatters, owners

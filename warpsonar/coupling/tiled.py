@@ -2,19 +2,19 @@
 the stable Δt, each tile's sides and where a point lies.
 
 Tiles of one spacing and order side by side are first joined into one array
-(:func:`~warpsonar.grid.tiles.join_side_by_side`). Several tiles form a stack of full-width
+(``join_side_by_side``). Several tiles form a stack of full-width
 tiles coupled across their horizontal edges by the energy-conserving interface of
-:mod:`warpsonar.coupling.interface` (tiles of one spacing and order by a copy of their rows
+``warpsonar.coupling.interface`` (tiles of one spacing and order by a copy of their rows
 into each other's ghost rows), or fine rectangles in a coarse array coupled on their sides and
-corners (:mod:`warpsonar.coupling.patches`); every tile uses the variable-density (flux)
+corners (``warpsonar.coupling.patches``); every tile uses the variable-density (flux)
 operator, the coupling's weights folded into its face and node coefficients
-(:func:`weighted_media`). The device side of a step is
-:class:`~warpsonar.solver.coupled.CoupledTiles`.
+(``weighted_media``). The device side of a step is
+``CoupledTiles``.
 
 The time step is ``courant`` × the smallest of the tiles' own limits (their weighted
 operators' bounds with the interface's node weights, warpsonar/grid/media.py), and a tiled run
-takes ``courant`` ≤ :data:`COUPLING_MARGIN`: the coupled operator's own limit, measured by
-:func:`~warpsonar.solver.coupled.coupled_time_step_limit`, lies above that smallest bound in
+takes ``courant`` ≤ ``COUPLING_MARGIN``: the coupled operator's own limit, measured by
+``coupled_time_step_limit``, lies above that smallest bound in
 every layout measured (docs/tiles.md), and the margin keeps it so for the layouts not measured.
 """
 
@@ -31,13 +31,14 @@ from warpsonar.grid.points import point_stencil
 
 
 #: The largest ``courant`` a tiled run takes: Δt at most this fraction of the smallest of the
-#: tiles' own bounds. The coupled operator's measured limit lies above that bound (by 0.06–5.8 %,
-#: :func:`coupled_time_step_limit`); the margin covers the layouts and media not measured.
+#: tiles' own bounds. The coupled operator's limit lies above that bound in every layout measured
+#: (``coupled_time_step_limit``, docs/tiles.md); the margin covers
+#: the layouts and media not measured.
 COUPLING_MARGIN = 0.9
 
 
 def tiled_courant(courant: float, allow_unstable: bool = False) -> float:
-    """``courant`` if a layout of several tiles may take it (in (0, :data:`COUPLING_MARGIN`]; any
+    """``courant`` if a layout of several tiles may take it (in (0, ``COUPLING_MARGIN``]; any
     positive value with ``allow_unstable``), else a SceneError of one sentence."""
     if not 0 < courant <= (math.inf if allow_unstable else COUPLING_MARGIN):
         raise SceneError(f"grid.courant = {courant:g} must be in (0, {COUPLING_MARGIN:g}] for a layout of several "
@@ -46,11 +47,11 @@ def tiled_courant(courant: float, allow_unstable: bool = False) -> float:
 
 
 def couple(scene, tiles):
-    """The :class:`~warpsonar.coupling.interface.StackCoupling` of resolved ``tiles`` for ``scene`` (tiles
-    of one kind side by side already joined: :func:`~warpsonar.grid.tiles.join_side_by_side`): a
-    stack of full-width tiles, else fine rectangles in a coarse array (:mod:`warpsonar.coupling.patches`);
+    """The ``Coupling`` of resolved ``tiles`` for ``scene`` (tiles
+    of one kind side by side already joined: ``join_side_by_side``): a
+    stack of full-width tiles, else fine rectangles in a coarse array (``warpsonar.coupling.patches``);
     or a SceneError of one sentence for a layout the interface cannot couple."""
-    from warpsonar.coupling.interface import is_stack, stack_coupling
+    from warpsonar.coupling.stack import is_stack, stack_coupling
     from warpsonar.coupling.patches import patch_coupling
 
     b = scene.boundary
@@ -63,7 +64,7 @@ def couple(scene, tiles):
 
 
 def per_node(a) -> np.ndarray:
-    """A factor of :class:`~warpsonar.coupling.interface.TileFactors` as a 2-D array (a stack's are per row)."""
+    """A factor of ``TileFactors`` as a 2-D array (a stack's are per row)."""
     a = np.asarray(a)
     return a[:, None] if a.ndim == 1 else a
 
@@ -77,10 +78,10 @@ def physical_media(scene, coupling, averaging: str | None = None) -> list:
 
 
 def correction_regions(scene, coupling, sides, physical=None) -> list:
-    """Per tile of a coupling, where its time correction runs (:func:`~warpsonar.grid.correction.correction_region`
+    """Per tile of a coupling, where its time correction runs (``correction_region``
     of its physical medium, on the unknowns it owns; None for a tile of time order 2).
-    ``physical``: the tiles' :func:`physical_media`, where the caller has them."""
-    from warpsonar.grid.points import MIRROR_SIGN
+    ``physical``: the tiles' ``physical_media``, where the caller has them."""
+    from warpsonar.grid.sides import side_signs
     from warpsonar.grid.media import medium_grid
     from warpsonar.grid.correction import correction_region
 
@@ -90,7 +91,7 @@ def correction_regions(scene, coupling, sides, physical=None) -> list:
         if t.time_order != 4:
             out.append(None)
             continue
-        signs = [MIRROR_SIGN[getattr(sides[k], s)] for s in ("top", "bottom", "left", "right")]
+        signs = list(side_signs(sides[k]))
         copies = (any(e.copy and e.lower == k and tiles[e.upper].time_order == 4 for e in coupling.edges),
                   any(e.copy and e.upper == k and tiles[e.lower].time_order == 4 for e in coupling.edges))
         medium = physical[k] if physical is not None else medium_grid(scene, t, averaging=scene.grid.averaging)
@@ -103,8 +104,8 @@ def weighted_media(scene, coupling, physical=None):
     """Per tile of a coupling, its materials with the interface's weights folded in (B·θ or
     B·τ on the faces, K/W and the relaxed moduli /W on the unknowns, 0 on band and edge rows),
     and the stable time step of each (before ``courant``; the bound of W^{1/2} L W^{−1/2},
-    :meth:`~warpsonar.grid.media.MediumGrid.max_time_step`). ``physical``: the tiles'
-    :func:`physical_media`, where the caller has them."""
+    ``max_time_step``). ``physical``: the tiles'
+    ``physical_media``, where the caller has them."""
     from warpsonar.grid.media import MediumGrid
 
     media, limits = [], []

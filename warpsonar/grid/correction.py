@@ -2,7 +2,7 @@
 
 The correction (kernels/correction.py, Dablain 1986) runs on the unknowns whose four faces
 carry one buoyancy, away from absorbing layers, rigid walls, lossy media and the two rows beside
-a density change; :func:`correction_region` derives that region from a tile's physical medium
+a density change; ``correction_region`` derives that region from a tile's physical medium
 (warpsonar/grid/media.py) and the stepper (warpsonar/solver/stepper.py) launches its two passes
 there.
 """
@@ -55,7 +55,7 @@ class CorrectionRegion:
 
 
 def correction_region(tile, medium, signs, rows=None, owned=None, copies=(False, False)) -> CorrectionRegion:
-    """The :class:`CorrectionRegion` of a tile from its physical ``medium`` (without interface
+    """The ``CorrectionRegion`` of a tile from its physical ``medium`` (without interface
     weights). Plain nodes: unknowns (node rows ``rows`` = [lo, hi), among ``owned`` where given)
     off the tile's sides and at least M nodes beyond its absorbing layers (``tile.pml``), with
     one buoyancy on their four faces (a density change: the two node rows beside it are not

@@ -48,7 +48,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from warpsonar.grid.stencils import staggered_coefficients
-from warpsonar.scene.description import AVERAGINGS
+from warpsonar.scene import AVERAGINGS
 
 #: 20 log10(e): dB per neper.
 DB_PER_NEPER = 20.0 / math.log(10.0)
@@ -90,7 +90,7 @@ FIT_MARGIN = 1.3
 
 
 def constant_q(db_per_wavelength: float, band: tuple[float, float], mechanisms: int = MECHANISMS) -> Relaxation:
-    """Relaxation times log-spaced over ``band`` (Hz, widened by :data:`FIT_MARGIN` at each end)
+    """Relaxation times log-spaced over ``band`` (Hz, widened by ``FIT_MARGIN`` at each end)
     and strengths fitted (least squares, 64 log-spaced frequencies) to the constant 1/Q of the
     requested loss."""
     f1, f2 = band[0] / FIT_MARGIN, band[1] * FIT_MARGIN
@@ -136,7 +136,7 @@ class GridMaterial:
 
 
 def grid_material(material, relax: Relaxation | None, f_ref: float, water_density: float) -> GridMaterial:
-    """A scene material (a :class:`~warpsonar.scene.description.Fluid`, "rigid" or "pressure-release")."""
+    """A scene material (a ``Fluid``, "rigid" or "pressure-release")."""
     L = 0 if relax is None else len(relax.taus)
     if material == "rigid":
         return GridMaterial(0.0, 0.0, (0.0,) * L, rigid=True)
@@ -192,7 +192,7 @@ class MediumGrid:
         return np.sqrt(along(self.bx, 1)), np.sqrt(along(self.bz, 0))
 
     def max_time_step(self, order: int, spacings: tuple[float, float], node_weights=None) -> float:
-        """Largest stable Δt of the leapfrog with this medium (the bound of :meth:`speed_bound`).
+        """Largest stable Δt of the leapfrog with this medium (the bound of ``speed_bound``).
 
         ``node_weights`` W (a tile of a tiled run, whose K here is K/W, warpsonar/coupling/tiled.py): the
         Gershgorin bound of the similar matrix W^{1/2} L W^{−1/2} instead, whose row sums are

@@ -18,30 +18,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from warpsonar.errors import SceneError
+from warpsonar.grid.sides import MIRROR_SIGN, held_at_zero, trapezoid_weights
 
 POINTS_PER_AXIS = {"bilinear": 2, "cubic": 4, "quintic": 6}
-
-#: mirror sign of each boundary kind (the ghost-node rule of kernels/boundary.py); an absorbing
-#: side ends, behind its layer, with p = 0 (an odd mirror)
-#: σ of the p ghosts' mirror per side kind; "interface": a side whose ghosts belong to a
-#: neighbour tile (left untouched by the mirror fill).
-MIRROR_SIGN = {"pressure-release": -1.0, "rigid": 1.0, "absorbing": -1.0, "interface": 0.0}
-
-
-def held_at_zero(kind: str) -> bool:
-    """Whether a side of this kind ends on a node line held at p = 0 (an odd mirror)."""
-    return MIRROR_SIGN[kind] < 0
-
-
-def trapezoid_weights(n: int, sign_lo: float, sign_hi: float) -> np.ndarray:
-    """The trapezoid's weights of ``n`` nodes along an axis whose ends mirror with these signs:
-    ½ on an end node of a rigid side (σ > 0: the even mirror, half its cell beyond the wall),
-    1 elsewhere. The weight of a node, and of the faces along a side, in the discrete energy."""
-    w = np.ones(n)
-    w[0] *= 0.5 if sign_lo > 0 else 1.0
-    w[-1] *= 0.5 if sign_hi > 0 else 1.0
-    return w
-
 
 @dataclass(frozen=True)
 class PointStencil:
@@ -83,7 +62,7 @@ def point_stencil(tile, boundary, x: float, z: float, kind: str = "bilinear", wh
 
     ``source``: the stencil injects a source (the interpolation's adjoint) rather than reads
     the field, so each weight is divided by its node's mass: the trapezoid's (a node on a rigid
-    side stands for half a cell, :func:`trapezoid_weights`: the image source beyond the wall
+    side stands for half a cell, ``trapezoid_weights``: the image source beyond the wall
     adds its share to that node, as the mirror folds it onto the nodes inside; ×4 at a rigid
     corner). Without that a source on a rigid wall radiates half its field. (A tiled run also
     divides by its interface weights W: ``tiled.place``.)"""

@@ -1,14 +1,14 @@
 """Tiles: the discretisation of a scene, kept apart from its physics.
 
-A :class:`Tile` is a rectangular sub-grid with its own extent (metres), node spacing,
+A ``Tile`` is a rectangular sub-grid with its own extent (metres), node spacing,
 finite-difference order and halo width. Nodes sit at ``x_i = x0 + i dx`` (``i = 0..nx``) and
 ``z_j = z0 + j dz`` (``j = 0..nz``): a tile's edges lie exactly on nodes, which is where the
 pressure-release (p = 0) and rigid (∂p/∂n = 0) conditions are imposed. Device arrays carry
 ``halo = order / 2`` ghost nodes on every side.
 
-A scene without a layout runs on one tile (:func:`single_tile`); a layout (``tiles/``,
+A scene without a layout runs on one tile (``single_tile``); a layout (``tiles/``,
 warpsonar/coupling/layout.py) resolves to several, and tiles of one kind side by side run as one array
-(:func:`join_side_by_side`).
+(``join_side_by_side``).
 """
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ import numpy as np
 
 from warpsonar.errors import SceneError
 from warpsonar.grid.stencils import ORDERS, TIME_ORDERS, cfl_limit
+from warpsonar.scene import SIDES
 
 log = logging.getLogger("warpsonar")
 
@@ -132,7 +133,7 @@ def single_tile(scene, order: int | None = None) -> Tile:
     dx, dz = (d.x[1] - d.x[0]) / nx, (d.z[1] - d.z[0]) / nz
     b = scene.boundary
     n = absorbing_cells(scene) if b.sides("absorbing") else 0
-    t_, b_, l_, r_ = (n if getattr(b, s) == "absorbing" else 0 for s in ("top", "bottom", "left", "right"))
+    t_, b_, l_, r_ = (n if getattr(b, s) == "absorbing" else 0 for s in SIDES)
     tile = Tile(x=(d.x[0] - l_ * dx, d.x[1] + r_ * dx), z=(d.z[0] - t_ * dz, d.z[1] + b_ * dz),
                 nx=nx + l_ + r_, nz=nz + t_ + b_, order=order or scene.grid.order, pml=(t_, b_, l_, r_),
                 time_order=scene.grid.time_order)
@@ -192,7 +193,7 @@ def join_side_by_side(tiles) -> tuple[tuple[Tile, ...], tuple[tuple[str, ...], .
 
     Two such tiles sharing a vertical edge discretise their union exactly as one tile does: the
     same nodes, the same stencil, the same materials. So they are joined (left to right, into
-    a tile named ``'a+b'``, its absorbing layers those of the outer sides; :func:`join_runs`)
+    a tile named ``'a+b'``, its absorbing layers those of the outer sides; ``join_runs``)
     before the tiles are coupled, and the interface never sees the edge between them: a
     T-junction whose lower (or upper) tiles are of one kind is a straight edge. Returns (the
     tiles, in the order of their first member; the member names of each)."""

@@ -14,6 +14,10 @@ import warp as wp
 wp.config.quiet = True
 wp.config.log_level = max(wp.config.log_level, wp.LOG_WARNING)
 
+#: Rows per CPU work item of every row form: a band is one thread of the row kernel's 1-D launch,
+#: and the workers share a tile's rows in whole bands.
+ROW_BAND = 32
+
 _DTYPES = {"float32": wp.float32, "float64": wp.float64}
 _CTYPES = {"float32": "float", "float64": "double"}
 

@@ -7,7 +7,7 @@ only O(Δt² h²) on top of the stencil's own error; the order-4 Laplacian used 
 order-2 one, R = 1, in an order-2 tile, whose ghost nodes reach one node) leaves O(Δt² h⁴).
 Where the buoyancy b is constant (the water: Δt² L = g Δ with g = (c Δt)² per node), L² is
 g Δ (g Δ), and the correction is two passes of that Laplacian Δ (coefficients a_m of
-:func:`warpsonar.grid.stencils.d2_coefficients`, ``CORRECTION_ORDER``) over the nodes the stepper
+``warpsonar.grid.stencils.d2_coefficients``, ``CORRECTION_ORDER``) over the nodes the stepper
 chose (``TileStepper._correction_plan``), with tables tc and tg whose product is g²/12:
 
     pass 1 (``laplace``, with the fluxes):  s[j, i] = tc[j, i] Δ p[j, i],    tc = χ (Δt² K b)² / Kt
@@ -43,10 +43,7 @@ from functools import lru_cache
 import warp as wp
 
 from warpsonar.grid.stencils import CORRECTION_ORDER, d2_coefficients
-from warpsonar.kernels import FTZ_OFF, FTZ_ON, c_type, warp_dtype
-
-#: Rows per CPU work item of the row form.
-ROW_BAND = 32
+from warpsonar.kernels import FTZ_OFF, FTZ_ON, ROW_BAND, c_type, warp_dtype
 
 
 

@@ -3,7 +3,7 @@
 A tile whose density varies (a fluid seabed, sediment layers, objects) keeps the fluxes of
 the pressure gradient on the faces between its nodes and updates in two passes per step,
 with β_m the staggered first-derivative coefficients of order 2M
-(:func:`warpsonar.grid.stencils.staggered_coefficients`):
+(``warpsonar.grid.stencils.staggered_coefficients``):
 
     pass 1 (faces):  Fx[j, i+½] = Bx[j, i+½] Σ_m β_m (p[j, i+m] − p[j, i−m+1])
                      Fz[j+½, i] = Bz[j+½, i] Σ_m β_m (p[j+m, i] − p[j−m+1, i])
@@ -42,7 +42,7 @@ one stencil, D⁻D⁺ along each axis:
     δ[j, i] = bx0 (γ_0 p[j, i] + Σ_k γ_k (p[j, i+k] + p[j, i−k]))
             + bz0 (γ_0 p[j, i] + Σ_k γ_k (p[j+k, i] + p[j−k, i])),   k = 1..2M−1,
 
-γ = β ∗ β (:func:`folded_coefficients`) — the same operator, so the same energy and stability,
+γ = β ∗ β (``folded_coefficients``) — the same operator, so the same energy and stability,
 to round-off — with no fluxes stored. Such a pass takes the columns [c0, c1) folded and the
 rest of the row (next to absorbing strips, whose faces are corrected) from the stored fluxes,
 in one loop; those rows' flux pass computes only the columns outside [c0 + M, c1 − M)
@@ -60,10 +60,7 @@ import numpy as np
 import warp as wp
 
 from warpsonar.grid.stencils import staggered_coefficients
-from warpsonar.kernels import FTZ_OFF, FTZ_ON, c_type, warp_dtype
-
-#: Rows per CPU work item of the row form.
-ROW_BAND = 32
+from warpsonar.kernels import FTZ_OFF, FTZ_ON, ROW_BAND, c_type, warp_dtype
 
 
 @dataclass(frozen=True)

@@ -17,7 +17,7 @@ operator is the symmetric one of an energy, so the scheme conserves it. These tw
 CUDA form (one thread per target node; on the CPU, ``form="cell"``).
 
 The CPU form of one edge is separable (``edge_fill_rows`` / ``edge_scatter_rows``, the maps of
-:class:`~warpsonar.coupling.interface.EdgeMap`): along the edge a short row operator P (the 6-point
+``EdgeMap``): along the edge a short row operator P (the 6-point
 Lagrange, mirrored at the sides) shared by every lattice row, across it a dense ν of the band
 rows by the lattice rows, applied to whole rows so that the compiler vectorises it:
 

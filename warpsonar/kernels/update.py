@@ -8,8 +8,8 @@ Discrete update at every node (j = row along z, i = column along x) of a tile:
 
 with p = pⁿ, q = pⁿ⁻¹ on entry and pⁿ⁺¹ on exit (in place), k2 = (c Δt)² (a scalar in a
 uniform tile, a per-node array otherwise) and a_m the coefficients of
-:func:`warpsonar.grid.stencils.d2_coefficients`. Arrays carry M ghost nodes on each side (filled by
-:mod:`warpsonar.kernels.boundary` or, later, by the interface between tiles).
+``warpsonar.grid.stencils.d2_coefficients``. Arrays carry M ghost nodes on each side (filled by
+``warpsonar.kernels.boundary`` or, later, by the interface between tiles).
 """
 
 
@@ -19,10 +19,7 @@ from functools import lru_cache
 import warp as wp
 
 from warpsonar.grid.stencils import d2_coefficients
-from warpsonar.kernels import FTZ_OFF, FTZ_ON, c_type, warp_dtype
-
-#: Rows per CPU work item: a band is one thread of the row kernel's 1-D launch.
-ROW_BAND = 32
+from warpsonar.kernels import FTZ_OFF, FTZ_ON, ROW_BAND, c_type, warp_dtype
 
 
 @dataclass(frozen=True)

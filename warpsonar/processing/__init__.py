@@ -1,14 +1,14 @@
 """Signal and image processing: pure numpy/scipy functions of (data, fs, axis), no Warp.
 
-* :mod:`.envelope` -- the Hilbert envelope.
-* :mod:`.matched` -- matched filter (pulse compression) by a replica.
-* :mod:`.gain` -- time-varying gain for spreading and absorption.
-* :mod:`.beamform` -- delay-and-sum: far-field beams, near-field focused images.
-* :mod:`.beam_pattern` -- measured and analytic beam patterns, lobe width and levels.
-* :mod:`.noise` -- seeded Gaussian noise, white or band-limited, at a given SNR.
-* :mod:`.images` -- log-normalisation and histogram equalisation of fields.
+* ``.envelope`` -- the Hilbert envelope.
+* ``.matched`` -- matched filter (pulse compression) by a replica.
+* ``.gain`` -- time-varying gain for spreading and absorption.
+* ``.beamform`` -- delay-and-sum: far-field beams, near-field focused images.
+* ``.beam_pattern`` -- measured and analytic beam patterns, lobe width and levels.
+* ``.noise`` -- seeded Gaussian noise, white or band-limited, at a given SNR.
+* ``.images`` -- log-normalisation and histogram equalisation of fields.
 
-Bad arguments raise :class:`warpsonar.errors.SceneError`, a ``ValueError``, naming the argument.
+Bad arguments raise ``warpsonar.errors.SceneError``, a ``ValueError``, naming the argument.
 See ``docs/processing.md`` for the formulas and conventions.
 """
 

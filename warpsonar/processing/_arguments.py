@@ -1,6 +1,6 @@
 """Argument checks shared by the processing functions (numpy only).
 
-Every failure is a :class:`~warpsonar.errors.SceneError` (a ``ValueError``) whose one sentence
+Every failure is a ``SceneError`` (a ``ValueError``) whose one sentence
 names the argument at fault and says what would be valid, as everywhere in warpsonar.
 """
 
@@ -69,7 +69,7 @@ def element_positions(positions, name: str = "positions") -> np.ndarray:
 
 def element_weights(weights, count: int, name: str = "weights") -> np.ndarray:
     """Apodisation weights: None (uniform), a window name / (name, parameter) tuple for
-    :func:`scipy.signal.windows.get_window` (symmetric), or one real weight per element."""
+    ``scipy.signal.windows.get_window`` (symmetric), or one real weight per element."""
     if weights is None:
         return np.ones(count)
     if isinstance(weights, str) or (isinstance(weights, tuple) and weights

@@ -1,7 +1,7 @@
 """Beam patterns: measured from simulated traces, analytic for a line array, and their figures
 (main-lobe direction, −3 dB width, first side-lobe level).
 
-Angles are in degrees, with the convention of :mod:`warpsonar.processing.beamform`: the
+Angles are in degrees, with the convention of ``warpsonar.processing.beamform``: the
 direction ``(cos θ, sin θ)`` in (x, z), θ = 0 along +x, positive downwards (towards +z).
 """
 
@@ -46,7 +46,7 @@ _FLOOR_DB = -300.0
 @dataclass(frozen=True, eq=False)
 class BeamPattern:
     """A measured pattern: ``level_db[j]`` at ``angles[j]`` (degrees), dB relative to the
-    largest, by ``measure`` ("energy" or "peak", see :func:`beam_pattern`)."""
+    largest, by ``measure`` ("energy" or "peak", see ``beam_pattern``)."""
 
     angles: np.ndarray
     level_db: np.ndarray
@@ -89,9 +89,9 @@ class SideLobes:
 
 @dataclass(frozen=True)
 class PatternFigures:
-    """What :func:`measure_pattern` reads off a pattern: main-lobe ``direction`` and −3 dB
+    """What ``measure_pattern`` reads off a pattern: main-lobe ``direction`` and −3 dB
     ``width_3db`` (degrees), ``side_lobe_db`` (the higher first side lobe, dB re the main
-    lobe), and the :class:`MainLobe` and :class:`SideLobes` they come from."""
+    lobe), and the ``MainLobe`` and ``SideLobes`` they come from."""
 
     direction: float
     width_3db: float
@@ -120,10 +120,10 @@ def beam_pattern(data, fs, angles, axis: int = -1, *, measure: str = "energy") -
     "energy" (the default) is the pulse energy delivered in each direction; by Parseval it is
     the band average of |AF(θ, f)|² weighted by the pulse's power spectrum, the natural pulsed
     counterpart of the CW array factor, and insensitive to where in time the pulse lies.
-    "peak" is the peak of the Hilbert envelope (:func:`~warpsonar.processing.envelope`), what
+    "peak" is the peak of the Hilbert envelope (``envelope``), what
     a detector sees; it fills the nulls more, since at the pulse's edges only some
     elements' waves overlap. Points at different ranges must be corrected for spreading
-    first (e.g. with :func:`~warpsonar.processing.time_varying_gain`); points inside the
+    first (e.g. with ``time_varying_gain``); points inside the
     Fraunhofer distance 2L²/λ see a near-field pattern.
     """
     x = real_array(data, "data", min_ndim=2)
@@ -157,7 +157,7 @@ def array_factor_db(angles, count, spacing, frequency, c, *, steer: float = 0.0,
         AF(θ) = |Σ_k w_k exp(i k0 d_k sin θ − i ω τ_k)| / Σ_k |w_k|,   k0 = ω / c,
 
     d_k = (k − (count−1)/2) · spacing; uniform weights give |sin(N u/2) / (N sin(u/2))|,
-    u = k0 spacing (sin θ − sin θ_s). This is :func:`warpsonar.studies.exact.line_array_factor`; θ
+    u = k0 spacing (sin θ − sin θ_s). This is ``warpsonar.studies.exact.line_array_factor``; θ
     from broadside, positive towards increasing d_k (downwards for a vertical array whose
     elements are numbered by increasing z). ``weights``: None, a window name such as
     ``"hann"`` or ``("chebwin", 30)``, or ``count`` real weights.
@@ -245,8 +245,8 @@ def first_side_lobes(angles, level_db) -> SideLobes:
 
 
 def measure_pattern(angles, level_db) -> PatternFigures:
-    """Main-lobe direction and −3 dB width (:func:`main_lobe`) and the higher first side lobe
-    (:func:`first_side_lobes`) of a pattern in dB sampled at increasing ``angles`` (degrees)."""
+    """Main-lobe direction and −3 dB width (``main_lobe``) and the higher first side lobe
+    (``first_side_lobes``) of a pattern in dB sampled at increasing ``angles`` (degrees)."""
     main = main_lobe(angles, level_db, 3.0)
     sides = first_side_lobes(angles, level_db)
     return PatternFigures(direction=main.direction, width_3db=main.width,

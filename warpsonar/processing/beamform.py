@@ -5,7 +5,7 @@ metres, z positive down. A direction is an angle θ in **degrees** with unit vec
 ``u(θ) = (cos θ, sin θ)`` in (x, z): θ = 0 points along +x (horizontally, towards range),
 θ > 0 points downwards (towards +z). For a vertical line array (elements along z) θ is the
 angle from broadside, positive downwards, the convention of
-:func:`warpsonar.studies.exact.line_array_factor` with the elements ordered by increasing z; for a
+``warpsonar.studies.exact.line_array_factor`` with the elements ordered by increasing z; for a
 horizontal array along x, broadside (straight down) is θ = 90°.
 """
 
@@ -47,7 +47,7 @@ class BeamTraces:
         return np.sum(self.beams ** 2, axis=-1) * dt
 
     def level_db(self) -> np.ndarray:
-        """10 log10 of :attr:`energy` relative to its maximum over the beams (dB, ≤ 0)."""
+        """10 log10 of ``energy`` relative to its maximum over the beams (dB, ≤ 0)."""
         e = self.energy
         return 10.0 * np.log10(np.maximum(e / e.max(), 1e-30))
 
@@ -123,7 +123,7 @@ def delay_and_sum(data, fs, positions, angles, c, axis: int = -1, *, weights=Non
 
         b_θ(t) = Σ_k w_k x_k(t + Δt_k(θ)) / Σ_k w_k,
 
-    Δt_k(θ) from :func:`plane_wave_delays`, so a plane wave from θ adds in phase and a unit
+    Δt_k(θ) from ``plane_wave_delays``, so a plane wave from θ adds in phase and a unit
     wave gives a unit beam. The fractional delays are applied **in the frequency domain**,
     ``X_k(f) · exp(i 2π f Δt_k)``, on traces zero-padded to at least twice their length
     plus the largest delay: exact for band-limited traces (no interpolation error), and no
@@ -142,7 +142,7 @@ def delay_and_sum(data, fs, positions, angles, c, axis: int = -1, *, weights=Non
     c : float
         Sound speed at the array (m/s).
     weights : None, str, tuple or array_like
-        Apodisation: None (uniform), a window for :func:`scipy.signal.windows.get_window`
+        Apodisation: None (uniform), a window for ``scipy.signal.windows.get_window``
         (symmetric), e.g. ``"hann"`` or ``("chebwin", 30)``, applied in the order the elements
         are given (sort them along the array), or M real weights.
     reference : (x, z), optional
@@ -189,7 +189,7 @@ def focus(data, fs, positions, x, z, c, axis: int = -1, *, transmitter=None,
     true distances), valid at any range, not only in the far field. ``t_emit`` is the time
     at which the feature the image should peak on leaves: the envelope peak of a raw pulse
     (e.g. t_on + cycles/(2f) for a tone burst), or 0 for matched-filtered traces
-    (:func:`~warpsonar.processing.matched_filter` puts the peak at the delay itself).
+    (``matched_filter`` puts the peak at the delay itself).
 
     The traces are read at the fractional sample (τ − t_start) fs by **linear interpolation
     of the analytic signal**: the envelope is interpolated smoothly, and the amplitude error
@@ -197,7 +197,7 @@ def focus(data, fs, positions, x, z, c, axis: int = -1, *, transmitter=None,
     5 % at 10). Times outside the traces contribute zero. |I| is the image.
 
     ``x`` and ``z`` are 1-D axes (m); the image has shape (len(z), len(x)). ``data``,
-    ``fs``, ``positions``, ``c``, ``weights`` and ``t_start`` as in :func:`delay_and_sum`.
+    ``fs``, ``positions``, ``c``, ``weights`` and ``t_start`` as in ``delay_and_sum``.
     """
     p = element_positions(positions)
     fs = sample_rate(fs)

@@ -21,7 +21,7 @@ _PATHS = ("two-way", "one-way")
 def tvg_gain(count, fs, c, *, exponent: float = 0.5, absorption: float = 0.0,
              path: str = "two-way", t_start: float = 0.0, r_ref: float = 1.0,
              r_min: float | None = None) -> np.ndarray:
-    """The amplitude gain g(t_k) of :func:`time_varying_gain` at the sample times
+    """The amplitude gain g(t_k) of ``time_varying_gain`` at the sample times
     t_k = t_start + k / fs, k = 0 … count−1 (transmission at t = 0):
 
         r(t) = c t / 2   (path = "two-way": a monostatic echo from range r)
@@ -63,13 +63,13 @@ def tvg_gain(count, fs, c, *, exponent: float = 0.5, absorption: float = 0.0,
 def time_varying_gain(data, fs, c, axis: int = -1, *, exponent: float = 0.5,
                       absorption: float = 0.0, path: str = "two-way", t_start: float = 0.0,
                       r_ref: float = 1.0, r_min: float | None = None) -> np.ndarray:
-    """``data`` multiplied along ``axis`` by the time-varying gain g(t) of :func:`tvg_gain`:
+    """``data`` multiplied along ``axis`` by the time-varying gain g(t) of ``tvg_gain``:
 
         y(t) = x(t) · (r / r_ref)^n · 10^(α L / 20),   r = c t / 2 (two-way) or c t (one-way),
 
     which turns an echo amplitude that decays as r^−n · 10^(−α L/20) into a constant. The
     default (n = ½, two-way range, no absorption) restores the 1/√r decay of a 2-D (line-
-    source) field; see :func:`tvg_gain` for the other conventions. Sample k of the trace is at
+    source) field; see ``tvg_gain`` for the other conventions. Sample k of the trace is at
     time ``t_start + k / fs`` after the transmission; c in m/s, α in dB/m.
     """
     x = real_array(data, "data")

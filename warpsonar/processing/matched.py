@@ -18,7 +18,7 @@ _OUTPUTS = ("real", "analytic", "envelope")
 def replica_samples(replica, fs) -> np.ndarray:
     """The replica as samples at ``fs``: an array is returned as it is (its first sample is its
     start); a signal (a callable ``s(t)`` with a finite ``.support = (t_lo, t_hi)``, such as
-    :class:`warpsonar.scene.signals.Chirp`) is sampled at ``t_k = k / fs``, k = 0 … ⌈t_hi fs⌉, i.e. on
+    ``warpsonar.scene.signals.Chirp``) is sampled at ``t_k = k / fs``, k = 0 … ⌈t_hi fs⌉, i.e. on
     the transmission's own clock, from t = 0."""
     fs = sample_rate(fs)
     if callable(replica):
@@ -46,7 +46,7 @@ def matched_filter(data, replica, fs, axis: int = -1, *, output: str = "real") -
     normalised by the replica's energy. **Alignment**: output sample n is the correlation
     with the replica *starting* at sample n, so an echo ``a · h[k − n0]`` gives its peak
     ``y[n0] = a`` at the echo's start time n0/fs (no shift by the replica's length or centre);
-    with a signal object as replica (sampled from t = 0, see :func:`replica_samples`) the
+    with a signal object as replica (sampled from t = 0, see ``replica_samples``) the
     peak falls at the echo's delay, the two-way travel time of a monostatic echo, so range is
     ``c · n / (2 fs)``. Echoes that start before the first sample are not represented (only
     lags n ≥ 0 are returned).
@@ -61,7 +61,7 @@ def matched_filter(data, replica, fs, axis: int = -1, *, output: str = "real") -
         Traces, real, time along ``axis``.
     replica : array_like or signal
         The transmitted pulse: 1-D samples at ``fs``, or a callable ``s(t)`` with a finite
-        ``.support`` (sampled by :func:`replica_samples`).
+        ``.support`` (sampled by ``replica_samples``).
     fs : float
         Sample rate (Hz) of ``data`` and of the replica samples.
     axis : int

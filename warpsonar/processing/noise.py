@@ -26,7 +26,7 @@ _REFERENCES = ("mean", "peak")
 
 @dataclass(frozen=True, eq=False)
 class NoisyData:
-    """What :func:`add_noise` returns: ``data`` = signal + ``noise``; ``signal_power`` (the
+    """What ``add_noise`` returns: ``data`` = signal + ``noise``; ``signal_power`` (the
     reference, mean or peak of x²), ``noise_power`` (the variance asked of the noise) and
     ``snr_db`` = 10 log10(signal_power / noise_power) as requested."""
 
@@ -93,7 +93,7 @@ def gaussian_noise(shape, fs, power, seed, axis: int = -1, *, band=None,
 
 def add_noise(data, fs, snr_db, seed, axis: int = -1, *, reference: str = "mean", band=None,
               order: int = 4) -> NoisyData:
-    """``data`` plus seeded Gaussian noise (:func:`gaussian_noise`) at a signal-to-noise ratio
+    """``data`` plus seeded Gaussian noise (``gaussian_noise``) at a signal-to-noise ratio
     of ``snr_db``:
 
         σ² = P_s / 10^(SNR/10),   P_s = mean(x²)   (reference = "mean", over all of data)
@@ -103,7 +103,7 @@ def add_noise(data, fs, snr_db, seed, axis: int = -1, *, reference: str = "mean"
     the record is silent; "peak" is the SNR at the strongest sample (the one a detector
     sees). With ``band`` the noise is band-limited to (f_low, f_high) Hz and still has
     variance σ² (its in-band SNR is then the requested one). The same ``seed`` always gives
-    the same noise. Returns a :class:`NoisyData`.
+    the same noise. Returns a ``NoisyData``.
     """
     x = real_array(data, "data")
     snr = check_number(snr_db, "snr_db", "dB")

@@ -1,10 +1,10 @@
-"""Scene files: TOML text to a validated :class:`~warpsonar.scene.description.Scene` (``[domain]``,
+"""Scene files: TOML text to a validated ``Scene`` (``[domain]``,
 ``[water]``, ``[boundary]``, ``[seabed]``, ``[[object]]``, ``[[source]]`` ... ``[output]``;
 docs/scene.md lists every key).
 
 Unknown sections and keys, wrong types and out-of-range values are refused with one sentence
 that names the key (with the closest valid one when there is one); the dataclasses of
-:mod:`warpsonar.scene.description` do the value checks, under the key prefix this parser sets.
+``warpsonar.scene.description`` do the value checks, under the key prefix this parser sets.
 """
 
 from __future__ import annotations
@@ -17,11 +17,16 @@ import numpy as np
 
 from warpsonar.checks import check_string, describe_value, key_context
 from warpsonar.errors import SceneError, suggest
-from warpsonar.scene.description import (OBJECT_MATERIALS, OBJECT_SHAPES, SEABED_KINDS, Boundary, ChannelSoundSpeed,
-                                         Circle, Domain, Fluid, MunkSoundSpeed, Polygon, SeabedSpec, SedimentLayer,
-                                         GridSpec, OutputSpec, PointSource, ProfileSoundSpeed, Receiver,
-                                         ReceiverArray, Scene, SoundSpeed, SourceArray, TilesRule, TimeSpec,
-                                         UniformSoundSpeed, Water, _outside, _pair)
+from warpsonar.scene.media import (OBJECT_MATERIALS, OBJECT_SHAPES, SEABED_KINDS, Circle, Fluid, Polygon, SeabedSpec,
+                                   SedimentLayer)
+from warpsonar.scene.boundary import Boundary
+from warpsonar.scene.water import (ChannelSoundSpeed, MunkSoundSpeed, ProfileSoundSpeed, SoundSpeed,
+                                   UniformSoundSpeed, Water)
+from warpsonar.scene.domain import Domain, _outside
+from warpsonar.scene.settings import GridSpec, OutputSpec, TilesRule, TimeSpec
+from warpsonar.scene.sources import PointSource, Receiver, ReceiverArray, SourceArray
+from warpsonar.scene.description import Scene
+from warpsonar.scene.fields import _pair
 from warpsonar.scene.signals import signal_from_table
 
 
@@ -172,7 +177,7 @@ def _water(table: dict | None) -> Water:
 
 
 def parse_scene(text: str, base_dir: str | pathlib.Path = ".", name: str = "scene") -> Scene:
-    """Build a :class:`Scene` from TOML text (keys: docs/scene.md).
+    """Build a ``Scene`` from TOML text (keys: docs/scene.md).
 
     ``base_dir`` is the folder that relative file names (signal samples) refer to; ``name``
     is how messages refer to the text (a file name). Every bad input raises SceneError with
@@ -271,7 +276,7 @@ def parse_scene(text: str, base_dir: str | pathlib.Path = ".", name: str = "scen
 
 
 def _fluid(table: dict, key: str, what: str) -> Fluid:
-    """A :class:`Fluid` from the ``sound_speed``, ``density`` (required) and ``attenuation`` keys
+    """A ``Fluid`` from the ``sound_speed``, ``density`` (required) and ``attenuation`` keys
     of ``table`` (named ``key.sound_speed`` ...); ``what`` says what requires them."""
     for k in ("sound_speed", "density"):
         if k not in table:

@@ -156,7 +156,7 @@ class FractalSeabed(Seabed):
 
     @property
     def heights(self) -> np.ndarray:
-        """The roughness at :attr:`nodes` (m, zero mean); the depth is ``mean_depth + heights``."""
+        """The roughness at ``nodes`` (m, zero mean); the depth is ``mean_depth + heights``."""
         return self._profile.copy()
 
     def depth(self, x) -> np.ndarray:

@@ -10,14 +10,14 @@ Each signal also knows
 * ``support`` – ``(t_start, t_end)`` in s, outside which ``|s| < 1e-12 · max|s|``
   (``t_end`` is ``math.inf`` for an endless CW);
 * ``max_frequency()`` – the highest frequency it carries, in Hz, defined as the **upper −6 dB
-  edge of its amplitude spectrum** (see :meth:`Signal.max_frequency`). The grid's
+  edge of its amplitude spectrum** (see ``Signal.max_frequency``). The grid's
   points-per-wavelength ``ppw`` refers to the wavelength at this frequency and the slowest
   sound speed;
 * ``describe()`` – a one-line summary.
 
-:func:`signal_from_table` builds a signal from a scene file's inline table, e.g.
+``signal_from_table`` builds a signal from a scene file's inline table, e.g.
 ``{ type = "tone-burst", frequency = 75e3, cycles = 8 }``; bad input raises
-:class:`~warpsonar.errors.SceneError` naming the full key (``source[0].signal.frequency``).
+``SceneError`` naming the full key (``source[0].signal.frequency``).
 
 This module imports numpy and scipy only (no Warp).
 """
@@ -100,7 +100,7 @@ class Signal:
 
     def peak_frequency(self) -> float:
         """The frequency (Hz) of the amplitude spectrum's maximum, on the same analysis grid as
-        :meth:`max_frequency` (the centre of a tone burst's band, the peak of a Ricker's)."""
+        ``max_frequency`` (the centre of a tone burst's band, the peak of a Ricker's)."""
         cached = self.__dict__.get("_peak_frequency_cache")
         if cached is None:
             cached = self._spectrum_point(edge=False)
@@ -401,7 +401,7 @@ class Samples(Signal):
     Evaluated by cubic-spline interpolation (scipy ``CubicSpline``, not-a-knot ends) scaled by
     ``amplitude``, and zero before the first and after the last sample. ``source`` records
     where the samples came from (a file name) for provenance. Load files with
-    :meth:`Samples.from_file`.
+    ``Samples.from_file``.
     """
 
     values: np.ndarray

@@ -1,8 +1,8 @@
 """The device state of several coupled tiles and one step of them.
 
-:class:`CoupledTiles` holds each tile's :class:`~warpsonar.solver.stepper.TileStepper` (built
+``CoupledTiles`` holds each tile's ``TileStepper`` (built
 without a pool of its own), the interface's fill, copy and scatter launches (kernels/halo.py)
-and one :class:`~warpsonar.solver.workers.StepPool` that runs a whole step:
+and one ``StepPool`` that runs a whole step:
 
     1. fill the fine tiles' bands from their coarse neighbours, copy the ghost rows
     2. each tile's own step: receivers, ghost nodes, fluxes, update, absorbing strips, sources
@@ -32,7 +32,7 @@ BALANCE = 1.1
 
 def balance(tiles, workers: int) -> tuple[list[int], bool]:
     """(each tile's head worker, whether tiles are split by rows): whole tiles dealt to the
-    least-loaded worker, the largest first, when that balances within :data:`BALANCE`
+    least-loaded worker, the largest first, when that balances within ``BALANCE``
     (many tiles: no per-tile split, fewer launches); else tile k is headed by worker k mod W
     and every tile's rows are shared by all workers (one big tile and a thin band)."""
     if workers <= 1:
@@ -48,7 +48,7 @@ def balance(tiles, workers: int) -> tuple[list[int], bool]:
 
 
 def coupled_time_step_limit(ts, iterations: int = 400, seed: int = 0) -> float:
-    """The largest stable Δt of a :class:`~warpsonar.solver.simulation.Simulation`'s coupled operator, 2 / √λ_max of
+    """The largest stable Δt of a ``Simulation``'s coupled operator, 2 / √λ_max of
     W⁻¹A, by power iteration on the solver's own step: from pⁿ = pⁿ⁻¹ = x (unknowns only) one
     step gives pⁿ⁺¹ = x − Δt² W⁻¹A x. Power iteration approaches λ_max from below, so the limit
     it returns is an upper estimate; an interface mode above the tiles' own spectrum is an
@@ -81,13 +81,13 @@ def coupled_time_step_limit(ts, iterations: int = 400, seed: int = 0) -> float:
 
 
 class CoupledTiles:
-    """The device state of several coupled tiles: each tile's :class:`~warpsonar.solver.stepper.TileStepper`
+    """The device state of several coupled tiles: each tile's ``TileStepper``
     (built without a pool of its own), the interface's fill, copy and scatter launches
-    (kernels/halo.py) and one :class:`~warpsonar.solver.workers.StepPool` that runs a whole step, for both
+    (kernels/halo.py) and one ``StepPool`` that runs a whole step, for both
     parities prepared once and captured as one graph per worker (no per-tile Python work per
-    step). ``threads``: CPU workers (default :func:`~warpsonar.solver.stepper.default_threads` of all
-    the cells). Built by :class:`~warpsonar.solver.simulation.Simulation` from a
-    :class:`~warpsonar.coupling.discretisation.Discretisation` of several tiles."""
+    step). ``threads``: CPU workers (default ``default_threads`` of all
+    the cells). Built by ``Simulation`` from a
+    ``Discretisation`` of several tiles."""
 
     def __init__(self, disc, steppers_of, device, threads: int | None = None, form: str | None = None):
         self.scene, self.coupling, self.device = disc.scene, disc.coupling, device
@@ -199,10 +199,10 @@ class CoupledTiles:
         self._pool = StepPool(self._programs(), dev)
 
     def _programs(self) -> list:
-        """Each worker's phases of one step (:class:`~warpsonar.solver.workers.StepPool`). With one
+        """Each worker's phases of one step (``StepPool``). With one
         worker, one phase: the fills, each tile's step, the scatters. With W workers (the CPU
         row form, one fill and one scatter launch per edge) each tile has a head worker
-        (:func:`balance`), and its row bands, when tiles are split, are dealt out from there:
+        (``balance``), and its row bands, when tiles are split, are dealt out from there:
 
             1. each head: the fills of its tiles' bands, then their receivers and ghost nodes
             2. every worker: its rows of the tiles' fluxes;  3. of their nodes
@@ -270,7 +270,7 @@ class CoupledTiles:
 
 
 def TiledSimulation(scene, layout, **options):
-    """Deprecated: :class:`~warpsonar.solver.simulation.Simulation` runs any layout,
+    """Deprecated: ``Simulation`` runs any layout,
     ``Simulation(scene, layout, ...)``."""
     import warnings
 

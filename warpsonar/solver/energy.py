@@ -13,7 +13,7 @@ is exactly constant (it is positive below the CFL limit). warpsonar's two operat
 
 A tile of time order 4 adds the modified-equation correction C pⁿ (kernels/correction.py) to the
 update; C/κ is symmetric, so the same E with ⟨pⁿ⁺¹, (A + C/Δt²) pⁿ⟩ is conserved (the term
-:func:`correction_energy` adds).
+``correction_energy`` adds).
 
 w = ½ on the nodes of rigid sides (the trapezoid rule: the even mirror makes A symmetric with
 these weights), and on the faces that lie along a rigid side; 1 elsewhere; nodes held at
@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from warpsonar.grid.points import MIRROR_SIGN, trapezoid_weights
+from warpsonar.grid.sides import trapezoid_weights
 from warpsonar.grid.stencils import d2_coefficients, staggered_coefficients
 
 
@@ -124,8 +124,8 @@ def correction_energy(stepper, a: np.ndarray, b: np.ndarray, kt: np.ndarray) -> 
 
 
 def discrete_energy(sim) -> float:
-    """E^{n+½} of a :class:`~warpsonar.solver.simulation.Simulation` (one tile or several coupled ones)
-    or of one :class:`~warpsonar.solver.stepper.TileStepper`, in its current state: the sums of the
+    """E^{n+½} of a ``Simulation`` (one tile or several coupled ones)
+    or of one ``TileStepper``, in its current state: the sums of the
     module docstring times each tile's cell area Δx Δz. Raises ValueError for absorbing layers
     or lossy media."""
     if not hasattr(sim, "steppers"):
@@ -162,11 +162,6 @@ def _tile_energy(stepper) -> float:
     pot = (np.sum(wrow[:, None] * med.bx / t.dx ** 2 * ga[0] * gb[0])
            + np.sum(wcol[None, :] * med.bz / t.dz ** 2 * ga[1] * gb[1]))
     return 0.5 * t.dx * t.dz * (kin + pot + correction_energy(stepper, a, b, K * dt ** 2))
-
-
-def side_signs(boundary) -> tuple[float, float, float, float]:
-    """σ of each side (top, bottom, left, right): −1 pressure release, +1 rigid."""
-    return tuple(MIRROR_SIGN[getattr(boundary, k)] for k in ("top", "bottom", "left", "right"))
 
 
 def _coupled_energy(ts) -> float:
@@ -211,5 +206,5 @@ def _coupled_energy(ts) -> float:
     return 0.5 * e
 
 
-#: Former name of :func:`discrete_energy` for several tiles.
+#: Former name of ``discrete_energy`` for several tiles.
 tiled_energy = discrete_energy

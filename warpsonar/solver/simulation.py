@@ -1,13 +1,13 @@
 """The time loop of any layout: clock, stop criteria, snapshots, progress, blow-up check, summary.
 
-A :class:`Simulation` is built from a :class:`~warpsonar.scene.description.Scene` (the physics) and a
+A ``Simulation`` is built from a ``Scene`` (the physics) and a
 layout (the discretisation: none for the whole domain on one tile at the scene's ``[grid]``,
-``"auto"``, a :class:`~warpsonar.coupling.layout.TileLayout` or resolved tiles). It discretises the
-scene once on the host (:func:`~warpsonar.coupling.discretisation.discretise`: the tiles and their
+``"auto"``, a ``TileLayout`` or resolved tiles). It discretises the
+scene once on the host (``discretise``: the tiles and their
 coupling, media, Δt, where each source and receiver lies), prepares the device state (one
-:class:`~warpsonar.solver.stepper.TileStepper` per array; several tiles also their interface,
-:class:`~warpsonar.solver.coupled.CoupledTiles`) and runs ``steps`` leapfrog steps, recording every
-receiver at every step. :meth:`Simulation.run` returns a :class:`SimulationResult`, complete or
+``TileStepper`` per array; several tiles also their interface,
+``CoupledTiles``) and runs ``steps`` leapfrog steps, recording every
+receiver at every step. ``Simulation.run`` returns a ``SimulationResult``, complete or
 not: a blow-up or an interruption stops the loop and keeps what was computed.
 """
 
@@ -22,7 +22,7 @@ import numpy as np
 
 from warpsonar.coupling.discretisation import discretise, layer_profiles, needs_density, node_sound_speed, time_stepping
 from warpsonar.errors import SceneError
-from warpsonar.grid.points import held_at_zero
+from warpsonar.grid.sides import held_at_zero
 from warpsonar.solver.progress import ProgressBar
 from warpsonar.solver.stepper import SourceOperator, TileStepper
 from warpsonar.grid.tiles import Tile
@@ -79,7 +79,7 @@ class RunSummary:
 class SimulationResult:
     """Receiver and source time series, snapshots and the run summary. ``tile`` is the first
     array, ``tiles`` all of them. ``snapshots`` is, for several tiles, the composite on the
-    finest grid (:mod:`warpsonar.coupling.mosaic`) and ``tile_snapshots`` each tile's own nodes at the same
+    finest grid (``warpsonar.coupling.mosaic``) and ``tile_snapshots`` each tile's own nodes at the same
     times (empty for one tile)."""
 
     time: np.ndarray                      # [n_samples] s
@@ -103,7 +103,7 @@ class SimulationResult:
 
 
 
-#: Former name of a result of several tiles: every run returns a :class:`SimulationResult`.
+#: Former name of a result of several tiles: every run returns a ``SimulationResult``.
 TiledResult = SimulationResult
 
 
@@ -116,12 +116,12 @@ class Simulation:
         The physical description.
     layout
         None (the scene's ``[grid]`` on one tile, or ``tile``), ``"auto"``
-        (:func:`~warpsonar.coupling.layout.auto_layout`), a :class:`~warpsonar.coupling.layout.TileLayout` or
+        (``auto_layout``), a ``TileLayout`` or
         resolved tiles.
     device
         ``"cpu"`` or ``"cuda:0"`` (any Warp device name).
     tile
-        One tile to run instead of the scene's (:func:`~warpsonar.grid.tiles.single_tile`).
+        One tile to run instead of the scene's (``single_tile``).
     threads
         CPU threads for the update (default: the usable cores that pay for the cells).
     check_interval
@@ -133,7 +133,7 @@ class Simulation:
         ``"rows"`` or ``"cell"`` to force one form of the update (tests compare them).
     courant
         Overrides ``scene.grid.courant`` (fraction of the stable limit; one tile takes it below 1,
-        several at most :data:`~warpsonar.coupling.tiled.COUPLING_MARGIN`).
+        several at most ``COUPLING_MARGIN``).
     allow_unstable
         Accept a ``courant`` above those bounds (to study instability; the blow-up check stays on).
     averaging
@@ -195,7 +195,7 @@ class Simulation:
                      sum(st.pml_bytes for st in self.steppers) / 2 ** 20)
 
     def _steppers(self, **options) -> list[TileStepper]:
-        """One :class:`~warpsonar.solver.stepper.TileStepper` per array of the discretisation."""
+        """One ``TileStepper`` per array of the discretisation."""
         d, g = self.discretisation, self.scene.grid
         out = []
         for part in d.parts:
@@ -211,12 +211,12 @@ class Simulation:
     # ------------------------------------------------------------------ one tile's names
     @property
     def tile(self) -> Tile:
-        """The tile of a one-tile simulation (several tiles: :attr:`tiles`)."""
+        """The tile of a one-tile simulation (several tiles: ``tiles``)."""
         return self._only("tile", self.tiles)
 
     @property
     def stepper(self) -> TileStepper:
-        """The device state of a one-tile simulation (several tiles: :attr:`steppers`)."""
+        """The device state of a one-tile simulation (several tiles: ``steppers``)."""
         return self._only("stepper", self.steppers)
 
     @property

@@ -1,9 +1,9 @@
 """Device state of a tile and the launches of one time step, in one place.
 
-A :class:`TileStepper` owns a tile's two time levels (``p`` = pⁿ and ``q`` = pⁿ⁻¹, both with
+A ``TileStepper`` owns a tile's two time levels (``p`` = pⁿ and ``q`` = pⁿ⁻¹, both with
 ghost nodes), its sound-speed coefficient (a scalar for a uniform tile, an array otherwise),
 the source and receiver operators, the receiver record and the device-side step clock. One call
-of :meth:`TileStepper.step` advances pⁿ → pⁿ⁺¹:
+of ``TileStepper.step`` advances pⁿ → pⁿ⁺¹:
 
     1. sample the receivers from pⁿ            (record column n)
     2. fill the ghost nodes of pⁿ               (mirror sides)
@@ -16,7 +16,7 @@ of :meth:`TileStepper.step` advances pⁿ → pⁿ⁺¹:
 All launches are prepared once (``record_cmd``) for both parities of the swap; none of them
 changes its arguments or needs a host synchronisation, so a step is cheap to replay: each
 worker's share of a step is captured as a graph (Warp's CPU graph, or a CUDA graph) and
-replayed by a :class:`~warpsonar.solver.workers.StepPool`. On the CPU the interior update runs as the
+replayed by a ``StepPool``. On the CPU the interior update runs as the
 vectorised row form, each worker thread on its own band of rows (Warp's CPU launches are
 serial; the workers meet between the phases of a step at native barriers).
 """
@@ -31,7 +31,8 @@ from types import SimpleNamespace
 import numpy as np
 import warp as wp
 
-from warpsonar.grid.points import MIRROR_SIGN, PointStencil
+from warpsonar.grid.points import PointStencil
+from warpsonar.grid.sides import MIRROR_SIGN
 from warpsonar.kernels import warp_dtype
 from warpsonar.kernels.boundary import mirror_kernels
 from warpsonar.kernels.correction import correction_kernels
@@ -47,10 +48,8 @@ from warpsonar.solver.workers import StepPool
 log = logging.getLogger("warpsonar")
 
 
-#: Nodes per CPU thread below which a second thread costs more than it saves. The workers meet
-#: at native barriers inside their captured graphs (workers.py); measured here
-#: (benchmarks/bench_workers.py), two threads break even at ~20 000 nodes with the flux form
-#: and ~90 000 with the constant-density one, and give 1.3–1.7x from 90 000–250 000 up.
+#: Nodes per CPU thread below which a second thread costs more than it saves (where it pays is
+#: measured by benchmarks/bench_workers.py; docs/numerics.md has the figures).
 CELLS_PER_THREAD = 50_000
 
 
@@ -92,13 +91,9 @@ class SourceOperator:
     signals: np.ndarray            # [n_sources, n_samples], s(tₙ)
 
 
-#: The orders whose variable-density update folds by default where b is constant. Measured
-#: (benchmarks/bench_fold.py, the seabed column on a 2-core VM): a whole step 1.4–1.6× faster
-#: at order 4 on one thread; at orders 6 and 8 0.7–1.3× there and 0.83–0.89× on a 1.2 M-node
-#: tile 283 nodes wide with absorbing sides: the kernel alone is 1.2–1.8× faster on wide rows
-#: without strips, but next to the strips the fluxes' short row segments cost half a full flux
-#: pass, and on narrow rows the folded loop runs at 2.8 ns a node against 1.4 on 1000-node
-#: rows. ``fold=True`` folds any order.
+#: The orders whose variable-density update folds by default where b is constant: those where
+#: a whole step measured faster folded (benchmarks/bench_fold.py; docs/media.md has the
+#: figures and why orders 6 and 8 gain nothing). ``fold=True`` folds any order.
 FOLD_ORDERS = (2, 4)
 
 
@@ -114,16 +109,16 @@ def _runs(mask: np.ndarray, a: int, b: int):
 
 class TileStepper:
     """A tile's device arrays and the prepared launches of a time step. ``threads``: CPU
-    workers sharing the update's rows (default :func:`default_threads`). ``pool=False`` builds
+    workers sharing the update's rows (default ``default_threads``). ``pool=False`` builds
     the programs of the workers (``programs``) without a pool to run them: a tiled run
     composes its tiles' programs into one pool. ``rows``: the node rows [lo, hi) that hold
     unknowns (a variable-density tile only); the rows outside are a copy edge's ghost rows,
     which a neighbour fills every step, so the update leaves them alone and computes the
     fluxes only within the stencil's reach of the unknowns (default: every row). ``fold``:
     the variable-density update folds its two passes into one where b is constant
-    (:meth:`_fold_plan`; None: for the orders in :data:`FOLD_ORDERS`, True: any order).
+    (``_fold_plan``; None: for the orders in ``FOLD_ORDERS``, True: any order).
     A tile of ``time_order`` 4 adds the modified-equation correction where its medium allows
-    (:meth:`_correction_plan`); ``correction``: its region (:func:`correction_region`) from the
+    (``_correction_plan``); ``correction``: its region (``correction_region``) from the
     physical medium, which a tiled run gives since ``medium`` carries the interface's weights
     (default: from ``medium``)."""
 
@@ -591,7 +586,7 @@ class TileStepper:
         """The fluxes of face rows [f0, f1) and the update of node rows [r0, r1): the two passes,
         or, on the rows and columns of the fold plan, the folded update, with the fluxes only
         where a node of the two passes reads them (the strips' columns and rows next to them;
-        ``roles``: :meth:`_row_roles`)."""
+        ``roles``: ``_row_roles``)."""
         D, t = self._dk, self.tile
         nz1, nx1 = t.shape
         M = t.halo

@@ -10,11 +10,11 @@ phase). With one worker the phases simply run back to back.
 
 Each worker's step of each parity is captured once as a graph (Warp's CPU graph, or a CUDA
 graph for the single worker of a GPU), so a step costs one replay per worker.
-:meth:`StepPool.run` runs a chunk of steps: worker 0 on the calling thread, the others on
+``StepPool.run`` runs a chunk of steps: worker 0 on the calling thread, the others on
 their own threads, started and joined by one Python barrier each per chunk — Warp's launches
-and graph replays release the GIL, and the workers meet at every phase in native
-code, in about a microsecond (0.9–1.0 µs measured by benchmarks/bench_workers.py), instead of
-at two Python barriers per step (30–100 µs each here).
+and graph replays release the GIL, and the workers meet at every phase in native code instead
+of at two Python barriers per step (the cost of each is measured by benchmarks/bench_workers.py,
+docs/numerics.md).
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Geometry over pings: one description of a moving platform, one scene per ping.
 
-A :class:`Track` says how the platform moves between pings: ``pings`` positions, one ping
+A ``Track`` says how the platform moves between pings: ``pings`` positions, one ping
 (one run of the scene) at each, a step of ``step = (Δx, Δz)`` metres per ping (or a
 ``velocity`` in m/s times the ping ``interval`` in s), optionally from a given ``start``. What
 moves is set by ``moving``:
@@ -17,7 +17,7 @@ as the scene places them. At ping k (k = 0 … pings − 1) every moving element
     d_k = (start − centroid) + k · step          (start omitted: d_k = k · step),
 
 so at ping 0 the group's centroid is at ``start`` (or where the scene has it), and at ping k
-at ``start + k · step``. :func:`ping_scenes` returns the scenes, each a
+at ``start + k · step``. ``ping_scenes`` returns the scenes, each a
 ``dataclasses.replace`` of the given one with its sources and receivers moved (SI positions);
 a position that leaves the domain (or that the scene refuses: below the seabed, inside an
 object) is refused before anything runs, with a sentence naming the ping and the element.
@@ -39,7 +39,7 @@ from warpsonar.errors import SceneError
 
 __all__ = ["MOVING", "Track", "ping_scenes", "platform_positions", "moving_elements"]
 
-#: What a :class:`Track` moves: everything (mono-static), the receivers or the sources (bi-static).
+#: What a ``Track`` moves: everything (mono-static), the receivers or the sources (bi-static).
 MOVING = ("all", "receivers", "sources")
 
 
@@ -138,11 +138,11 @@ def _fmt(p) -> str:
 
 
 def ping_scenes(scene, track: Track) -> list:
-    """One :class:`~warpsonar.scene.description.Scene` per ping of ``track``: ``scene`` with its moving
+    """One ``Scene`` per ping of ``track``: ``scene`` with its moving
     sources and/or receivers translated by d_k (module docstring), everything else the same.
 
     Every ping is checked before any is returned: a moved element outside the domain raises a
-    :class:`~warpsonar.errors.SceneError` naming the ping, the element and its position; so
+    ``SceneError`` naming the ping, the element and its position; so
     does anything else the scene refuses at the new positions (below the seabed, inside an
     object), prefixed with the ping.
     """

@@ -7,7 +7,7 @@ A sidescan platform moves along-track (y); each ping insonifies the across-track
 range, z depth) below and beside it. Line k (k = 0 … lines − 1) is the 2-D scene of that plane
 at ``y_k = k · line_spacing``:
 
-* **the seabed**, varied per line: a :class:`~warpsonar.scene.seabed.FractalSeabed` of seed s gets
+* **the seabed**, varied per line: a ``FractalSeabed`` of seed s gets
   seed ``s + k`` in line k (a different, reproducible realisation per line, everything else of
   the fractal unchanged; ``vary_seabed=False`` keeps seed s in every line). Flat, profile and
   file seabeds are the same in every line. The lines are therefore independent slices (their
@@ -16,8 +16,8 @@ at ``y_k = k · line_spacing``:
   gives it an along-track extent ``(y0, y1)`` (m): then it is in line k only when
   ``y0 <= y_k <= y1`` (a cylinder lying across the lines, a mine of some length);
 * **the platform**: where the scene puts the sources and receivers, or, with ``track`` (a
-  :class:`~warpsonar.sonar.pings.Track` with ``pings == lines``), moved per line as
-  :func:`~warpsonar.sonar.pings.ping_scenes` moves them (heave, a drifting altitude, a bi-static set-up);
+  ``Track`` with ``pings == lines``), moved per line as
+  ``ping_scenes`` moves them (heave, a drifting altitude, a bi-static set-up);
 * snapshots are switched off (a line keeps its traces only); every line runs with the same time
   step Δt, the smallest of the lines' own (usually they are all equal), so that the lines share
   one time axis.
@@ -31,7 +31,7 @@ r^-½ decay of a 2-D echo, 1 a seabed's).
 
 Running, resuming, reproducing
 ------------------------------
-``scheduler=None`` (default) starts a :class:`dask.distributed.LocalCluster` of ``workers``
+``scheduler=None`` (default) starts a ``dask.distributed.LocalCluster`` of ``workers``
 processes (default: the usable cores), one thread each; ``scheduler="ADDRESS"`` uses an
 existing Dask scheduler (``tcp://host:8786``); ``scheduler="serial"`` runs the lines one after
 another in this process. Each finished line is written at once, atomically, to its own file
@@ -49,7 +49,7 @@ complete.
 
 The same inputs give the same file on the same device, serially or on Dask: every line is
 one deterministic run, and the intensity is computed on the client from the raw traces.
-Only the attributes in :data:`VOLATILE_ATTRS` (times, thread counts, the scheduler) differ.
+Only the attributes in ``VOLATILE_ATTRS`` (times, thread counts, the scheduler) differ.
 """
 
 from __future__ import annotations
@@ -58,7 +58,6 @@ import dataclasses
 import datetime as _dt
 import hashlib
 import logging
-import os
 import platform
 import shutil
 import sys
@@ -74,6 +73,7 @@ from warpsonar.checks import check_integer, check_number, describe_value, key_na
 from warpsonar.checks import set_field as _set
 from warpsonar.errors import SceneError, suggest
 from warpsonar.sonar.pings import Track, ping_scenes
+from warpsonar.sonar.schedulers import DaskLines, LineBar, check_scheduler, require_dask
 
 log = logging.getLogger("warpsonar")
 
@@ -124,7 +124,7 @@ class SidescanSpec:
     ``matched_filter`` (pulse compression before the envelope); ``tvg`` (the spreading exponent n
     of the time-varying gain, None: no gain); ``vary_seabed`` (a fractal seabed's seed + k in
     line k); ``object_extent`` ({object name: (y0, y1) m}, stored as sorted pairs); ``track``
-    (a :class:`~warpsonar.sonar.pings.Track` of ``lines`` pings, or None)."""
+    (a ``Track`` of ``lines`` pings, or None)."""
 
     lines: int
     line_spacing: float = DEFAULT_LINE_SPACING
@@ -186,7 +186,7 @@ def _line_seabed(seabed, k: int, vary: bool):
 
 def line_scenes(scene, spec: SidescanSpec, quick: bool = False) -> list:
     """The scene of every line (module docstring), all built and validated: a
-    :class:`~warpsonar.errors.SceneError` names the line (and its y) that fails."""
+    ``SceneError`` names the line (and its y) that fails."""
     from warpsonar.runner import quick_scene
     from warpsonar.scene.description import OutputSpec
 
@@ -247,17 +247,10 @@ def _fingerprint(scene, dt: float, device: str, line: str = "") -> str:
 
 
 def _time_step(scene, density: bool) -> float:
-    """The Δt a :class:`~warpsonar.solver.simulation.Simulation` of ``scene`` would choose."""
-    from warpsonar.coupling.discretisation import needs_density, time_stepping
-    from warpsonar.grid.tiles import single_tile
+    """The Δt a ``Simulation`` of ``scene`` chooses (its own discretisation, ``discretise``)."""
+    from warpsonar.coupling.discretisation import discretise
 
-    tile = single_tile(scene)
-    medium = None
-    if density or needs_density(scene):
-        from warpsonar.grid.media import medium_grid
-
-        medium = medium_grid(scene, tile)
-    return time_stepping(scene, tile, scene.grid.courant, medium)[2]
+    return discretise(scene, variable_density=density or None).dt
 
 
 def _sound_speed_at(scene, position) -> float:
@@ -269,7 +262,7 @@ def _sound_speed_at(scene, position) -> float:
 
 @dataclass(frozen=True, eq=False)
 class LineRecord:
-    """A finished line: its raw traces (the layout of :mod:`warpsonar.output`) and run attributes."""
+    """A finished line: its raw traces (the layout of ``warpsonar.output``) and run attributes."""
 
     line: int
     attrs: dict
@@ -437,7 +430,7 @@ def line_intensity(rec: LineRecord, receiver: str | None, matched: bool, tvg: fl
 
 @dataclass(frozen=True, eq=False)
 class SidescanResult:
-    """What :func:`sidescan` made: the file (and PNG), the intensity [lines, samples] (NaN for
+    """What ``sidescan`` made: the file (and PNG), the intensity [lines, samples] (NaN for
     unfinished lines), the time axis (s), the line positions (m), which lines are complete,
     which lines this call ran (the others were resumed), the status and the wall time (s)."""
 
@@ -464,93 +457,7 @@ class SidescanFailed(RuntimeError):
         self.result = result
 
 
-class _LineBar:
-    """``[#####.....]  45%  3/8 lines  ETA 12.3 s  1.52 s/line`` on a TTY; silent elsewhere."""
-
-    def __init__(self, total: int, done: int = 0, stream=None, enabled: bool | None = None, width: int = 30):
-        self.stream = stream or sys.stderr
-        self.enabled = self.stream.isatty() if enabled is None else enabled
-        self.total, self.start, self.width = max(total, 1), done, width
-        self.t0 = time.perf_counter()
-
-    def update(self, done: int):
-        if not self.enabled:
-            return
-        elapsed = max(time.perf_counter() - self.t0, 1e-9)
-        ran = done - self.start
-        per = elapsed / ran if ran else float("nan")
-        eta = per * (self.total - done) if ran else float("nan")
-        bar = "#" * int(done / self.total * self.width)
-        self.stream.write(f"\r[{bar:<{self.width}}] {100 * done / self.total:3.0f}%  {done}/{self.total} lines  "
-                          f"ETA {eta:6.1f} s  {per:6.2f} s/line")
-        self.stream.flush()
-
-    def close(self, done: int):
-        if self.enabled:
-            self.update(done)
-            self.stream.write("\n")
-            self.stream.flush()
-
-
 # --------------------------------------------------------------------------- schedulers
-
-def _usable_cores() -> int:
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:                      # pragma: no cover - not Linux
-        return os.cpu_count() or 1
-
-
-def _check_scheduler(scheduler, workers):
-    if scheduler is not None and not (isinstance(scheduler, str) and scheduler.strip()):
-        raise SceneError(f"scheduler must be 'serial', a Dask scheduler address such as 'tcp://host:8786', "
-                         f"or None for a LocalCluster, got {describe_value(scheduler)}")
-    if workers is not None:
-        workers = check_integer(workers, "workers", minimum=1)
-        if scheduler is not None:
-            what = "runs in this process" if scheduler == "serial" else "has its own workers"
-            raise SceneError(f"workers (--workers) = {workers} is only for the LocalCluster started without a "
-                             f"scheduler: scheduler '{scheduler}' {what}")
-    return workers
-
-
-def _dask():
-    try:
-        import distributed
-    except ImportError:
-        raise SceneError("distributing the lines needs dask.distributed: pip install 'warpsonar[dask]', or use "
-                         "scheduler='serial'") from None
-    return distributed
-
-
-class _Dask:
-    """A client on a LocalCluster (started and closed here) or on an existing scheduler."""
-
-    def __init__(self, scheduler, workers, n_tasks: int):
-        distributed = _dask()
-        self.cluster = None
-        if scheduler is None:
-            n = max(1, min(workers or _usable_cores(), n_tasks))
-            self.cluster = distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                                    host="127.0.0.1", dashboard_address=None,
-                                                    silence_logs=logging.ERROR)
-            self.client = distributed.Client(self.cluster)
-            self.describe = f"LocalCluster of {n} worker process{'es' if n > 1 else ''}"
-            self.workers = n
-        else:
-            try:
-                self.client = distributed.Client(scheduler, timeout="15s")
-            except (OSError, TimeoutError, ValueError) as e:
-                raise SceneError(f"cannot connect to the Dask scheduler at '{scheduler}' ({e.__class__.__name__}): "
-                                 f"check the address, or use scheduler='serial'") from None
-            self.describe = f"Dask scheduler {scheduler}"
-            self.workers = len(self.client.scheduler_info().get("workers", {}))
-        self.as_completed = distributed.as_completed
-
-    def close(self):
-        self.client.close()
-        if self.cluster is not None:
-            self.cluster.close()
 
 
 # --------------------------------------------------------------------------- the run
@@ -568,28 +475,50 @@ def sidescan(scene, lines: int, line_spacing: float = DEFAULT_LINE_SPACING, *, r
 
     Parameters
     ----------
-    scene: the across-track scene (x range, z depth) of the platform, seabed and objects.
-    lines, line_spacing: the number of lines and their along-track spacing (m): y_k = k · spacing.
-    receiver, matched_filter, tvg: how the intensity is made from a line's traces.
-    vary_seabed, object_extent, track: how the lines differ (:class:`SidescanSpec`).
-    output, png: the HDF5 file and the waterfall PNG (None: no PNG; needs matplotlib).
-    scheduler: None (a LocalCluster of ``workers`` processes, default the usable cores),
-        ``"serial"`` (this process) or a Dask scheduler address.
-    device, threads: the Warp device of every line, and CPU threads per line (default: one on
-        Dask workers, Warp's choice when serial).
-    quick: every line at half the resolution (:func:`~warpsonar.runner.quick_scene`).
-    progress: a bar over the lines (default: only on a terminal).
-    resume: reuse finished lines (False: run every line again).
-    on_line: ``on_line(k, done, total)`` after line k is saved (``done`` lines of ``total`` are
+    scene
+        The across-track scene (x range, z depth) of the platform, seabed and objects.
+    lines, line_spacing
+        The number of lines and their along-track spacing (m): y_k = k · spacing.
+    receiver, matched_filter, tvg
+        How the intensity is made from a line's traces.
+    vary_seabed, object_extent, track
+        How the lines differ (``SidescanSpec``).
+    output, png
+        The HDF5 file and the waterfall PNG (None: no PNG; needs matplotlib).
+    scheduler
+        None (a LocalCluster of ``workers`` processes, default the usable cores), ``"serial"``
+        (this process) or a Dask scheduler address.
+    workers
+        Processes of the LocalCluster.
+    device, threads
+        The Warp device of every line, and CPU threads per line (default: one on Dask
+        workers, Warp's choice when serial).
+    quick
+        Every line at half the resolution (``quick_scene``).
+    progress
+        A bar over the lines (default: only on a terminal).
+    resume
+        Reuse finished lines (False: run every line again).
+    on_line
+        ``on_line(k, done, total)`` after line k is saved (``done`` lines of ``total`` are
         finished); a ``KeyboardInterrupt`` raised there interrupts the run like Ctrl-C.
 
-    Returns a :class:`SidescanResult`; raises :class:`SidescanFailed` after writing the file if a
-    line blew up, and ``KeyboardInterrupt`` after writing it when interrupted.
+    Returns
+    -------
+    SidescanResult
+        The image and its lines.
+
+    Raises
+    ------
+    SidescanFailed
+        After writing the file, if a line blew up.
+    KeyboardInterrupt
+        After writing the file, when interrupted.
     """
     t_start = time.perf_counter()
     spec = SidescanSpec(lines=lines, line_spacing=line_spacing, receiver=receiver, matched_filter=matched_filter,
                         tvg=tvg, vary_seabed=vary_seabed, object_extent=object_extent, track=track)
-    workers = _check_scheduler(scheduler, workers)
+    workers = check_scheduler(scheduler, workers)
     if threads is not None:
         threads = check_integer(threads, "threads", minimum=1)
     output = Path(output)
@@ -601,7 +530,7 @@ def sidescan(scene, lines: int, line_spacing: float = DEFAULT_LINE_SPACING, *, r
             raise SceneError("the waterfall PNG needs matplotlib: pip install 'warpsonar[plot]', or give no png") \
                 from None
     if scheduler != "serial":
-        _dask()
+        require_dask()
     scenes = line_scenes(scene, spec, quick=quick)
     from warpsonar.solver.device import resolve
 
@@ -639,7 +568,7 @@ def sidescan(scene, lines: int, line_spacing: float = DEFAULT_LINE_SPACING, *, r
 
     failed = []
     ran: list[int] = []
-    bar = _LineBar(spec.lines, len(done), enabled=progress)
+    bar = LineBar(spec.lines, len(done), enabled=progress)
     run_info = dict(scheduler="serial", workers=1)
 
     def finish(k, raw):
@@ -668,7 +597,7 @@ def sidescan(scene, lines: int, line_spacing: float = DEFAULT_LINE_SPACING, *, r
                     raise KeyboardInterrupt(f"interrupted during line {k}")
                 finish(k, raw)
         elif todo:
-            pool = _Dask(scheduler, workers, len(todo))
+            pool = DaskLines(scheduler, workers, len(todo))
             run_info.update(scheduler=pool.describe, workers=pool.workers)
             log.info("sidescan: %d lines on a %s", len(todo), pool.describe)
             try:
@@ -773,7 +702,7 @@ def _assemble(output: Path, png, scene, spec: SidescanSpec, done: dict, status: 
 @dataclass(frozen=True, eq=False)
 class SidescanFile:
     """A sidescan file read back: ``intensity`` [lines, samples], ``time`` (s),
-    ``line_position`` (m), ``line_complete``, the root ``attrs``; :meth:`line` reads one line's
+    ``line_position`` (m), ``line_complete``, the root ``attrs``; ``line`` reads one line's
     raw traces."""
 
     path: Path
@@ -802,7 +731,7 @@ def is_sidescan_file(path) -> bool:
 
 
 def read_sidescan(path) -> SidescanFile:
-    """Read a file written by :func:`sidescan`."""
+    """Read a file written by ``sidescan``."""
     with h5py.File(path, "r") as f:
         g = f["sidescan"]
         return SidescanFile(path=Path(path), attrs={k: _text(v) for k, v in f.attrs.items()},

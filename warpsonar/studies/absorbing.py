@@ -1,6 +1,6 @@
 """Numerical studies built on the solver: how well an absorbing layer absorbs.
 
-:func:`absorbing_reflection` measures an absorbing layer the way the literature does: a run
+``absorbing_reflection`` measures an absorbing layer the way the literature does: a run
 in a small domain closed by absorbing sides is compared with a reference run in a domain so
 large that nothing its sides reflect reaches the receiver within the window; the gated
 difference, normalised by the reference's peak, is the layer's reflection level in dB.
@@ -13,8 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from warpsonar.scene.description import (AbsorbingLayer, Boundary, Domain, GridSpec, OutputSpec, PointSource,
-                                         Receiver, Scene, TimeSpec, Water)
+from warpsonar.scene import (AbsorbingLayer, Boundary, Domain, GridSpec, OutputSpec, PointSource, Receiver, Scene,
+                             TimeSpec, Water)
 from warpsonar.scene.signals import Ricker
 
 

@@ -5,9 +5,9 @@ For each configuration (a tile layout, or the scene's own ``[grid]``) a study ru
 of the run (median of the repeats), the rate (cell updates / median seconds) and, at every
 receiver, the error against a reference: max |error| / peak and the relative L2 error.
 
-The reference is the exact solution where the scene has one (:func:`exact_traces`: free
+The reference is the exact solution where the scene has one (``exact_traces``: free
 space, a half-space or an ideal waveguide by image sources, a point source over a flat fluid
-bottom by wavenumber integration — :mod:`warpsonar.studies.exact`), evaluated at each run's own sample
+bottom by wavenumber integration — ``warpsonar.studies.exact``), evaluated at each run's own sample
 times; otherwise (``reference = "fine"``, or no exact solution) a run on one tile at half the
 finest configuration's spacing, order 8 and courant 0.25, whose own error is estimated by
 Richardson extrapolation from a second run at twice its spacing:
@@ -190,7 +190,7 @@ def exact_traces(scene):
     """A function (times → [n_receivers, n_t] exact pressure) for scenes with an exact
     solution, and a description; (None, why not) otherwise."""
     from warpsonar.studies import exact
-    from warpsonar.scene.description import UniformSoundSpeed
+    from warpsonar.scene import UniformSoundSpeed
 
     if not isinstance(scene.water.sound_speed, UniformSoundSpeed):
         return None, "the water's sound speed varies"
@@ -264,7 +264,7 @@ def exact_traces(scene):
 
 def _run(scene, layout, repeat: int, device: str, threads: int | None = 1):
     """(median seconds, all seconds, the last result, device bytes, tiles) of one configuration:
-    a :class:`~warpsonar.solver.simulation.Simulation` of the layout (no layout: the scene's own
+    a ``Simulation`` of the layout (no layout: the scene's own
     single tile)."""
     from warpsonar.solver.simulation import Simulation
 

@@ -11,16 +11,16 @@ so a point source in 2-D is a *line source* in 3-D. A discrete source that adds
 
 Contents
 
-* :func:`free_field_2d` -- exact 2-D free-space response, time-domain quadrature.
-* :func:`free_field_2d_freq` -- the same from signal samples, complex-frequency FFT / Hankel.
-* :func:`image_sources`, :func:`waveguide_2d` -- half-space and ideal waveguide by images,
+* ``free_field_2d`` -- exact 2-D free-space response, time-domain quadrature.
+* ``free_field_2d_freq`` -- the same from signal samples, complex-frequency FFT / Hankel.
+* ``image_sources``, ``waveguide_2d`` -- half-space and ideal waveguide by images,
   exact in time.
-* :func:`waveguide_modes_2d_freq` -- ideal waveguide by normal modes (frequency domain).
-* :func:`d2_coefficients`, :func:`d1_staggered_coefficients`, :func:`cfl_limit`,
-  :func:`discrete_omega`, :func:`phase_error`, :func:`ppw_for_phase_error` -- stencils,
+* ``waveguide_modes_2d_freq`` -- ideal waveguide by normal modes (frequency domain).
+* ``d2_coefficients``, ``d1_staggered_coefficients``, ``cfl_limit``,
+  ``discrete_omega``, ``phase_error``, ``ppw_for_phase_error`` -- stencils,
   stability limits and the discrete dispersion relation of leapfrog + 2M-th order space.
-* :func:`line_array_factor`, :func:`steering_delays` -- far-field pattern of a line array.
-* :func:`rayleigh_reflection`, :func:`fluid_bottom_2d` -- a fluid–fluid interface: plane-wave
+* ``line_array_factor``, ``steering_delays`` -- far-field pattern of a line array.
+* ``rayleigh_reflection``, ``fluid_bottom_2d`` -- a fluid–fluid interface: plane-wave
   coefficients, and a point source over a fluid half-space by wavenumber integration.
 
 Signals are callables ``s(t) -> ndarray`` that vanish outside a support ``(t_lo, t_hi)``;
@@ -207,7 +207,7 @@ def free_field_2d_freq(samples, dt: float, r: float, c: float, pad=4, alpha_T=25
     exp(-alpha t) removes the logarithmic singularity of H0 at w = 0 and suppresses the
     wrap-around of the slowly decaying 2-D tail; exp(+alpha t) is undone after the inverse
     transform. The result is exact for the band-limited (sampled) signal, so it agrees with
-    :func:`free_field_2d` to the accuracy with which the samples represent s.
+    ``free_field_2d`` to the accuracy with which the samples represent s.
 
     Parameters
     ----------
@@ -291,7 +291,7 @@ def waveguide_2d(signal, x: float, zs: float, zr: float, t, c: float, depth=None
 
     Parameters
     ----------
-    signal, support : as in :func:`free_field_2d`.
+    signal, support : as in ``free_field_2d``.
     x : horizontal source-receiver offset (m).  zs, zr : source and receiver depths (m).
     t : times (s).  c : sound speed (m/s).
     depth : bottom depth D (m), or None for a half-space below the surface z = 0.
@@ -330,7 +330,7 @@ def waveguide_modes_2d_freq(samples, dt, x, zs, zr, depth, c, pad=4, alpha_T=25.
     Modes of 0 < z < D: psi_m(z) normalised to int psi_m^2 dz = 1, vertical wavenumber
     kz_m, horizontal wavenumber k_m = sqrt((w/c)^2 - kz_m^2) with Im k_m < 0 (numpy's
     exp(+i w t) convention, so that exp(-i k_m |x|) decays). With the transform of the
-    damped samples as in :func:`free_field_2d_freq`,
+    damped samples as in ``free_field_2d_freq``,
 
         P(w) = S(w) / c^2 * sum_m psi_m(zs) psi_m(zr) (-i/2) exp(-i k_m |x|) / k_m,
 
@@ -549,7 +549,7 @@ def line_array_factor(theta, count, spacing, frequency, c, weights=None, delays=
     along the array (centred; |AF| does not depend on the origin), theta measured from
     broadside (radians), positive towards +d. Uniform weights and zero delays give
     |sin(N u/2) / (N sin(u/2))|, u = k0 spacing sin(theta): 1 at broadside, first null at
-    sin(theta) = lambda / (N spacing). Delays from :func:`steering_delays` move the main lobe.
+    sin(theta) = lambda / (N spacing). Delays from ``steering_delays`` move the main lobe.
     """
     d = _element_positions(count, spacing)
     frequency = _positive("frequency", frequency)

@@ -6,7 +6,7 @@ ones), runs it for many steps and measures
 * ``growth``: the slope of log max|p| against the step over the second half of the run, per
   step (0 for a bounded field; a mode growing as e^{γn} shows γ);
 * ``energy drift``: |E/E₀ − 1| of the discrete energy the leapfrog conserves
-  (:mod:`warpsonar.solver.energy`), for closed lossless cases;
+  (``warpsonar.solver.energy``), for closed lossless cases;
 * a blow-up: max|p| above 10⁶ × its start (or not finite) stops the case at once.
 
 A case passes when nothing blew up, the last quarter's max|p| is at most twice the first
@@ -31,8 +31,8 @@ import numpy as np
 
 from warpsonar.solver.energy import discrete_energy
 from warpsonar.coupling.tiled import per_node
-from warpsonar.scene.description import (Boundary, Circle, Domain, FieldSoundSpeed, Fluid, GridSpec, OutputSpec,
-                                         PointSource, Receiver, Scene, SeabedSpec, TimeSpec, Water)
+from warpsonar.scene import (Boundary, Circle, Domain, FieldSoundSpeed, Fluid, GridSpec, OutputSpec, PointSource,
+                             Receiver, Scene, SeabedSpec, TimeSpec, Water)
 from warpsonar.scene.seabed import FractalSeabed
 from warpsonar.scene.signals import Ricker
 
