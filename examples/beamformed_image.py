@@ -421,7 +421,7 @@ def main(argv=None) -> dict:
     scene = parse_scene(scene_toml(count, size["ppw"]), name="beamformed_image scene")
     # 2. run it and write the HDF5 file (element traces, the injected chirp, the snapshots)
     h5 = out / "beamformed_image.h5"
-    result = run_scene(scene, output=h5, progress=False)
+    result = run_scene(scene, output=h5, progress=False, overwrite=True)
     # 3. matched filter, gate, focus; the cuts and the references
     ana = analyse(result, scene, count)
     wall_analysis = time.perf_counter() - t0

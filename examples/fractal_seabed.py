@@ -537,15 +537,16 @@ def main(argv=None) -> dict:
     #    noting how each stepper treats the seabed; the flat run on the rough one's time steps
     form, runs = {}, {}
     t1 = time.perf_counter()
-    rough = run_scene(scene, output=out / f"{stem}.h5", progress=False, callback=observer(form, "rough"))
+    rough = run_scene(scene, output=out / f"{stem}.h5", progress=False, overwrite=True,
+                      callback=observer(form, "rough"))
     runs["rough"] = time.perf_counter() - t1
     t1 = time.perf_counter()
-    flat = run_scene(flat_scene, output=out / f"{stem}_flat.h5", progress=False, time_step=rough.summary.dt,
-                     callback=observer(form, "flat"))
+    flat = run_scene(flat_scene, output=out / f"{stem}_flat.h5", progress=False, overwrite=True,
+                     time_step=rough.summary.dt, callback=observer(form, "flat"))
     runs["flat"] = time.perf_counter() - t1
     # 3. reproducibility: the same text again (the fractal synthesised again from its seed)
     t1 = time.perf_counter()
-    again = run_scene(parse_scene(text, name="fractal_seabed scene, again"), progress=False)
+    again = run_scene(parse_scene(text, name="fractal_seabed scene, again"), progress=False, overwrite=True)
     runs["again"] = time.perf_counter() - t1
     reproducible = bool(np.array_equal(again.receiver_pressure, rough.receiver_pressure))
     results = [rough, flat, again]
@@ -556,7 +557,7 @@ def main(argv=None) -> dict:
         t1 = time.perf_counter()
         reference = run_scene(parse_scene(scene_toml(ppw, "flat", "pressure-release"),
                                           name="fractal_seabed flat p = 0 reference"),
-                              output=out / f"{stem}_flat_pressure_release.h5", progress=False,
+                              output=out / f"{stem}_flat_pressure_release.h5", progress=False, overwrite=True,
                               time_step=rough.summary.dt,
                               callback=observer(form, "reference"))
         runs["reference"] = time.perf_counter() - t1

@@ -216,7 +216,7 @@ def main(argv=None) -> dict:
     #    snapshots to HDF5 (read it back with warpsonar.read_output or `warpsonar info`).
     h5 = out / "reference_solution.h5"
     t0 = time.perf_counter()
-    result = run_scene(scene, output=h5, progress=False)
+    result = run_scene(scene, output=h5, progress=False, overwrite=True)
     wall = time.perf_counter() - t0
 
     # 3. The exact solution at the same instants: the image-source sum for a waveguide of

@@ -308,7 +308,7 @@ def main(argv=None) -> dict:
         scene = parse_scene(scene_toml(size["ppw"], size["radius"], size["step_deg"], steer),
                             name=f"{stem} scene")
         # 2. run it and write the HDF5 file (receivers, injected signals, the snapshot)
-        result = run_scene(scene, output=out / f"{stem}.h5", progress=False)
+        result = run_scene(scene, output=out / f"{stem}.h5", progress=False, overwrite=True)
         run_seconds += result.summary.wall_seconds
         # 3. the beam pattern from the receiver traces, and the references
         ana = analyse(result, steer)

@@ -420,7 +420,7 @@ def main(argv=None) -> dict:
         # 1. the scene as TOML text, parsed exactly as a scene file would be
         scene = parse_scene(scene_toml(size["ppw"], key == "channel"), name=f"{stem} scene")
         # 2. run it; the HDF5 file holds both receiver lines, the injected signals, the snapshots
-        result = run_scene(scene, output=out / f"{stem}.h5", progress=False)
+        result = run_scene(scene, output=out / f"{stem}.h5", progress=False, overwrite=True)
         run_seconds += result.summary.wall_seconds
         cell_updates += result.summary.cell_updates
         runs[key] = result

@@ -1,6 +1,8 @@
 """The command line: ``warpsonar run | plan | info | plot | sidescan | study | stability``.
 
-Exit codes: 0 success, 1 a run that failed (blew up), 2 bad input, 130 interrupted.
+Exit codes: 0 success, 1 a run that failed (blew up, or its file could not be written where
+asked), 2 bad input, 130 interrupted (Ctrl-C), 143 and 129 stopped by SIGTERM and SIGHUP (the
+partial result written, as for Ctrl-C).
 Results go to stdout; logs, warnings and the progress bar go to stderr.
 """
 
@@ -21,6 +23,9 @@ EPILOG_RUN = """examples:
   warpsonar run scene.toml -o out.h5 --device cuda:0
   warpsonar run scene.toml --quick      # half resolution, a fast check
   warpsonar run scene.toml --tiles tiles/reference_seabed.toml   # on tiles (docs/tiles.md)
+  warpsonar run scene.toml -o out.h5 --overwrite                 # replace a complete out.h5
+the output file is checked before the run: a folder, an unwritable folder, a file that is not a
+warpsonar output or (without --overwrite) a complete result is refused
 """
 
 
@@ -77,6 +82,7 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--quick", action="store_true", help="half the resolution (at least 6 PPW): a fast check")
     r.add_argument("--quiet", action="store_true", help="no progress bar, only warnings and errors")
     r.add_argument("--threads", type=int, help="CPU threads for the update (default: all cores)")
+    r.add_argument("--overwrite", action="store_true", help="replace a complete result already in the output file")
     r.add_argument("--tiles", metavar="LAYOUT", help="run on a tile layout (a tiles/*.toml file, or 'auto': a "
                    "coarse water column over a fine band at the seabed, by the scene's [tiles] rule if it has "
                    "one); a scene with a [tiles] rule runs on its automatic layout without it")
@@ -181,9 +187,10 @@ def _cmd_run(args) -> int:
     progress = False if args.quiet else None
     try:
         result = run_scene(scene, output=args.output, device=args.device, progress=progress,
-                           quick=args.quick, threads=args.threads, layout=layout)
+                           quick=args.quick, threads=args.threads, layout=layout, overwrite=args.overwrite)
     except RunFailed as e:
-        print(f"warpsonar: run failed: {e}; what was computed is in {e.path}", file=sys.stderr)
+        where = f"; what was computed is in {e.path}" if e.path is not None and str(e.path) not in str(e) else ""
+        print(f"warpsonar: run failed: {e}{where}", file=sys.stderr)
         return 1
     s = result.summary
     out = args.output or scene.output.file
@@ -270,6 +277,7 @@ def _read(path, reader):
 
 
 def _cmd_plot(args) -> int:
+    from warpsonar.destination import check_destination
     from warpsonar.output import read_output
     from warpsonar.sonar.sidescan import is_sidescan_file, read_sidescan
 
@@ -278,6 +286,7 @@ def _cmd_plot(args) -> int:
     except ImportError:
         raise SceneError("plotting needs matplotlib: pip install 'warpsonar[plot]'") from None
     out = Path(args.output) if args.output else Path(args.file).with_suffix(".png")
+    check_destination(out, key="plot -o", suffixes=(".png",))
     if Path(args.file).is_file() and is_sidescan_file(args.file):
         if args.kind not in ("auto", "waterfall"):
             raise SceneError(f"--kind {args.kind} is not for a sidescan file, which is drawn as its waterfall "
@@ -307,6 +316,7 @@ def _object_lines(values) -> dict:
 
 
 def _cmd_sidescan(args) -> int:
+    from warpsonar.destination import check_destination
     from warpsonar.scene import load_scene
     from warpsonar.sonar.sidescan import DEFAULT_LINE_SPACING, SidescanFailed, sidescan
 
@@ -317,6 +327,9 @@ def _cmd_sidescan(args) -> int:
     if args.line_spacing is not None and not args.line_spacing > 0:
         raise SceneError(f"--line-spacing {args.line_spacing:g} must be a positive distance in m")
     scene = load_scene(args.scene)
+    check_destination(args.output, overwrite=True)          # a sidescan file there is resumed
+    if args.png:
+        check_destination(args.png, key="--png", suffixes=(".png",))
     try:
         r = sidescan(scene, lines=args.lines,
                      line_spacing=DEFAULT_LINE_SPACING if args.line_spacing is None else args.line_spacing,
@@ -329,7 +342,10 @@ def _cmd_sidescan(args) -> int:
         print(f"warpsonar: sidescan failed: {e}; the other lines are in {e.result.path}", file=sys.stderr)
         return 1
     except KeyboardInterrupt as e:
-        raise KeyboardInterrupt(f"{e or 'interrupted'}; run the same command again to resume") from None
+        from warpsonar.errors import Terminated
+
+        message = f"{e or 'interrupted'}; run the same command again to resume"
+        raise (Terminated(e.signum, message) if isinstance(e, Terminated) else KeyboardInterrupt(message)) from None
     run, resumed = len(r.lines_run), int(r.line_complete.sum()) - len(r.lines_run)
     print(f"{r.path}: {r.intensity.shape[0]} lines x {r.intensity.shape[1]} samples ({run} run, {resumed} resumed) "
           f"in {r.wall_seconds:.2f} s")
@@ -339,12 +355,17 @@ def _cmd_sidescan(args) -> int:
 
 
 def _cmd_study(args) -> int:
+    from warpsonar.destination import check_destination
     from warpsonar.scene import load_scene
     from warpsonar.studies.accuracy import Configuration, StudyFailed, configurations_from_files, run_study
 
     if args.threads < 1:
         raise SceneError(f"--threads {args.threads} must be at least 1")
     scene = load_scene(args.scene)
+    for key, value, suffixes in (("-o/--output", args.output, None), ("--csv", args.csv, (".csv",)),
+                                 ("--png", args.png, (".png",))):
+        if value:                                            # checked before the study runs
+            check_destination(value, overwrite=True, key=key, suffixes=suffixes)
     configs = configurations_from_files(args.tiles) if args.tiles else (Configuration("scene-grid"),)
     try:
         result = run_study(scene, configs, reference=args.reference, repeat=args.repeat, device=args.device,
@@ -390,8 +411,12 @@ def _cmd_stability(args) -> int:
 
 
 def main(argv=None) -> int:
+    from warpsonar.errors import Terminated
+    from warpsonar.termination import handle_termination
+
     args = _parser().parse_args(argv)
     _setup_logging(args.verbose, getattr(args, "quiet", False))
+    restore = handle_termination()           # SIGTERM, SIGHUP: as Ctrl-C, the partial result written
     try:
         return {"run": _cmd_run, "plan": _cmd_plan, "info": _cmd_info, "plot": _cmd_plot,
                 "sidescan": _cmd_sidescan, "study": _cmd_study,
@@ -399,9 +424,14 @@ def main(argv=None) -> int:
     except SceneError as e:
         print(f"warpsonar: error: {e}", file=sys.stderr)
         return 2
+    except Terminated as e:
+        print(f"warpsonar: {e}", file=sys.stderr)
+        return e.exit_code
     except KeyboardInterrupt as e:
-        print(f"warpsonar: {e or 'interrupted'}; what was computed has been written", file=sys.stderr)
+        print(f"warpsonar: {e or 'interrupted'}", file=sys.stderr)
         return 130
+    finally:
+        restore()
 
 
 if __name__ == "__main__":  # pragma: no cover

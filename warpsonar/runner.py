@@ -8,7 +8,7 @@ import logging
 from importlib import resources
 from pathlib import Path
 
-from warpsonar.errors import SceneError
+from warpsonar.errors import SceneError, Terminated
 from warpsonar.output import write_result
 from warpsonar.solver.simulation import Simulation, SimulationResult
 
@@ -52,17 +52,29 @@ def quick_scene(scene):
 
 def run_scene(scene, output=None, device: str = "cpu", progress: bool | None = None,
               quick: bool = False, threads: int | None = None, callback=None, layout=None,
-              **simulation_options) -> SimulationResult:
+              overwrite: bool = False, **simulation_options) -> SimulationResult:
     """Simulate ``scene`` and write its HDF5 file (``output`` or the scene's ``[output] file``).
 
-    Returns the ``SimulationResult``. A blow-up still writes the file (marked incomplete)
-    and then raises ``RunFailed``; Ctrl-C writes it and re-raises ``KeyboardInterrupt``.
-    ``output=False`` skips the file. ``callback`` goes to ``Simulation.run``; other
-    keywords (``courant``, ``allow_unstable``, ``check_interval``, ...) to ``Simulation``.
-    ``layout``: a ``TileLayout`` (or ``"auto"``, or resolved tiles) to
-    run on tiles; a layout's text goes into the file's attributes.
-    Without one, a scene with a ``[tiles]`` rule runs on its automatic layout.
+    The destination is checked before any work (warpsonar/destination.py): a folder, a folder
+    that cannot be written, a file that is not a warpsonar output, a complete result without
+    ``overwrite``, or too little free space for the file is refused with a SceneError. Returns
+    the ``SimulationResult``. A blow-up still writes the file (marked incomplete) and then raises
+    ``RunFailed``; Ctrl-C (or SIGTERM, SIGHUP under the command line) writes it and raises
+    ``KeyboardInterrupt`` (``Terminated`` for a signal) again. A run that did not complete goes
+    beside a complete result it would replace (``NAME.interrupted.h5``). If the file cannot be
+    written at the end, the result is saved beside the scene or in the working folder and
+    ``RunFailed`` says where. ``output=False`` skips the file. ``callback`` goes to
+    ``Simulation.run``; other keywords (``courant``, ``allow_unstable``, ``check_interval``, ...)
+    to ``Simulation``. ``layout``: a ``TileLayout`` (or ``"auto"``, or resolved tiles) to run on
+    tiles; a layout's text goes into the file's attributes. Without one, a scene with a
+    ``[tiles]`` rule runs on its automatic layout.
     """
+    from warpsonar.destination import OutputFailed, check_destination, check_room, write_destination
+    from warpsonar.termination import deferred
+
+    dest = None
+    if output is not False:
+        dest = check_destination(output if output is not None else scene.output.file, overwrite=overwrite)
     if layout is None and scene.tiles is not None:
         layout = "auto"
     if quick and layout is not None and not (isinstance(layout, str) and layout == "auto"):
@@ -77,19 +89,31 @@ def run_scene(scene, output=None, device: str = "cpu", progress: bool | None = N
 
         layout = auto_layout(scene)
     sim = Simulation(scene, layout, device=device, threads=threads, **simulation_options)
-    if layout is not None:
-        extra.update(tile_layout=layout.text if hasattr(layout, "text") else "", tiles=len(sim.tiles))
     try:
+        if dest is not None:
+            check_room(dest, sim.file_bytes())
+        if layout is not None:
+            extra.update(tile_layout=layout.text if hasattr(layout, "text") else "", tiles=len(sim.tiles))
         result = sim.run(progress=progress, callback=callback)
     finally:
         sim.close()
     path = None
-    if output is not False:
-        path = Path(output if output is not None else scene.output.file)
-        write_result(result, path, extra_attrs=extra)
+    if dest is not None:
+        fallbacks = tuple(dict.fromkeys(str(Path(d).resolve()) for d in (scene.base_dir, ".")))
+        with deferred():
+            try:
+                path = write_destination(dest, lambda p: write_result(result, p, extra_attrs=extra),
+                                         complete=result.summary.complete, fallbacks=fallbacks)
+            except OutputFailed as e:
+                log.error("%s", e)
+                raise RunFailed(str(e), result, e.path) from None
         log.info("wrote %s (%s)", path, result.summary.status)
     if result.summary.status == "interrupted":
-        raise KeyboardInterrupt(result.summary.message)
+        where = f"; what was computed is in {path}" if path is not None else ""
+        cause = sim.interruption
+        if isinstance(cause, Terminated):
+            raise Terminated(cause.signum, result.summary.message + where)
+        raise KeyboardInterrupt(result.summary.message + where)
     if not result.summary.complete:
         raise RunFailed(result.summary.message, result, path)
     return result

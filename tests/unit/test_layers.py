@@ -10,7 +10,7 @@ PACKAGE = Path(__file__).resolve().parents[2] / "warpsonar"
 
 #: Each layer's rank: a module may import modules of its own layer or of a lower rank.
 RANK = {"errors": 0, "checks": 0, "grid.stencils": 0, "scene": 1, "grid": 2, "coupling": 3, "kernels": 4,
-        "solver": 5, "output": 6, "processing": 7, "studies": 7, "plotting": 8, "plan": 9, "runner": 9,
+        "solver": 5, "output": 6, "destination": 6, "termination": 6, "processing": 7, "studies": 7, "plotting": 8, "plan": 9, "runner": 9,
         "sonar": 9, "cli": 10, "__init__": 11}
 WARP_LAYERS = {"kernels", "solver"}
 

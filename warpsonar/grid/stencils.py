@@ -110,14 +110,34 @@ def max_time_step(order: int, spacings: tuple[float, ...], c_max: float) -> floa
     return 2.0 / (c_max * sqrt(stencil_sum(order) * inv))
 
 
-def discrete_omega(order: int, wavenumbers: tuple[float, ...], spacings: tuple[float, ...],
-                   c: float, dt: float) -> float:
+def symbol(order: int, wavenumbers, spacings, staggered: bool = False):
+    """The scheme's spatial symbol Σ_d Σ_j a_j sin²(j k_d h_d / 2) / h_d² (staggered: Σ_d
+    (Σ_j β_j sin((j − ½) k_d h_d))² / h_d²), such that sin²(ω Δt / 2) = (c Δt)² × it;
+    wavenumbers may be arrays (broadcast)."""
+    total = 0.0
+    if staggered:
+        b = staggered_coefficients(order)
+        for k, h in zip(wavenumbers, spacings):
+            d1 = sum(b[j - 1] * np.sin((j - 0.5) * k * h) for j in range(1, b.size + 1))
+            total = total + d1 ** 2 / h ** 2
+    else:
+        a = d2_coefficients(order)
+        for k, h in zip(wavenumbers, spacings):
+            total = total + sum(a[j] * np.sin(j * k * h / 2.0) ** 2 for j in range(1, a.size)) / h ** 2
+    return total
+
+
+def discrete_omega(order: int, wavenumbers, spacings, c: float, dt: float, staggered: bool = False):
     """Angular frequency of a plane wave or box mode on the grid:
 
-        sin²(ω Δt / 2) = (c Δt)² Σ_d Σ_j a_j sin²(j k_d h_d / 2) / h_d².
+        sin²(ω Δt / 2) = (c Δt)² symbol,
+
+    ``dt = 0`` the semi-discrete limit ω = 2 c √symbol; beyond the CFL limit the real part
+    π/Δt (the mode grows). A float for scalar wavenumbers, else an array.
     """
-    a = d2_coefficients(order)
-    s = 0.0
-    for k, h in zip(wavenumbers, spacings):
-        s += sum(a[j] * np.sin(j * k * h / 2) ** 2 for j in range(1, len(a))) / (h * h)
-    return 2.0 * float(np.arcsin(c * dt * np.sqrt(s))) / dt
+    s = symbol(order, wavenumbers, spacings, staggered)
+    if dt == 0.0:
+        w = 2.0 * c * np.sqrt(s)
+    else:
+        w = 2.0 * np.arcsin(np.minimum(c * dt * np.sqrt(s), 1.0)) / dt
+    return float(w) if np.ndim(w) == 0 else w

@@ -71,7 +71,7 @@ import numpy as np
 from warpsonar import __version__
 from warpsonar.checks import check_integer, check_number, describe_value, key_name
 from warpsonar.checks import set_field as _set
-from warpsonar.errors import SceneError, suggest
+from warpsonar.errors import SceneError, Terminated, suggest
 from warpsonar.sonar.pings import Track, ping_scenes
 from warpsonar.sonar.schedulers import DaskLines, LineBar, check_scheduler, require_dask
 
@@ -293,6 +293,8 @@ def _run_line(scene, device: str, threads, dt: float, density: bool = False) -> 
         r = sim.run(progress=False)
     finally:
         sim.close()
+    if isinstance(sim.interruption, Terminated):       # a signal stops the whole sidescan, not one line
+        raise sim.interruption
     s, t = r.summary, r.tile
     return dict(time=r.time, receiver_pressure=r.receiver_pressure, receiver_positions=r.receiver_positions,
                 receiver_names=tuple(r.receiver_names), source_signal=r.source_signal,

@@ -131,9 +131,12 @@ class StudyResult:
 
     def write_hdf5(self, path) -> Path:
         """Everything, atomically: per configuration its figures, traces and reference traces."""
+        from warpsonar import __version__
         from warpsonar.output import write_atomic
 
         def write(f):
+            f.attrs["warpsonar_version"] = __version__
+            f.attrs["complete"] = True
             f.attrs["scene"] = self.scene_text
             f.attrs["reference"] = self.reference
             f.attrs["reference_error"] = np.nan if self.reference_error is None else self.reference_error

@@ -37,6 +37,7 @@ import numpy as np
 from scipy.special import hankel2
 
 from warpsonar.errors import SceneError
+from warpsonar.grid import stencils
 
 __all__ = [
     "free_field_2d",
@@ -382,18 +383,16 @@ def waveguide_modes_2d_freq(samples, dt, x, zs, zr, depth, c, pad=4, alpha_T=25.
 
 
 # --------------------------------------------------------------------------- stencils
+# The stencil facts have one home, warpsonar/grid/stencils.py; these are its validated faces.
+
 def d2_coefficients(order: int) -> np.ndarray:
     """Coefficients a_0 .. a_M (M = order/2) of the order-2M central second derivative.
 
     D2 u_i = (a_0 u_i + sum_j a_j (u_{i+j} + u_{i-j})) / h^2 with
     a_j = 2 (-1)^(j+1) (M!)^2 / (j^2 (M-j)! (M+j)!) and a_0 = -2 sum_j a_j.
-    Order 2: [-2, 1]; order 4: [-5/2, 4/3, -1/12].
+    Order 2: [-2, 1]; order 4: [-5/2, 4/3, -1/12] (``grid.stencils.d2_coefficients``).
     """
-    M = _order(order) // 2
-    fm = math.factorial(M)
-    a = [2.0 * (-1) ** (j + 1) * fm ** 2 / (j * j * math.factorial(M - j) * math.factorial(M + j))
-         for j in range(1, M + 1)]
-    return np.array([-2.0 * sum(a)] + a)
+    return stencils.d2_coefficients(_order(order))
 
 
 def d1_staggered_coefficients(order: int) -> np.ndarray:
@@ -401,14 +400,9 @@ def d1_staggered_coefficients(order: int) -> np.ndarray:
 
     D u_{i+1/2} = sum_j b_j (u_{i+j} - u_{i-j+1}) / h, from the Taylor conditions
     sum_j 2 b_j (j - 1/2)^(2k+1) / (2k+1)! = delta_k0, k = 0 .. M-1. Order 2: [1];
-    order 4: [9/8, -1/24].
+    order 4: [9/8, -1/24] (``grid.stencils.staggered_coefficients``).
     """
-    M = _order(order) // 2
-    j = np.arange(1, M + 1) - 0.5
-    A = np.array([2.0 * j ** (2 * k + 1) / math.factorial(2 * k + 1) for k in range(M)])
-    rhs = np.zeros(M)
-    rhs[0] = 1.0
-    return np.linalg.solve(A, rhs)
+    return stencils.staggered_coefficients(_order(order))
 
 
 def _dims(dims) -> int:
@@ -425,28 +419,8 @@ def cfl_limit(order: int, dims: int = 2, *, staggered: bool = False) -> float:
     r <= 1 / (sqrt(D) sum_j |b_j|). 2-D pressure form: 0.7071, 0.6124, 0.5752, 0.5546 for
     orders 2, 4, 6, 8.
     """
-    D = _dims(dims)
-    if staggered:
-        return float(1.0 / (np.sqrt(D) * np.abs(d1_staggered_coefficients(order)).sum()))
-    a = np.abs(d2_coefficients(order))
-    return float(2.0 / np.sqrt(D * (a[0] + 2.0 * a[1:].sum())))
-
-
-def _symbol(order, components, spacings, staggered):
-    """sum over axes of the scheme's spatial symbol: sum_j a_j sin^2(j k h/2) / h^2 (or the
-    squared staggered first-derivative symbol), such that sin^2(w dt/2) = (c dt)^2 * this."""
-    total = 0.0
-    if staggered:
-        b = d1_staggered_coefficients(order)
-        for k, h in zip(components, spacings):
-            d1 = sum(b[j - 1] * np.sin((j - 0.5) * k * h) for j in range(1, b.size + 1))
-            total = total + d1 ** 2 / h ** 2
-    else:
-        a = d2_coefficients(order)
-        for k, h in zip(components, spacings):
-            total = total + sum(a[j] * np.sin(j * k * h / 2.0) ** 2
-                                for j in range(1, a.size)) / h ** 2
-    return total
+    order, dims = _order(order), _dims(dims)
+    return stencils.staggered_cfl_limit(order, dims) if staggered else stencils.cfl_limit(order, dims)
 
 
 def discrete_omega(order, kx, kz, dx, dz, c, dt, *, staggered: bool = False):
@@ -467,14 +441,8 @@ def discrete_omega(order, kx, kz, dx, dz, c, dt, *, staggered: bool = False):
     dt = float(dt)
     if not (math.isfinite(dt) and dt >= 0.0):
         raise SceneError(f"dt must be a finite number >= 0, got {dt!r}.")
-    kx = np.asarray(kx, dtype=float)
-    kz = np.asarray(kz, dtype=float)
-    total = _symbol(order, (kx, kz), (dx, dz), staggered)
-    if dt == 0.0:
-        w = 2.0 * c * np.sqrt(total)
-    else:
-        w = 2.0 * np.arcsin(np.minimum(c * dt * np.sqrt(total), 1.0)) / dt
-    return float(w) if np.ndim(w) == 0 else w
+    return stencils.discrete_omega(_order(order), (np.asarray(kx, dtype=float), np.asarray(kz, dtype=float)),
+                                   (dx, dz), c, dt, staggered=staggered)
 
 
 def phase_error(order, ppw, courant_fraction, dims: int = 2, *, staggered: bool = False,
@@ -501,7 +469,7 @@ def phase_error(order, ppw, courant_fraction, dims: int = 2, *, staggered: bool 
         phi = np.linspace(0.0, np.arctan(1.0 / np.sqrt(2.0)), directions)[None, :]
         components = (kh * np.cos(phi) * np.cos(theta), kh * np.cos(phi) * np.sin(theta),
                       kh * np.sin(phi))
-    total = _symbol(order, components, (1.0,) * D, staggered)     # h = 1
+    total = stencils.symbol(order, components, (1.0,) * D, staggered)     # h = 1
     if r == 0.0:
         w_dt_over_r = 2.0 * np.sqrt(total)
     else:
