@@ -142,8 +142,9 @@ def set_field(obj: Any, name: str, value: Any) -> None:
 
 
 def read_text_file(path, what: str) -> str:
-    """The UTF-8 text of ``path``; a missing, unreadable or non-UTF-8 file is a SceneError
-    naming it as ``what`` (e.g. "scene file", "tile layout file")."""
+    """The UTF-8 text of ``path`` (a leading byte-order mark dropped, as editors on Windows write
+    one); a missing, unreadable or non-UTF-8 file is a SceneError naming it as ``what`` (e.g.
+    "scene file", "tile layout file")."""
     import pathlib
 
     path = pathlib.Path(path)
@@ -152,7 +153,7 @@ def read_text_file(path, what: str) -> str:
     if not path.is_file():
         raise SceneError(f"{what} '{path}' is not a file")
     try:
-        return path.read_text(encoding="utf-8")
+        return path.read_text(encoding="utf-8-sig")
     except UnicodeDecodeError as exc:
         raise SceneError(f"{what} '{path}' is not UTF-8 text ({exc.reason} at byte {exc.start})") from None
     except OSError as exc:

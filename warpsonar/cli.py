@@ -73,8 +73,11 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--version", action="version", version=f"warpsonar {__version__}")
     p.add_argument("-v", "--verbose", action="count", default=0, help="more log output (-vv: debug)")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    verbose = _Parser(add_help=False)                  # -v after the subcommand too
+    verbose.add_argument("-v", "--verbose", action="count", default=argparse.SUPPRESS, dest="verbose_here",
+                         help="more log output (-vv: debug)")
 
-    r = sub.add_parser("run", help="run a scene and write its HDF5 file", epilog=EPILOG_RUN,
+    r = sub.add_parser("run", parents=[verbose], help="run a scene and write its HDF5 file", epilog=EPILOG_RUN,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     r.add_argument("scene", nargs="?", help="scene TOML file (default: the built-in reference scene)")
     r.add_argument("-o", "--output", help="HDF5 file to write (default: the scene's [output] file)")
@@ -87,20 +90,23 @@ def _parser() -> argparse.ArgumentParser:
                    "coarse water column over a fine band at the seabed, by the scene's [tiles] rule if it has "
                    "one); a scene with a [tiles] rule runs on its automatic layout without it")
 
-    pn = sub.add_parser("plan", help="what a run will cost, before anything is allocated",
+    pn = sub.add_parser("plan", parents=[verbose], help="what a run will cost, before anything is allocated",
                         epilog="examples:\n  warpsonar plan scene.toml\n  warpsonar plan scene.toml --no-calibrate",
                         formatter_class=argparse.RawDescriptionHelpFormatter)
     pn.add_argument("scene", nargs="?", help="scene TOML file (default: the built-in reference scene)")
     pn.add_argument("--device", default="cpu", help="Warp device to calibrate the run-time estimate on")
     pn.add_argument("--no-calibrate", action="store_true", help="no calibration run, no time estimate")
     pn.add_argument("--tiles", metavar="LAYOUT", help="plan the run on a tile layout (a tiles/*.toml file, or 'auto')")
+    pn.add_argument("--quick", action="store_true", help="plan what 'run --quick' does (half the resolution)")
+    pn.add_argument("--threads", type=int, help="CPU threads of the calibration, as 'run --threads' (default: all cores)")
 
-    i = sub.add_parser("info", help="summarise an output file",
+    i = sub.add_parser("info", parents=[verbose], help="summarise an output file",
                        epilog="example:\n  warpsonar info reference.h5",
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     i.add_argument("file")
 
-    pl = sub.add_parser("plot", help="plot an output file as PNG: snapshots, traces with envelopes, beam "
+    pl = sub.add_parser("plot", parents=[verbose],
+                        help="plot an output file as PNG: snapshots, traces with envelopes, beam "
                         "patterns, beamformed images, sidescan waterfalls", epilog=EPILOG_PLOT,
                         formatter_class=argparse.RawDescriptionHelpFormatter)
     pl.add_argument("file")
@@ -111,7 +117,8 @@ def _parser() -> argparse.ArgumentParser:
     pl.add_argument("--kind", choices=("auto", "snapshots", "traces", "beam-pattern", "image", "waterfall"),
                     default="auto", help="what to draw (default: auto, by what the file holds)")
 
-    ss = sub.add_parser("sidescan", help="run N sidescan lines (2-D slices) of a scene, in parallel, into one HDF5 "
+    ss = sub.add_parser("sidescan", parents=[verbose],
+                        help="run N sidescan lines (2-D slices) of a scene, in parallel, into one HDF5 "
                         "file and a waterfall PNG", epilog=EPILOG_SIDESCAN,
                         formatter_class=argparse.RawDescriptionHelpFormatter)
     ss.add_argument("scene", help="scene TOML file: the across-track plane (x range, z depth)")
@@ -137,7 +144,8 @@ def _parser() -> argparse.ArgumentParser:
     ss.add_argument("-o", "--output", required=True, help="HDF5 file to write (resumed if it is there)")
     ss.add_argument("--png", help="waterfall PNG to write (needs matplotlib)")
 
-    sy = sub.add_parser("study", help="error against run time of tile layouts (or the scene's own grid)",
+    sy = sub.add_parser("study", parents=[verbose],
+                        help="error against run time of tile layouts (or the scene's own grid)",
                         epilog=EPILOG_STUDY, formatter_class=argparse.RawDescriptionHelpFormatter)
     sy.add_argument("scene", help="scene TOML file")
     sy.add_argument("--tiles", nargs="+", default=[], metavar="LAYOUT", help="tile-layout TOML files, one configuration each")
@@ -151,7 +159,8 @@ def _parser() -> argparse.ArgumentParser:
     sy.add_argument("--csv", metavar="FILE", help="the table as CSV too")
     sy.add_argument("--png", metavar="FILE", help="log-log plot of error against run time, Pareto front marked")
 
-    st = sub.add_parser("stability", help="run the suite of stiff and extreme cases long and check them for growth",
+    st = sub.add_parser("stability", parents=[verbose],
+                        help="run the suite of stiff and extreme cases long and check them for growth",
                         epilog=EPILOG_STABILITY, formatter_class=argparse.RawDescriptionHelpFormatter)
     st.add_argument("--quick", action="store_true", help="10x fewer steps per case")
     st.add_argument("--case", action="append", default=[], metavar="NAME", help="run only this case (repeatable)")
@@ -201,19 +210,24 @@ def _cmd_run(args) -> int:
 
 
 def _cmd_plan(args) -> int:
-    from warpsonar.plan import plan_scene
-    from warpsonar.runner import builtin_scene
+    from warpsonar.plan import plan_run
+    from warpsonar.runner import builtin_scene, quick_scene
     from warpsonar.scene import load_scene
 
     scene = load_scene(args.scene) if args.scene else builtin_scene("reference")
+    if args.threads is not None and args.threads < 1:
+        raise SceneError(f"--threads {args.threads} must be at least 1")
+    layout = None
     if args.tiles or scene.tiles is not None:            # a [tiles] rule: its automatic layout
         from warpsonar.coupling.layout import load_layout
-        from warpsonar.plan import plan_layout
 
         layout = "auto" if not args.tiles or args.tiles == "auto" else load_layout(args.tiles)
-        print(plan_layout(scene, layout, device=args.device, calibrate=not args.no_calibrate).format())
-        return 0
-    print(plan_scene(scene, device=args.device, calibrate=not args.no_calibrate).format())
+    if args.quick:
+        if layout is not None and layout != "auto":
+            raise SceneError("--quick halves the scene's [grid] resolution, but a tile layout file sets every "
+                             "tile's spacing itself: plan it without --quick, or with --tiles auto")
+        scene = quick_scene(scene)
+    print(plan_run(scene, layout, device=args.device, calibrate=not args.no_calibrate, threads=args.threads).format())
     return 0
 
 
@@ -268,12 +282,22 @@ def _cmd_info(args) -> int:
 
 
 def _read(path, reader):
-    if not Path(path).is_file():
+    p = Path(path)
+    if p.is_dir():
+        raise SceneError(f"'{path}' is a folder, not a warpsonar output file: give the HDF5 file's name")
+    if not p.is_file():
         raise SceneError(f"output file '{path}' does not exist")
+    import h5py
+
+    if not h5py.is_hdf5(p):
+        raise SceneError(f"'{path}' is not an HDF5 file (or is truncated): give a file that warpsonar wrote")
     try:
         return reader(path)
-    except (OSError, KeyError) as e:
-        raise SceneError(f"'{path}' is not a warpsonar output file ({e.__class__.__name__})") from None
+    except KeyError as e:
+        raise SceneError(f"'{path}' is an HDF5 file but not a warpsonar output (it has no {e})") from None
+    except OSError as e:
+        raise SceneError(f"'{path}' could not be read as a warpsonar output: it is truncated or damaged ({e})") \
+            from None
 
 
 def _cmd_plot(args) -> int:
@@ -410,12 +434,22 @@ def _cmd_stability(args) -> int:
     return 1 if bad else 0
 
 
+def _redirect_stdout():
+    """Point stdout at /dev/null, so that Python's flush at exit meets no closed pipe."""
+    import os
+
+    try:
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+    except (OSError, ValueError):            # stdout is not a file (captured, replaced)
+        pass
+
+
 def main(argv=None) -> int:
     from warpsonar.errors import Terminated
     from warpsonar.termination import handle_termination
 
     args = _parser().parse_args(argv)
-    _setup_logging(args.verbose, getattr(args, "quiet", False))
+    _setup_logging(args.verbose + getattr(args, "verbose_here", 0), getattr(args, "quiet", False))
     restore = handle_termination()           # SIGTERM, SIGHUP: as Ctrl-C, the partial result written
     try:
         return {"run": _cmd_run, "plan": _cmd_plan, "info": _cmd_info, "plot": _cmd_plot,
@@ -430,6 +464,9 @@ def main(argv=None) -> int:
     except KeyboardInterrupt as e:
         print(f"warpsonar: {e or 'interrupted'}", file=sys.stderr)
         return 130
+    except BrokenPipeError:                  # the reader went away (``warpsonar info f.h5 | head -1``)
+        _redirect_stdout()
+        return 141
     finally:
         restore()
 

@@ -153,7 +153,8 @@ def _wall_node_count(medium, m: int) -> int:
     return int(np.count_nonzero(wall_nodes(medium, m)))
 
 
-def plan_run(scene, layout=None, device: str = "cpu", calibrate: bool = True, courant: float | None = None) -> Plan:
+def plan_run(scene, layout=None, device: str = "cpu", calibrate: bool = True, courant: float | None = None,
+             threads: int | None = None) -> Plan:
     """The ``Plan`` of a run of ``scene`` on ``layout`` (as for
     ``Simulation``: None, ``"auto"``, a
     ``TileLayout`` or resolved tiles) on ``device``. The
@@ -161,13 +162,13 @@ def plan_run(scene, layout=None, device: str = "cpu", calibrate: bool = True, co
     tiles, Δt, steps, media and where each source and receiver lies); nothing of the grid is
     allocated on the device (the materials and the interface's maps are built on the host: the
     time step depends on them; a calibration, if asked for, runs a small copy of the same
-    kernels)."""
+    kernels, on ``threads`` CPU threads as the run would take them)."""
     from warpsonar.coupling.discretisation import discretise
 
     d = discretise(scene, layout, courant=courant)
     joined = tuple(f"tiles {', '.join(repr(n) for n in names)} (one spacing and order, side by side) run as one "
                    f"array '{'+'.join(names)}'" for names in d.members if len(names) > 1)
-    plan = _plan_one(d, device, calibrate) if d.single else _plan_coupled(d, device, calibrate)
+    plan = _plan_one(d, device, calibrate, threads) if d.single else _plan_coupled(d, device, calibrate, threads)
     return dataclasses.replace(plan, notes=joined + plan.notes)
 
 
@@ -202,7 +203,7 @@ def _stepper_counts(part, it: int, n_samples: int, field: bool, seabed: bool, de
                                layer_bytes=_layer_bytes(part.tile, it, density), seabed=seabed, density=density))
 
 
-def _plan_one(d, device: str, calibrate: bool) -> Plan:
+def _plan_one(d, device: str, calibrate: bool, threads: int | None = None) -> Plan:
     """A one-tile discretisation's plan."""
     scene, part = d.scene, d.parts[0]
     tile, medium, g = part.tile, part.medium, scene.grid
@@ -254,7 +255,7 @@ def _plan_one(d, device: str, calibrate: bool) -> Plan:
     left_out.append("interface buffers: one tile")
     rate, how = None, ""
     if calibrate:
-        rate, how = _calibrate(scene, tile, d.dt, device)
+        rate, how = _calibrate(scene, tile, d.dt, device, threads=threads)
     return Plan(tiles=(TilePlan(tile=tile, ppw=ppw, courant=d.courant, device_bytes=nbytes, layer_bytes=layer_bytes,
                                 sound_speed_array=field),),
                 dt=d.dt, steps=d.steps, dtype=g.dtype, kernels=tuple(kernels), left_out=tuple(left_out),
@@ -263,7 +264,8 @@ def _plan_one(d, device: str, calibrate: bool) -> Plan:
                 calibration=how)
 
 
-def _calibrate(scene, tile: Tile, dt: float, device: str, nodes: int = 384, steps: int = 60) -> tuple[float, str]:
+def _calibrate(scene, tile: Tile, dt: float, device: str, nodes: int = 384, steps: int = 60,
+               threads: int | None = None) -> tuple[float, str]:
     """Mcells/s of the same kernels (order, precision, sound-speed kind, absorbing sides) on a
     tile of at most ``nodes``² domain nodes at the scene's spacing."""
     from warpsonar.scene import Domain, OutputSpec, PointSource, Receiver, Scene, TimeSpec
@@ -280,7 +282,7 @@ def _calibrate(scene, tile: Tile, dt: float, device: str, nodes: int = 384, step
                   grid=dataclasses.replace(scene.grid, ppw=None, dx=max(tile.dx, tile.dz), order=tile.order,
                                            time_order=tile.time_order),
                   time=TimeSpec((steps + 20) * dt), output=OutputSpec())
-    sim = Simulation(small, device=device)
+    sim = Simulation(small, device=device, threads=threads)
     try:
         st = sim.stepper
         st.advance(10)
@@ -294,7 +296,7 @@ def _calibrate(scene, tile: Tile, dt: float, device: str, nodes: int = 384, step
     return cells * steps / sec / 1e6, f"calibrated on {device} with {steps} steps of a {shape}-node tile"
 
 
-def _plan_coupled(d, device: str, calibrate: bool) -> Plan:
+def _plan_coupled(d, device: str, calibrate: bool, threads: int | None = None) -> Plan:
     """A discretisation of several coupled tiles: every tile (band rows included), every
     interface, the device bytes of every tile and of the interface maps (as
     ``device_bytes``)."""
@@ -334,7 +336,8 @@ def _plan_coupled(d, device: str, calibrate: bool) -> Plan:
     rate, how = None, ""
     if calibrate:
         try:
-            rate, how = _calibrate_layout(scene, d.tiles, d.dt, device, cells, whole=not cp.separable)
+            rate, how = _calibrate_layout(scene, d.tiles, d.dt, device, cells, whole=not cp.separable,
+                                          threads=threads)
         except SceneError as exc:          # a scene whose miniature cannot be built: say so, plan on
             notes += (f"no run-time estimate: the layout's miniature could not be built ({exc})",)
     return Plan(tiles=tuple(tplans), dt=d.dt, steps=d.steps, dtype=g.dtype, kernels=kernels, left_out=left_out,
@@ -372,7 +375,7 @@ def _patch_note(cp, p) -> str:
 
 
 def _calibrate_layout(scene, tiles, dt: float, device: str, cells: int, columns: int = 96,
-                      steps: int = 200, whole: bool = False) -> tuple[float, str]:
+                      steps: int = 200, whole: bool = False, threads: int | None = None) -> tuple[float, str]:
     """Mcells/s of a *miniature* of the layout on this device: the same tiles (orders, spacings,
     depths, absorbing layers), edges and interface, ``columns`` cells of the coarsest tile wide,
     run by a ``Simulation`` with the workers the full run would take
@@ -397,7 +400,8 @@ def _calibrate_layout(scene, tiles, dt: float, device: str, cells: int, columns:
                                 sources=(PointSource(centre, scene.sources[0].signal, "calibration"),),
                                 receivers=(Receiver(centre, "calibration"),),
                                 time=TimeSpec((steps + 20) * dt), output=OutputSpec())
-    sim = Simulation(small, mini, device=device, time_step=dt, check_interval=0, threads=default_threads(cells))
+    sim = Simulation(small, mini, device=device, time_step=dt, check_interval=0,
+                     threads=threads or default_threads(cells))
     try:
         sim.advance(10)
         t0 = time.perf_counter()

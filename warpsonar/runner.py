@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 import logging
+import os
 from importlib import resources
 from pathlib import Path
 
@@ -53,7 +54,8 @@ def quick_scene(scene):
 def run_scene(scene, output=None, device: str = "cpu", progress: bool | None = None,
               quick: bool = False, threads: int | None = None, callback=None, layout=None,
               overwrite: bool = False, **simulation_options) -> SimulationResult:
-    """Simulate ``scene`` and write its HDF5 file (``output`` or the scene's ``[output] file``).
+    """Simulate ``scene`` (a ``Scene``, or a scene file's path) and write its HDF5 file (``output``
+    or the scene's ``[output] file``).
 
     The destination is checked before any work (warpsonar/destination.py): a folder, a folder
     that cannot be written, a file that is not a warpsonar output, a complete result without
@@ -71,6 +73,11 @@ def run_scene(scene, output=None, device: str = "cpu", progress: bool | None = N
     """
     from warpsonar.destination import OutputFailed, check_destination, check_room, write_destination
     from warpsonar.termination import deferred
+
+    if isinstance(scene, (str, os.PathLike)):       # a scene file's path, the natural first try
+        from warpsonar.scene import load_scene
+
+        scene = load_scene(scene)
 
     dest = None
     if output is not False:

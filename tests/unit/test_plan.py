@@ -175,3 +175,21 @@ def test_plan_of_time_order_4_counts_the_correction_as_the_run(layout):
         assert "time order 4" in plan.format()
     finally:
         sim.close()
+
+
+def test_plan_previews_run_quick_and_threads(capsys):
+    """``plan --quick`` plans what ``run --quick`` runs (half the resolution), and ``--threads``
+    is the calibration's."""
+    from warpsonar import cli
+    from warpsonar.plan import plan_run
+    from warpsonar.runner import builtin_scene, quick_scene
+
+    assert cli.main(["plan", "--quick", "--no-calibrate"]) == 0
+    quick = capsys.readouterr().out
+    full = plan_run(builtin_scene(), calibrate=False)
+    half = plan_run(quick_scene(builtin_scene()), calibrate=False)
+    assert half.cell_updates < full.cell_updates / 4
+    assert f"{half.tiles[0].tile.nx + 1} x {half.tiles[0].tile.nz + 1} nodes" in quick
+    assert cli.main(["plan", "--threads", "1"]) == 0
+    assert "estimated run time" in capsys.readouterr().out
+    assert cli.main(["plan", "--threads", "0"]) == 2

@@ -164,3 +164,17 @@ def test_a_failed_line_is_reported_kept_out_and_run_again(tmp_path, monkeypatch)
     more = sidescan(sc, lines=4, track=Track(pings=4, step=(0.0, 0.01)), output=out, scheduler="serial")
     assert more.lines_run == (3,)
     np.testing.assert_array_equal(more.intensity[:3], again.intensity)
+
+
+def test_the_default_runs_without_dask(tmp_path, monkeypatch, caplog):
+    """The base install has no dask.distributed: the default scheduler runs the lines here, one
+    after the other, and says how to use every core; an address still needs Dask."""
+    import warpsonar.sonar.sidescan as ss
+
+    monkeypatch.setattr(ss, "dask_available", lambda: False)
+    monkeypatch.setattr(ss, "_run_line", fake_line())
+    with caplog.at_level("WARNING", logger="warpsonar"):
+        r = sidescan(scene(), lines=2, output=tmp_path / "s.h5")
+    assert r.complete and r.line_complete.all()
+    assert any("run one after the other" in rec.message for rec in caplog.records)
+    assert ss.read_sidescan(tmp_path / "s.h5").attrs["scheduler"] == "serial"

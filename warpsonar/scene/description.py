@@ -121,6 +121,12 @@ class Scene:
         if self.seabed is not None:
             if not isinstance(self.seabed, SeabedSpec):
                 raise SceneError(f"Scene.seabed must be a SeabedSpec, got {describe_value(self.seabed)}")
+            xs = np.linspace(*self.domain.x, 257)
+            top = float(np.min(self.seabed.shape.depth(xs)))
+            if top >= self.domain.z[1]:
+                log.warning("the seabed lies wholly below the domain (its shallowest point, z = %g m, is at or "
+                            "below the domain's bottom, z = %g m): it has no effect; move it up or deepen the "
+                            "domain", top, self.domain.z[1])
             # below a fluid seabed sound travels on (buried hydrophones, sources in the sediment);
             # below a pressure-release or rigid one there is no field
             for field_name, items in (("sources", self.sources), ("receivers", self.receivers)):

@@ -60,6 +60,13 @@ def check_scheduler(scheduler, workers):
     return workers
 
 
+def dask_available() -> bool:
+    """Whether dask.distributed can be imported (it is the ``dask`` extra)."""
+    import importlib.util
+
+    return importlib.util.find_spec("distributed") is not None
+
+
 def require_dask():
     try:
         import distributed

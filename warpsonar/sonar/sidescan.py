@@ -32,7 +32,8 @@ r^-½ decay of a 2-D echo, 1 a seabed's).
 Running, resuming, reproducing
 ------------------------------
 ``scheduler=None`` (default) starts a ``dask.distributed.LocalCluster`` of ``workers``
-processes (default: the usable cores), one thread each; ``scheduler="ADDRESS"`` uses an
+processes (default: the usable cores), one thread each, or, where Dask is not installed (the
+base install), runs the lines here one after another, with a warning; ``scheduler="ADDRESS"`` uses an
 existing Dask scheduler (``tcp://host:8786``); ``scheduler="serial"`` runs the lines one after
 another in this process. Each finished line is written at once, atomically, to its own file
 ``.OUT.h5.lines/line-<k>.h5`` beside the output (written under a temporary name and renamed),
@@ -73,7 +74,7 @@ from warpsonar.checks import check_integer, check_number, describe_value, key_na
 from warpsonar.checks import set_field as _set
 from warpsonar.errors import SceneError, Terminated, suggest
 from warpsonar.sonar.pings import Track, ping_scenes
-from warpsonar.sonar.schedulers import DaskLines, LineBar, check_scheduler, require_dask
+from warpsonar.sonar.schedulers import DaskLines, LineBar, check_scheduler, dask_available, require_dask
 
 log = logging.getLogger("warpsonar")
 
@@ -488,7 +489,8 @@ def sidescan(scene, lines: int, line_spacing: float = DEFAULT_LINE_SPACING, *, r
     output, png
         The HDF5 file and the waterfall PNG (None: no PNG; needs matplotlib).
     scheduler
-        None (a LocalCluster of ``workers`` processes, default the usable cores), ``"serial"``
+        None (a LocalCluster of ``workers`` processes, default the usable cores; serial where
+        Dask is not installed), ``"serial"``
         (this process) or a Dask scheduler address.
     workers
         Processes of the LocalCluster.
@@ -531,6 +533,10 @@ def sidescan(scene, lines: int, line_spacing: float = DEFAULT_LINE_SPACING, *, r
         except ImportError:
             raise SceneError("the waterfall PNG needs matplotlib: pip install 'warpsonar[plot]', or give no png") \
                 from None
+    if scheduler is None and not dask_available():      # the base install: the lines run here, one by one
+        log.warning("dask.distributed is not installed: the %d lines run one after the other in this process "
+                    "(pip install 'warpsonar[dask]' runs them on all cores, or on a cluster)", spec.lines)
+        scheduler = "serial"
     if scheduler != "serial":
         require_dask()
     scenes = line_scenes(scene, spec, quick=quick)
