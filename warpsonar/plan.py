@@ -169,7 +169,11 @@ def plan_run(scene, layout=None, device: str = "cpu", calibrate: bool = True, co
     joined = tuple(f"tiles {', '.join(repr(n) for n in names)} (one spacing and order, side by side) run as one "
                    f"array '{'+'.join(names)}'" for names in d.members if len(names) > 1)
     plan = _plan_one(d, device, calibrate, threads) if d.single else _plan_coupled(d, device, calibrate, threads)
-    return dataclasses.replace(plan, notes=joined + plan.notes)
+    r = d.resources
+    sizes = () if r is None else (f"host memory at the run's peak about {r.host_bytes / 2 ** 20:.4g} MiB "
+                                  f"({r.snapshots} snapshots: {r.snapshot_bytes / 2 ** 20:.4g} MiB of them); "
+                                  f"the file up to {r.file_bytes / 2 ** 20:.4g} MiB before compression",)
+    return dataclasses.replace(plan, notes=joined + plan.notes + sizes)
 
 
 def plan_scene(scene, device: str = "cpu", calibrate: bool = True, courant: float | None = None) -> Plan:

@@ -21,6 +21,7 @@ from ``courant`` or from ``time_step``.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -112,7 +113,9 @@ class TilePart:
 class Discretisation:
     """A scene on its arrays (``discretise``): ``parts`` (one per array), the coupling
     between them (None for one tile), the layout's tile names of each array (``members``), Δt,
-    the step count, the ``courant`` number Δt / ``limit`` and the fastest sound speed."""
+    the step count, the ``courant`` number Δt / ``limit``, the fastest sound speed and the run's
+    size as estimated before any array was built (``resources``, a
+    ``warpsonar.coupling.resources.ResourceEstimate``)."""
 
     scene: object
     parts: tuple[TilePart, ...]
@@ -123,6 +126,7 @@ class Discretisation:
     courant: float
     limit: float
     c_max: float
+    resources: object = None
 
     @property
     def tiles(self) -> tuple[Tile, ...]:
@@ -184,12 +188,22 @@ def discretise(scene, layout=None, *, tile: Tile | None = None, courant: float |
     """``scene`` on ``layout`` (``layout_tiles``), on the host: the options as for
     ``Simulation``. Raises SceneError of one sentence for a layout,
     an option or a point the discretisation cannot take."""
+    from warpsonar.coupling.resources import check_resources, estimate_resources
+
     tiles, members = join_side_by_side(layout_tiles(scene, layout, tile))
     courant = scene.grid.courant if courant is None else float(courant)
     averaging = averaging or scene.grid.averaging
+    est = None
+    if courant > 0 and (time_step is None or time_step > 0):      # before any array is built
+        density = (len(tiles) > 1 or bool(variable_density) or needs_density(scene)
+                   or any(t.time_order == 4 for t in tiles))
+        est = estimate_resources(scene, tiles, courant, density, time_step)
+        check_resources(est, scene)
     if len(tiles) == 1:
-        return _one_tile(scene, tiles[0], members, courant, allow_unstable, averaging, time_step, variable_density)
-    return _coupled(scene, tiles, members, courant, allow_unstable, averaging, time_step, variable_density)
+        d = _one_tile(scene, tiles[0], members, courant, allow_unstable, averaging, time_step, variable_density)
+    else:
+        d = _coupled(scene, tiles, members, courant, allow_unstable, averaging, time_step, variable_density)
+    return dataclasses.replace(d, resources=est)
 
 
 def _one_tile(scene, t, members, courant, allow_unstable, averaging, time_step, variable_density):

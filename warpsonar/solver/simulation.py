@@ -165,6 +165,12 @@ class Simulation:
         d = discretise(scene, layout, tile=tile, courant=courant, allow_unstable=allow_unstable,
                        averaging=averaging, time_step=time_step, variable_density=variable_density)
         self.discretisation = d
+        if self.device.is_cuda and d.resources is not None:
+            free = self.device.free_memory
+            if d.resources.device_bytes > 0.9 * free:
+                raise SceneError(f"this run needs about {d.resources.device_bytes / 2 ** 30:.3g} GiB on {self.device}, "
+                                 f"which has {free / 2 ** 30:.3g} GiB free: coarsen the grid, shrink the domain, or "
+                                 f"run on the CPU")
         self.tiles, self.members, self.coupling = d.tiles, d.members, d.coupling
         self.dt, self.steps, self.courant, self.c_max = d.dt, d.steps, d.courant, d.c_max
         self.n_samples, self.times = d.n_samples, d.times

@@ -1,0 +1,130 @@
+"""What a run will take, estimated before anything is allocated: steps, host memory, device
+memory, snapshots and file size; and the refusal of a run that does not fit.
+
+:func:`estimate_resources` needs only the scene and its resolved tiles: the time step is
+estimated from the constant-density CFL limit of each tile's order and spacing at the scene's
+fastest sound speed (the variable-density operator's limit is within a few per cent of it), so
+no material array is built. The per-node figures are upper bounds of the peak resident memory
+per node a run reaches on the CPU (measured by benchmarks/memory_per_node.py; the figures are in
+docs/numerics.md). :func:`check_resources` refuses,
+with the figures and what to change, a run whose steps exceed :data:`MAX_STEPS` or whose host
+memory exceeds :data:`HOST_FRACTION` of the memory available, and warns when it takes more than
+half of it. The device's own memory (a GPU) is checked by the simulation, which knows the device.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import os
+from dataclasses import dataclass
+
+from warpsonar.errors import SceneError
+from warpsonar.grid.stencils import max_time_step
+
+log = logging.getLogger("warpsonar")
+
+#: The most time steps a run takes (a duration beyond it is a typing error, not a run).
+MAX_STEPS = 2 ** 31 - 1
+#: A run may take at most this fraction of the host memory available when it starts.
+HOST_FRACTION = 0.9
+#: Peak host bytes per node (float32; float64 doubles the field arrays): constant density, and
+#: variable density while the materials are built.
+HOST_PER_NODE = {"constant": 16, "variable": 240}
+#: Device bytes per node per byte of the precision of several coupled tiles' interface maps and
+#: buffers (an upper bound: the bands are a fraction of the nodes).
+INTERFACE_PER_NODE = 4
+#: Device bytes per node per byte of the precision: constant density (two time levels, a
+#: sound-speed array), variable density (two levels, two fluxes, two buoyancies, Kt, the time
+#: correction's three arrays and the relaxation memories of a lossy medium).
+DEVICE_PER_NODE = {"constant": 3, "variable": 17}
+
+
+@dataclass(frozen=True)
+class ResourceEstimate:
+    """A run's size before it is built: ``nodes`` (all arrays, absorbing layers included), an
+    estimated Δt and step count, and upper bounds of host memory, device memory, the snapshots
+    held in memory and the file (bytes)."""
+
+    nodes: int
+    dt: float
+    steps: int
+    host_bytes: int
+    device_bytes: int
+    snapshot_bytes: int
+    file_bytes: int
+    snapshots: int
+
+    def describe(self) -> str:
+        gib = 2 ** 30
+        return (f"{self.nodes:.4g} nodes x {self.steps:.4g} steps: about {self.host_bytes / gib:.3g} GiB of host "
+                f"memory, {self.device_bytes / gib:.3g} GiB on the device, {self.snapshot_bytes / gib:.3g} GiB of "
+                f"snapshots and a file of up to {self.file_bytes / gib:.3g} GiB")
+
+
+def available_host_bytes() -> int | None:
+    """The host memory available now (Linux ``MemAvailable``), or None where it is not known."""
+    try:
+        for line in open("/proc/meminfo"):
+            if line.startswith("MemAvailable:"):
+                return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    try:
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def estimate_resources(scene, tiles, courant: float, density: bool, time_step: float | None = None) -> ResourceEstimate:
+    """The :class:`ResourceEstimate` of ``scene`` on resolved ``tiles`` at ``courant`` (or with
+    ``time_step``; the variable-density operator when ``density``)."""
+    c_max = float(scene.max_sound_speed())
+    dt = time_step or courant * min(max_time_step(t.order, t.spacing, c_max) for t in tiles)
+    steps_float = scene.time.duration / dt
+    steps = int(min(steps_float, 2 ** 62)) if math.isfinite(steps_float) else 2 ** 62
+    nodes = sum(t.cells for t in tiles)
+    padded = sum(t.padded_shape[0] * t.padded_shape[1] for t in tiles)        # with the ghost nodes
+    layer = sum(t.pml_cells for t in tiles)
+    item = 4 if scene.grid.dtype == "float32" else 8
+    kind = "variable" if density else "constant"
+    samples = steps + 1
+    n_src, n_rec = len(scene.sources), len(scene.receivers)
+    per_sample = 8 * (2 + 3 * n_src + 2 * n_rec) + item * (n_src + n_rec)
+    interval = scene.output.snapshot_interval
+    count = 0
+    snap_nodes = nodes if len(tiles) == 1 else 2 * nodes
+    if interval:
+        every = max(1, round(interval / dt))
+        count = steps // every + 2
+    snapshot_bytes = 4 * count * snap_nodes
+    host = HOST_PER_NODE[kind] * nodes * (item // 4) + per_sample * samples + snapshot_bytes
+    device = (DEVICE_PER_NODE[kind] * item * padded + 2 * item * layer + item * (n_src + n_rec) * samples
+              + (INTERFACE_PER_NODE * item * padded if len(tiles) > 1 else 0))
+    file = 8 * samples * (n_src + n_rec + 2) + snapshot_bytes + 2 ** 20
+    return ResourceEstimate(nodes=nodes, dt=dt, steps=steps, host_bytes=int(host), device_bytes=int(device),
+                            snapshot_bytes=int(snapshot_bytes), file_bytes=int(file), snapshots=count)
+
+
+def check_resources(est: ResourceEstimate, scene, available: int | None = None) -> None:
+    """Refuse (SceneError, one sentence with the figures) a run of too many steps or of more host
+    memory than :data:`HOST_FRACTION` of ``available`` (default: :func:`available_host_bytes`);
+    warn when it takes more than half of it, and when snapshots are asked more often than Δt."""
+    if est.steps > MAX_STEPS:
+        raise SceneError(f"time.duration = {scene.time.duration:g} s is {est.steps:.3g} steps of Δt ≈ {est.dt:.3g} s, "
+                         f"more than the {MAX_STEPS:.3g} a run can take: shorten the duration")
+    interval = scene.output.snapshot_interval
+    if interval and interval < est.dt:
+        log.warning("output.snapshot_interval = %g s is shorter than the time step (Δt ≈ %.3g s): a snapshot "
+                    "every step, %d of them (%.3g MiB)", interval, est.dt, est.snapshots, est.snapshot_bytes / 2 ** 20)
+    available = available_host_bytes() if available is None else available
+    if available is None:
+        return
+    gib = 2 ** 30
+    if est.host_bytes > HOST_FRACTION * available:
+        raise SceneError(f"this run needs {est.describe()}; the host has {available / gib:.3g} GiB available: "
+                         f"coarsen the grid (grid.dx or grid.ppw), shrink the domain or the duration, or take "
+                         f"fewer snapshots")
+    if est.host_bytes > 0.5 * available:
+        log.warning("this run needs %s: more than half of the %.3g GiB the host has available", est.describe(),
+                    available / gib)
