@@ -17,7 +17,8 @@ usage:
 ``--write`` replaces ``tests/data/trace_digests.{json,npz}``; the comparison prints one line
 per configuration (``same``, or the largest difference relative to the trace's peak) and exits 1
 when any differs. ``tests/validation/test_trace_digests.py`` compares the small configurations
-(those marked ``quick``) in the test suite. About 6 minutes for all on a 2-core VM.
+(those marked ``quick``) in the test suite. About 12 minutes for all on a 2-core VM, most of it
+the deep column's 0.75 mm tile.
 """
 
 from __future__ import annotations
