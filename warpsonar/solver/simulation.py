@@ -13,8 +13,11 @@ not: a blow-up or an interruption stops the loop and keeps what was computed.
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import math
+import sys
+import threading
 import time
 from dataclasses import dataclass, field
 
@@ -103,6 +106,31 @@ class SimulationResult:
 
 
 
+#: Seconds a simulation's set-up may take, on a terminal, before it says that kernels compile.
+COMPILE_NOTICE_SECONDS = 2.0
+
+
+@contextlib.contextmanager
+def _compile_notice(tiles, dtype: str, stream=None, after: float | None = None):
+    """On a terminal, a line on stderr when the set-up inside takes longer than
+    ``COMPILE_NOTICE_SECONDS``: the first run of a kernel variant compiles it (seconds), later
+    runs load it from Warp's kernel cache (milliseconds), and silence would look like a hang."""
+    stream = stream or sys.stderr
+    if not getattr(stream, "isatty", lambda: False)():
+        yield
+        return
+    orders = ", ".join(str(o) for o in sorted({t.order for t in tiles}))
+    timer = threading.Timer(COMPILE_NOTICE_SECONDS if after is None else after, lambda: print(
+        f"warpsonar: compiling kernels for order {orders}, {dtype} ... (the first run only: later runs load them "
+        f"from the kernel cache)", file=stream, flush=True))
+    timer.daemon = True
+    timer.start()
+    try:
+        yield
+    finally:
+        timer.cancel()
+
+
 #: Former name of a result of several tiles: every run returns a ``SimulationResult``.
 TiledResult = SimulationResult
 
@@ -182,16 +210,17 @@ class Simulation:
         self._initial_max = 0.0
         self.interruption = None         # the KeyboardInterrupt (or Terminated) that stopped a run
         self._coupled = None
-        if d.single:
-            self.steppers = self._steppers(threads=threads, form=form, fold=fold)
-            self.workers = self.steppers[0].threads_used
-        else:
-            from warpsonar.solver.coupled import CoupledTiles
+        with _compile_notice(self.tiles, scene.grid.dtype):
+            if d.single:
+                self.steppers = self._steppers(threads=threads, form=form, fold=fold)
+                self.workers = self.steppers[0].threads_used
+            else:
+                from warpsonar.solver.coupled import CoupledTiles
 
-            self._coupled = CoupledTiles(d, lambda **kw: self._steppers(form=form, fold=fold, **kw), self.device,
-                                         threads=threads, form=form)
-            self.steppers = self._coupled.steppers
-            self.workers = self._coupled.workers
+                self._coupled = CoupledTiles(d, lambda **kw: self._steppers(form=form, fold=fold, **kw),
+                                             self.device, threads=threads, form=form)
+                self.steppers = self._coupled.steppers
+                self.workers = self._coupled.workers
         log.info("simulation: %s, dt = %.4g s (courant %.3g), %d steps, %s, %s",
                  "; ".join(f"{t.name} {t.nx + 1} x {t.nz + 1} nodes, h = {t.dx:.4g} m, order {t.order}"
                            for t in self.tiles), self.dt, self.courant, self.steps, scene.grid.dtype, self.device)
