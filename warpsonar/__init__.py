@@ -37,7 +37,7 @@ def __getattr__(name):
     raise AttributeError(f"module 'warpsonar' has no attribute '{name}'")
 
 
-__all__ = ["SceneError", "load_scene", "parse_scene", "Scene", "Simulation", "SimulationResult",
-           "run_scene", "builtin_scene", "RunFailed", "read_output", "write_result", "single_tile", "Tile",
-           "load_layout", "parse_layout", "auto_layout", "TiledSimulation", "discretise", "run_study", "run_suite", "sidescan",
+__all__ = ["SceneError", "load_scene", "parse_scene", "Scene", "Simulation", "SimulationResult", "run_scene",
+           "builtin_scene", "RunFailed", "read_output", "write_result", "single_tile", "Tile", "load_layout",
+           "parse_layout", "auto_layout", "TiledSimulation", "discretise", "run_study", "run_suite", "sidescan",
            "ping_scenes"]

@@ -85,7 +85,8 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--quick", action="store_true", help="half the resolution (at least 6 PPW): a fast check")
     r.add_argument("--quiet", action="store_true", help="no progress bar, only warnings and errors")
     r.add_argument("--threads", type=int, help="CPU threads for the update (default: all cores)")
-    r.add_argument("--overwrite", action="store_true", help="replace a complete result already in the output file")
+    r.add_argument("--overwrite", action="store_true",
+                   help="replace a complete result already in the output file")
     r.add_argument("--tiles", metavar="LAYOUT", help="run on a tile layout (a tiles/*.toml file, or 'auto': a "
                    "coarse water column over a fine band at the seabed, by the scene's [tiles] rule if it has "
                    "one); a scene with a [tiles] rule runs on its automatic layout without it")
@@ -96,9 +97,11 @@ def _parser() -> argparse.ArgumentParser:
     pn.add_argument("scene", nargs="?", help="scene TOML file (default: the built-in reference scene)")
     pn.add_argument("--device", default="cpu", help="Warp device to calibrate the run-time estimate on")
     pn.add_argument("--no-calibrate", action="store_true", help="no calibration run, no time estimate")
-    pn.add_argument("--tiles", metavar="LAYOUT", help="plan the run on a tile layout (a tiles/*.toml file, or 'auto')")
+    pn.add_argument("--tiles", metavar="LAYOUT",
+                    help="plan the run on a tile layout (a tiles/*.toml file, or 'auto')")
     pn.add_argument("--quick", action="store_true", help="plan what 'run --quick' does (half the resolution)")
-    pn.add_argument("--threads", type=int, help="CPU threads of the calibration, as 'run --threads' (default: all cores)")
+    pn.add_argument("--threads", type=int,
+                    help="CPU threads of the calibration, as 'run --threads' (default: all cores)")
 
     i = sub.add_parser("info", parents=[verbose], help="summarise an output file",
                        epilog="example:\n  warpsonar info reference.h5",
@@ -227,7 +230,8 @@ def _cmd_plan(args) -> int:
             raise SceneError("--quick halves the scene's [grid] resolution, but a tile layout file sets every "
                              "tile's spacing itself: plan it without --quick, or with --tiles auto")
         scene = quick_scene(scene)
-    print(plan_run(scene, layout, device=args.device, calibrate=not args.no_calibrate, threads=args.threads).format())
+    plan = plan_run(scene, layout, device=args.device, calibrate=not args.no_calibrate, threads=args.threads)
+    print(plan.format())
     return 0
 
 
@@ -369,7 +373,8 @@ def _cmd_sidescan(args) -> int:
         from warpsonar.errors import Terminated
 
         message = f"{e or 'interrupted'}; run the same command again to resume"
-        raise (Terminated(e.signum, message) if isinstance(e, Terminated) else KeyboardInterrupt(message)) from None
+        again = Terminated(e.signum, message) if isinstance(e, Terminated) else KeyboardInterrupt(message)
+        raise again from None
     run, resumed = len(r.lines_run), int(r.line_complete.sum()) - len(r.lines_run)
     print(f"{r.path}: {r.intensity.shape[0]} lines x {r.intensity.shape[1]} samples ({run} run, {resumed} resumed) "
           f"in {r.wall_seconds:.2f} s")

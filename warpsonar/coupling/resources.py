@@ -76,7 +76,8 @@ def available_host_bytes() -> int | None:
         return None
 
 
-def estimate_resources(scene, tiles, courant: float, density: bool, time_step: float | None = None) -> ResourceEstimate:
+def estimate_resources(scene, tiles, courant: float, density: bool,
+                       time_step: float | None = None) -> ResourceEstimate:
     """The :class:`ResourceEstimate` of ``scene`` on resolved ``tiles`` at ``courant`` (or with
     ``time_step``; the variable-density operator when ``density``)."""
     c_max = float(scene.max_sound_speed())
@@ -111,12 +112,13 @@ def check_resources(est: ResourceEstimate, scene, available: int | None = None) 
     memory than :data:`HOST_FRACTION` of ``available`` (default: :func:`available_host_bytes`);
     warn when it takes more than half of it, and when snapshots are asked more often than Δt."""
     if est.steps > MAX_STEPS:
-        raise SceneError(f"time.duration = {scene.time.duration:g} s is {est.steps:.3g} steps of Δt ≈ {est.dt:.3g} s, "
-                         f"more than the {MAX_STEPS:.3g} a run can take: shorten the duration")
+        raise SceneError(f"time.duration = {scene.time.duration:g} s is {est.steps:.3g} steps of Δt ≈ "
+                         f"{est.dt:.3g} s, more than the {MAX_STEPS:.3g} a run can take: shorten the duration")
     interval = scene.output.snapshot_interval
     if interval and interval < est.dt:
         log.warning("output.snapshot_interval = %g s is shorter than the time step (Δt ≈ %.3g s): a snapshot "
-                    "every step, %d of them (%.3g MiB)", interval, est.dt, est.snapshots, est.snapshot_bytes / 2 ** 20)
+                    "every step, %d of them (%.3g MiB)", interval, est.dt, est.snapshots,
+                    est.snapshot_bytes / 2 ** 20)
     available = available_host_bytes() if available is None else available
     if available is None:
         return

@@ -188,6 +188,7 @@ class Simulation:
                  courant: float | None = None, allow_unstable: bool = False, averaging: str | None = None,
                  time_step: float | None = None, variable_density: bool | None = None, fold: bool | None = None):
         from warpsonar.solver import device as _device
+
         self.scene = scene
         self.device = _device.resolve(device)
         d = discretise(scene, layout, tile=tile, courant=courant, allow_unstable=allow_unstable,
@@ -196,9 +197,9 @@ class Simulation:
         if self.device.is_cuda and d.resources is not None:
             free = self.device.free_memory
             if d.resources.device_bytes > 0.9 * free:
-                raise SceneError(f"this run needs about {d.resources.device_bytes / 2 ** 30:.3g} GiB on {self.device}, "
-                                 f"which has {free / 2 ** 30:.3g} GiB free: coarsen the grid, shrink the domain, or "
-                                 f"run on the CPU")
+                raise SceneError(f"this run needs about {d.resources.device_bytes / 2 ** 30:.3g} GiB on "
+                                 f"{self.device}, which has {free / 2 ** 30:.3g} GiB free: coarsen the grid, shrink "
+                                 f"the domain, or run on the CPU")
         self.tiles, self.members, self.coupling = d.tiles, d.members, d.coupling
         self.dt, self.steps, self.courant, self.c_max = d.dt, d.steps, d.courant, d.c_max
         self.n_samples, self.times = d.n_samples, d.times
