@@ -41,6 +41,11 @@ def key_context(prefix: str, alias: dict[str, str] | None = None) -> Iterator[No
         _KEY_PREFIX.reset(token)
 
 
+def in_file() -> bool:
+    """Whether a scene or layout file is being read (messages then name its keys)."""
+    return _KEY_PREFIX.get() is not None
+
+
 def key_name(owner: Any, name: str) -> str:
     """Full key path of field ``name`` of ``owner`` (an instance or a class) for messages."""
     ctx = _KEY_PREFIX.get()

@@ -501,14 +501,14 @@ def test_sources_and_receivers_inside_objects_are_refused():
         api_scene(objects=(Circle((0.8, 0.5), 0.05, "rigid"),
                            Polygon(((0.2, 0.1), (0.3, 0.1), (0.3, 0.2), (0.2, 0.2)), SAND, "box")))
     assert refused(CYLINDER.replace("0.6, 0.14", "0.7, 0.05")).startswith(
-        "Scene.receivers[0].position of 'rx' (0.7, 0.05) lies inside object[0] 'cylinder'")
+        "receiver 'rx' (0.7, 0.05) lies inside object[0] 'cylinder'")
 
 
 def test_sources_and_receivers_may_be_in_a_fluid_seabed_but_not_below_a_rigid_one():
     s = scene(FLUID_BED.replace("depth = 0.15", "depth = 0.04"))        # a buried source: sound goes on
     assert s.sources[0].position[1] > s.seabed.boundaries(0.6)[0, 0]
     msg = refused('[seabed]\ndepth = 0.04\nkind = "rigid"\n')
-    assert "position of 'tx' (0.6, 0.05) is not above the seabed (z = 0.04 m there)" in msg
+    assert msg.startswith("source 'tx' (0.6, 0.05) is not above the seabed (z = 0.04 m there)")
     assert "rigid seabed has no field below it" in msg
 
 

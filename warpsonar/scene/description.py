@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from warpsonar.errors import SceneError
-from warpsonar.checks import (describe_value, key_name)
+from warpsonar.checks import describe_value, in_file, key_name
 from warpsonar.checks import set_field as _set
 from warpsonar.scene.boundary import Boundary
 from warpsonar.scene.domain import Domain, _outside
@@ -61,6 +61,15 @@ def _expand(items: Any, kind: type, array_kind: type, field_name: str) -> tuple:
 
 
 _FUNCTION_PROBE = 201      # nodes per axis used to estimate the bounds of a FunctionSoundSpeed
+
+
+def _point(field_name: str, i: int, item, what: str = "position") -> str:
+    """How a message names a source's or receiver's field: its file table (``source 'tx'``)
+    while a scene file is read, else the dataclass path (``Scene.sources[0].position of 'tx'``)."""
+    if in_file():
+        kind = "source" if field_name == "sources" else "receiver"
+        return f"{kind} '{item.name}'" + ("" if what == "position" else f" {what}")
+    return f"Scene.{field_name}[{i}].{what}" + (f" of '{item.name}'" if what == "position" else "")
 
 
 @dataclass(frozen=True)
@@ -112,11 +121,11 @@ class Scene:
             seen: dict[str, int] = {}
             for i, item in enumerate(items):
                 if item.name in seen:
-                    raise SceneError(f"Scene.{field_name}[{i}].name = '{item.name}' is also the "
+                    raise SceneError(f"{_point(field_name, i, item, 'name')} = '{item.name}' is also the "
                                      f"name of {field_name}[{seen[item.name]}]: names must be "
                                      f"unique")
                 seen[item.name] = i
-                _outside(self.domain, f"Scene.{field_name}[{i}].position of '{item.name}'",
+                _outside(self.domain, _point(field_name, i, item),
                          item.position, "move it inside or enlarge the domain")
         if self.seabed is not None:
             if not isinstance(self.seabed, SeabedSpec):
@@ -133,7 +142,7 @@ class Scene:
                 for i, item in enumerate(items):
                     zb = float(self.seabed.shape.depth(np.array([item.position[0]]))[0])
                     if item.position[1] >= zb and not self.seabed.is_fluid:
-                        raise SceneError(f"Scene.{field_name}[{i}].position of '{item.name}' "
+                        raise SceneError(f"{_point(field_name, i, item)} "
                                          f"{_fmt_pos(item.position)} is not above the seabed (z = {zb:g} m "
                                          f"there) and a {self.seabed.kind} seabed has no field below it: move it into the water")
         self._check_objects()
@@ -192,7 +201,7 @@ class Scene:
                 inside = obj.contains(pos[:, 0], pos[:, 1])
                 if inside.any():
                     i = int(np.argmax(inside))
-                    raise SceneError(f"Scene.{field_name}[{i}].position of '{items[i].name}' "
+                    raise SceneError(f"{_point(field_name, i, items[i])} "
                                      f"{_fmt_pos(items[i].position)} lies inside {labels[k]}: move it out "
                                      f"of the object")
 
