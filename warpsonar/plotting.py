@@ -77,19 +77,28 @@ def water_mask(scene, x, z) -> np.ndarray | None:
     return water
 
 
-def plot_snapshot(ax, field, x, z, t, scale="log", sources=None, receivers=None, mask=None):
+#: What the grey levels of a snapshot mean, per scaling (the colour bar's label).
+SCALE_LABELS = {"linear": "|p| / max |p|", "log": "log |p|: 0 = −60 dB, 1 = max",
+                "equalised": "|p|, equalised rank", "log-equalised": "log |p|, equalised"}
+
+
+def plot_snapshot(ax, field, x, z, t, scale="log", sources=None, receivers=None, mask=None, legend=False):
     """|p| image in the seed paper's style: black = 0, white = the largest |p|, z down
-    (``mask``: where ``"log-equalised"`` equalises, e.g. ``water_mask``)."""
+    (``mask``: where ``"log-equalised"`` equalises, e.g. ``water_mask``); ``legend``: name the
+    source and receiver markers. Returns the image (for a colour bar)."""
     img = field_image(field, scale, mask=mask)
-    ax.imshow(img, cmap="gray", origin="upper", extent=(x[0], x[-1], z[-1], z[0]), vmin=0, vmax=1,
-              aspect="equal", interpolation="nearest")
+    im = ax.imshow(img, cmap="gray", origin="upper", extent=(x[0], x[-1], z[-1], z[0]), vmin=0, vmax=1,
+                   aspect="equal", interpolation="nearest")
     if sources is not None and len(sources):
-        ax.plot(sources[:, 0], sources[:, 1], "r*", ms=6)
+        ax.plot(sources[:, 0], sources[:, 1], "r*", ms=6, label="source")
     if receivers is not None and len(receivers):
-        ax.plot(receivers[:, 0], receivers[:, 1], "c^", ms=4)
-    ax.set_title(f"t = {t * 1e6:.0f} µs ({scale})", fontsize=9)
+        ax.plot(receivers[:, 0], receivers[:, 1], "c^", ms=4, label="receiver")
+    if legend and ((sources is not None and len(sources)) or (receivers is not None and len(receivers))):
+        ax.legend(fontsize=7, loc="lower right", framealpha=0.6)
+    ax.set_title(f"t = {t * 1e6:.0f} µs", fontsize=9)
     ax.set_xlabel("x (m)")
     ax.set_ylabel("z (m)")
+    return im
 
 
 def plot_traces(ax, time, traces, names, max_traces: int = 12):
@@ -283,9 +292,12 @@ def plot_output(f, path, scale: str = "log", max_snapshots: int = 3, kind: str =
     if nsnap:
         picks = np.linspace(1, f.snapshots.shape[0] - 1, nsnap).round().astype(int)
         mask = water_mask(_scene_of(f), f.snapshot_x, f.snapshot_z) if scale == "log-equalised" else None
+        axes = []
         for k, idx in enumerate(picks):
-            plot_snapshot(fig.add_subplot(gs[0, k]), f.snapshots[idx], f.snapshot_x, f.snapshot_z,
-                          f.snapshot_time[idx], scale, f.source_positions, f.receiver_positions, mask=mask)
+            axes.append(fig.add_subplot(gs[0, k]))
+            im = plot_snapshot(axes[-1], f.snapshots[idx], f.snapshot_x, f.snapshot_z, f.snapshot_time[idx], scale,
+                               f.source_positions, f.receiver_positions, mask=mask, legend=k == 0)
+        fig.colorbar(im, ax=axes, shrink=0.8, label=SCALE_LABELS[scale])
         row += 1
     if "traces" in panels:
         plot_traces(fig.add_subplot(gs[row, :]), f.time, f.receiver_pressure, f.receiver_names)
@@ -304,10 +316,24 @@ def plot_output(f, path, scale: str = "log", max_snapshots: int = 3, kind: str =
             img = beamformed_image(f, order)
             plot_focused_image(fig.add_subplot(gs[row, :]), img, f.source_positions, f.receiver_positions)
         row += 1
+    fig.suptitle(run_title(f), fontsize=10, color="black" if f.attrs.get("complete", True) else "firebrick")
     path = Path(path)
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
+
+
+def run_title(f) -> str:
+    """A figure's title: the run's grid and status, and what stopped it if it did not complete."""
+    a = f.attrs
+    status = str(a.get("status", "complete"))
+    grids = [f"{name}: h = {t['dx']:.3g} m, order {t['order']}" for name, t in (f.tiles or {}).items()]
+    if not grids and a.get("dx") is not None:
+        grids = [f"h = {a['dx']:.3g} m, order {a.get('order')}"]
+    head = f"warpsonar run, {'; '.join(grids)}; {int(a.get('steps_done', 0))} of {int(a.get('steps', 0))} steps"
+    if status == "complete":
+        return head
+    return f"{head} — {status.upper()}: {a.get('message', '')}"
 
 
 def plot_sidescan(sf, path, dynamic_range_db: float = 60.0) -> Path:

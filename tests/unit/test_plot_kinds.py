@@ -106,3 +106,28 @@ def test_cli_plot_of_a_sidescan_file_draws_its_waterfall(tmp_path):
     assert main(["plot", str(path), "-o", str(tmp_path / "w.png")]) == 0
     assert (tmp_path / "w.png").stat().st_size > 5_000
     assert main(["plot", str(path), "--kind", "image"]) == 2
+
+
+def test_the_figure_says_how_the_run_ended(tmp_path):
+    """An interrupted file does not look complete: its title says so, with the message."""
+    from warpsonar.output import read_output
+    from warpsonar.plotting import run_title
+    from warpsonar.runner import run_scene
+    from warpsonar.scene import parse_scene
+
+    tone = '{ type = "tone-burst", frequency = 75e3, cycles = 3 }'
+    scene = parse_scene(scene_text(sources=[(0.03, 0.05, tone)], grid="dx = 2e-3", duration=2e-5, snapshot=5e-6))
+
+    def stop(sim, n):
+        if n >= 30:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        run_scene(scene, output=tmp_path / "i.h5", progress=False, callback=stop, check_interval=10)
+    f = read_output(tmp_path / "i.h5")
+    title = run_title(f)
+    assert "INTERRUPTED: interrupted by the user at step" in title and "h = 0.002 m, order 4" in title
+    assert plot_output(f, tmp_path / "i.png").is_file()
+    done = read_output(run_scene(scene, output=tmp_path / "c.h5", progress=False) and tmp_path / "c.h5")
+    assert "INTERRUPTED" not in run_title(done) and f"{done.attrs['steps']} of {done.attrs['steps']} steps" in \
+        run_title(done)
