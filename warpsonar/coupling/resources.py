@@ -65,9 +65,10 @@ class ResourceEstimate:
 def available_host_bytes() -> int | None:
     """The host memory available now (Linux ``MemAvailable``), or None where it is not known."""
     try:
-        for line in open("/proc/meminfo"):
-            if line.startswith("MemAvailable:"):
-                return int(line.split()[1]) * 1024
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
     except OSError:
         pass
     try:
