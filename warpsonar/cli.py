@@ -1,4 +1,4 @@
-"""The command line: ``warpsonar run | plan | info | plot | sidescan | study | stability``.
+"""The command line: ``warpsonar run | plan | rerun | info | plot | sidescan | study | stability``.
 
 Exit codes: 0 success, 1 a run that failed (blew up, or its file could not be written where
 asked), 2 bad input, 130 interrupted (Ctrl-C), 143 and 129 stopped by SIGTERM and SIGHUP (the
@@ -103,6 +103,16 @@ def _parser() -> argparse.ArgumentParser:
     pn.add_argument("--threads", type=int,
                     help="CPU threads of the calibration, as 'run --threads' (default: all cores)")
 
+    rr = sub.add_parser("rerun", parents=[verbose], help="run again the scene an output file holds, and say whether "
+                        "the traces match", epilog="examples:\n  warpsonar rerun out.h5\n  warpsonar rerun out.h5 -o "
+                        "again.h5\nexit code 0 when the traces match bit for bit, 1 when they differ",
+                        formatter_class=argparse.RawDescriptionHelpFormatter)
+    rr.add_argument("file", help="a warpsonar output file")
+    rr.add_argument("-o", "--output", help="write the new run to this HDF5 file too (default: no file)")
+    rr.add_argument("--device", default="cpu", help="Warp device: cpu (default), cuda:0, ...")
+    rr.add_argument("--overwrite", action="store_true", help="replace a complete result in --output")
+    rr.add_argument("--quiet", action="store_true", help="no progress bar, only warnings and errors")
+
     i = sub.add_parser("info", parents=[verbose], help="summarise an output file",
                        epilog="example:\n  warpsonar info reference.h5",
                        formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -198,8 +208,10 @@ def _cmd_run(args) -> int:
         layout = "auto" if args.tiles == "auto" else load_layout(args.tiles)
     progress = False if args.quiet else None
     try:
+        where = {"scene_path": str(Path(args.scene).resolve()) if args.scene else "built-in scene 'reference'"}
         result = run_scene(scene, output=args.output, device=args.device, progress=progress,
-                           quick=args.quick, threads=args.threads, layout=layout, overwrite=args.overwrite)
+                           quick=args.quick, threads=args.threads, layout=layout, overwrite=args.overwrite,
+                           extra_attrs=where)
     except RunFailed as e:
         where = f"; what was computed is in {e.path}" if e.path is not None and str(e.path) not in str(e) else ""
         print(f"warpsonar: run failed: {e}{where}", file=sys.stderr)
@@ -233,6 +245,24 @@ def _cmd_plan(args) -> int:
     plan = plan_run(scene, layout, device=args.device, calibrate=not args.no_calibrate, threads=args.threads)
     print(plan.format())
     return 0
+
+
+def _cmd_rerun(args) -> int:
+    from warpsonar.output import read_output
+    from warpsonar.runner import rerun
+
+    _read(args.file, read_output)                     # one sentence for a file that is not one
+    r = rerun(args.file, output=args.output, device=args.device, progress=False if args.quiet else None,
+              overwrite=args.overwrite)
+    n, m = r.result.receiver_pressure.shape
+    if r.identical:
+        print(f"{args.file}: rerun on {r.result.summary.device}: the traces match bit for bit ({n} receivers x "
+              f"{m} samples)")
+        return 0
+    print(f"{args.file}: rerun on {r.result.summary.device}: the traces differ, by up to {r.max_difference:.3g} of "
+          f"their peak (the file was made by warpsonar {read_output(args.file).attrs.get('warpsonar_version')} on "
+          f"{read_output(args.file).attrs.get('device')})")
+    return 1
 
 
 def _info_sidescan(path) -> int:
@@ -457,7 +487,7 @@ def main(argv=None) -> int:
     _setup_logging(args.verbose + getattr(args, "verbose_here", 0), getattr(args, "quiet", False))
     restore = handle_termination()           # SIGTERM, SIGHUP: as Ctrl-C, the partial result written
     try:
-        return {"run": _cmd_run, "plan": _cmd_plan, "info": _cmd_info, "plot": _cmd_plot,
+        return {"run": _cmd_run, "plan": _cmd_plan, "rerun": _cmd_rerun, "info": _cmd_info, "plot": _cmd_plot,
                 "sidescan": _cmd_sidescan, "study": _cmd_study,
                 "stability": _cmd_stability}[args.command](args)
     except SceneError as e:

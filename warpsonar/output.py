@@ -16,6 +16,9 @@ scales, so xarray/h5netcdf and MATLAB's ``h5read`` open the file without a guide
     /snapshots/pressure   [n, nz + 1, nx + 1]       Pa    (optional)
     /snapshots/time, /snapshots/x, /snapshots/z     s, m  (dimension scales)
     /snapshots/tiles/<name>/pressure, x, z          Pa, m (a tiled run: each tile's own nodes)
+    /scene_files/<k>      [n_bytes] uint8           each file the scene reads (a seabed CSV, a
+                                                    samples signal), its bytes; attributes name
+                                                    (as the scene writes it) and sha256
     /tiles/<name>                                   attributes of each array the run stepped:
                                                     index, x, z, dx, dz (m), order, time_order,
                                                     layer_cells, cells
@@ -34,6 +37,7 @@ reader never sees a half-written file.
 from __future__ import annotations
 
 import datetime as _dt
+import hashlib
 import os
 import platform
 from dataclasses import dataclass
@@ -139,6 +143,9 @@ def write_result(result, path, extra_attrs: dict | None = None) -> Path:
                     tp.attrs["units"] = "Pa"
                     tp.attrs.update(dx=tile.dx, dz=tile.dz, order=tile.order)
                     _attach(tp, st, tz, tx)
+        for k, (name, data) in enumerate(getattr(result, "scene_files", ()) or ()):
+            ds = f.create_dataset(f"scene_files/{k}", data=np.frombuffer(data, dtype=np.uint8))
+            ds.attrs.update(name=name, sha256=hashlib.sha256(data).hexdigest(), units="1")
         for k, tile in enumerate(getattr(result, "tiles", ()) or (t,)):
             gt = f.create_group(f"tiles/{tile.name}")
             gt.attrs.update(index=k, x=np.array(tile.x), z=np.array(tile.z), dx=tile.dx, dz=tile.dz, order=tile.order,
@@ -182,6 +189,7 @@ class OutputFile:
     snapshot_x: np.ndarray | None
     snapshot_z: np.ndarray | None
     tiles: dict = None            # name -> attributes of each array the run stepped (/tiles)
+    scene_files: dict = None      # name -> bytes of each file the scene reads (/scene_files)
 
 
 def read_output(path) -> OutputFile:
@@ -198,4 +206,6 @@ def read_output(path) -> OutputFile:
             snapshots=snap["pressure"][...] if snap else None,
             snapshot_x=snap["x"][...] if snap else None, snapshot_z=snap["z"][...] if snap else None,
             tiles={name: dict(g.attrs) for name, g in sorted(f["tiles"].items(), key=lambda kv: kv[1].attrs["index"])}
-            if "tiles" in f else {})
+            if "tiles" in f else {},
+            scene_files={str(ds.attrs["name"]): ds[...].tobytes() for ds in f["scene_files"].values()}
+            if "scene_files" in f else {})

@@ -53,7 +53,7 @@ def quick_scene(scene):
 
 def run_scene(scene, output=None, device: str = "cpu", progress: bool | None = None,
               quick: bool = False, threads: int | None = None, callback=None, layout=None,
-              overwrite: bool = False, **simulation_options) -> SimulationResult:
+              overwrite: bool = False, extra_attrs: dict | None = None, **simulation_options) -> SimulationResult:
     """Simulate ``scene`` (a ``Scene``, or a scene file's path) and write its HDF5 file (``output``
     or the scene's ``[output] file``).
 
@@ -69,7 +69,9 @@ def run_scene(scene, output=None, device: str = "cpu", progress: bool | None = N
     ``Simulation.run``; other keywords (``courant``, ``allow_unstable``, ``check_interval``, ...)
     to ``Simulation``. ``layout``: a ``TileLayout`` (or ``"auto"``, or resolved tiles) to run on
     tiles; a layout's text goes into the file's attributes. Without one, a scene with a
-    ``[tiles]`` rule runs on its automatic layout.
+    ``[tiles]`` rule runs on its automatic layout. The file holds the scene's text and the files
+    it reads (``referenced_files``), so that ``rerun`` reproduces the run from the file alone;
+    ``extra_attrs`` are more root attributes (the command line records the scene file's path).
     """
     from warpsonar.destination import OutputFailed, check_destination, check_room, write_destination
     from warpsonar.termination import deferred
@@ -90,7 +92,7 @@ def run_scene(scene, output=None, device: str = "cpu", progress: bool | None = N
                          "the scene's resolution)")
     if quick:
         scene = quick_scene(scene)
-    extra = {"quick": bool(quick)}
+    extra = {"quick": bool(quick), **(extra_attrs or {})}
     if isinstance(layout, str) and layout == "auto":
         from warpsonar.coupling.layout import auto_layout
 
@@ -106,6 +108,7 @@ def run_scene(scene, output=None, device: str = "cpu", progress: bool | None = N
         sim.close()
     path = None
     if dest is not None:
+        result = dataclasses.replace(result, scene_files=scene_files(scene))
         fallbacks = tuple(dict.fromkeys(str(Path(d).resolve()) for d in (scene.base_dir, ".")))
         with deferred():
             try:
@@ -124,3 +127,78 @@ def run_scene(scene, output=None, device: str = "cpu", progress: bool | None = N
     if not result.summary.complete:
         raise RunFailed(result.summary.message, result, path)
     return result
+
+
+def scene_files(scene) -> tuple[tuple[str, bytes], ...]:
+    """(name, bytes) of each file the scene's text reads, from its folder (none for a scene
+    built in Python, which has no text)."""
+    if not getattr(scene, "text", ""):
+        return ()
+    from warpsonar.scene.reader import referenced_files
+
+    out = []
+    for name in referenced_files(scene.text):
+        try:
+            out.append((name, (Path(scene.base_dir) / name).read_bytes()))
+        except OSError:                       # read when the scene was parsed; gone since
+            log.warning("the scene's file '%s' could not be read again: the output file does not hold it", name)
+    return tuple(out)
+
+
+@dataclasses.dataclass(frozen=True)
+class RerunResult:
+    """A run reproduced from its file: ``result`` (the new run), whether its traces equal the
+    file's bit for bit (``identical``), the largest difference relative to each trace's peak,
+    and the file's status."""
+
+    result: SimulationResult
+    identical: bool
+    max_difference: float
+    original_status: str
+
+
+def rerun(path, output=None, device: str = "cpu", progress: bool | None = None,
+          overwrite: bool = False) -> RerunResult:
+    """Run again the scene a warpsonar output file holds (its text, the files it read, its tile
+    layout, ``--quick``), on ``device``, and compare the new traces with the file's. ``output``:
+    write the new run too (None: no file). Raises SceneError for a file without a scene's text
+    (a scene built in Python) or whose scene no longer parses."""
+    import tempfile
+
+    import numpy as np
+
+    from warpsonar.output import read_output
+    from warpsonar.scene import parse_scene
+
+    f = read_output(path)
+    text = str(f.attrs.get("scene_toml", ""))
+    if not text:
+        raise SceneError(f"'{path}' holds no scene text (its scene was built in Python): it cannot be rerun "
+                         f"from the file; run the script that built it again")
+    with tempfile.TemporaryDirectory(prefix="warpsonar-rerun-") as tmp:
+        for name, data in (f.scene_files or {}).items():
+            target = Path(tmp) / name
+            target.parent.mkdir(parents=True, exist_ok=True)
+            target.write_bytes(data)
+        scene = parse_scene(text, base_dir=tmp, name=f"the scene of '{path}'")
+        if bool(f.attrs.get("quick", False)):
+            scene = quick_scene(scene)
+        layout = None
+        if str(f.attrs.get("tile_layout", "")):
+            from warpsonar.coupling.layout import parse_layout
+
+            layout = parse_layout(str(f.attrs["tile_layout"]), name=f"the tile layout of '{path}'")
+        try:
+            result = run_scene(scene, output=False if output is None else output, device=device,
+                               progress=progress, layout=layout, overwrite=overwrite,
+                               extra_attrs={"rerun_of": str(path)})
+        except RunFailed as e:
+            result = e.result
+    old, new = f.receiver_pressure, result.receiver_pressure
+    if not bool(f.attrs.get("complete", True)):          # an interrupted file: its computed part
+        new = new[:, :old.shape[1]]
+    if old.shape != new.shape:
+        return RerunResult(result, False, float("inf"), str(f.attrs.get("status", "")))
+    peak = np.maximum(np.abs(old).max(axis=1, keepdims=True), 1e-300) if old.size else 1.0
+    diff = float(np.max(np.abs(new - old) / peak)) if old.size else 0.0
+    return RerunResult(result, bool(np.array_equal(old, new)), diff, str(f.attrs.get("status", "")))

@@ -44,6 +44,8 @@ def cases(d):
     yield from (["plan", x] for x in bad_scenes)
     yield from (["plan", s, *a] for a in (["--tiles", missing], ["--device", "tpu"], ["--tiles", str(d / "layout.toml")]))
     yield from (["info", x] for x in bad_outputs)
+    yield from (["rerun", x] for x in bad_outputs)
+    yield ["rerun", str(d / "good.h5"), "--device", "tpu"]
     yield ["info"]
     yield from (["plot", x] for x in bad_outputs)
     yield from (["plot", str(d / "good.h5"), *a] for a in (["-o", str(d / "x.toml")], ["-o", f], ["--kind", "nope"],

@@ -401,6 +401,24 @@ def _check_unique(built: dict[str, list], single: str, array: str) -> None:
                 seen[item.name] = where
 
 
+def referenced_files(text: str) -> tuple[str, ...]:
+    """The files a scene's TOML text reads, as written (relative to the scene file's folder):
+    a seabed profile ``[seabed] file`` and the ``file`` of every ``samples`` signal. The
+    ``[output] file`` is written, not read, and is not among them."""
+    doc = tomllib.loads(text)
+    out = []
+    seabed = doc.get("seabed")
+    if isinstance(seabed, dict) and isinstance(seabed.get("file"), str):
+        out.append(seabed["file"])
+    for kind in ("source", "source_array"):
+        entries = doc.get(kind, [])
+        for entry in entries if isinstance(entries, list) else [entries]:
+            sig = entry.get("signal") if isinstance(entry, dict) else None
+            if isinstance(sig, dict) and sig.get("type") == "samples" and isinstance(sig.get("file"), str):
+                out.append(sig["file"])
+    return tuple(dict.fromkeys(out))
+
+
 def load_scene(path: str | pathlib.Path) -> Scene:
     """Read and parse a scene file; relative file names inside it refer to its folder."""
     from warpsonar.checks import read_text_file

@@ -99,6 +99,7 @@ class SimulationResult:
     extra_attrs: dict = field(default_factory=dict)
     tiles: tuple = ()
     tile_snapshots: tuple = ()
+    scene_files: tuple = ()                # (name, bytes) of each file the scene reads, for the HDF5 file
 
     def receiver(self, name: str) -> np.ndarray:
         """The pressure trace of the receiver called ``name``."""
