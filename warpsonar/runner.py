@@ -54,24 +54,49 @@ def quick_scene(scene):
 def run_scene(scene, output=None, device: str = "cpu", progress: bool | None = None,
               quick: bool = False, threads: int | None = None, callback=None, layout=None,
               overwrite: bool = False, extra_attrs: dict | None = None, **simulation_options) -> SimulationResult:
-    """Simulate ``scene`` (a ``Scene``, or a scene file's path) and write its HDF5 file (``output``
-    or the scene's ``[output] file``).
+    """Simulate ``scene`` and write its HDF5 file: the Python face of ``warpsonar run``.
 
-    The destination is checked before any work (warpsonar/destination.py): a folder, a folder
-    that cannot be written, a file that is not a warpsonar output, a complete result without
-    ``overwrite``, or too little free space for the file is refused with a SceneError. Returns
-    the ``SimulationResult``. A blow-up still writes the file (marked incomplete) and then raises
-    ``RunFailed``; Ctrl-C (or SIGTERM, SIGHUP under the command line) writes it and raises
-    ``KeyboardInterrupt`` (``Terminated`` for a signal) again. A run that did not complete goes
-    beside a complete result it would replace (``NAME.interrupted.h5``). If the file cannot be
-    written at the end, the result is saved beside the scene or in the working folder and
-    ``RunFailed`` says where. ``output=False`` skips the file. ``callback`` goes to
-    ``Simulation.run``; other keywords (``courant``, ``allow_unstable``, ``check_interval``, ...)
-    to ``Simulation``. ``layout``: a ``TileLayout`` (or ``"auto"``, or resolved tiles) to run on
-    tiles; a layout's text goes into the file's attributes. Without one, a scene with a
-    ``[tiles]`` rule runs on its automatic layout. The file holds the scene's text and the files
-    it reads (``referenced_files``), so that ``rerun`` reproduces the run from the file alone;
-    ``extra_attrs`` are more root attributes (the command line records the scene file's path).
+    Parameters
+    ----------
+    scene
+        A ``Scene``, or a scene file's path.
+    output
+        The HDF5 file (default: the scene's ``[output] file``); ``False`` writes none. It is
+        checked before any work (``warpsonar.destination.check_destination``): a folder, a folder
+        that cannot be written, a file that is not a warpsonar output, a complete result without
+        ``overwrite``, or too little free space is refused with a ``SceneError``.
+    device, threads, progress
+        The Warp device, CPU threads, and a progress bar (default: only on a terminal).
+    quick
+        Half the resolution (``quick_scene``), a fast check.
+    callback
+        ``callback(sim, n)``, as for ``Simulation.run``.
+    layout
+        A ``TileLayout``, ``"auto"`` or resolved tiles; its text goes into the file. Without one,
+        a scene with a ``[tiles]`` rule runs on its automatic layout.
+    overwrite
+        Replace a complete result already in ``output``.
+    extra_attrs
+        More root attributes of the file (the command line records the scene file's path).
+    **simulation_options
+        ``courant``, ``allow_unstable``, ``check_interval``, ... for ``Simulation``.
+
+    Returns
+    -------
+    SimulationResult
+        The run. The file also holds the scene's text and the files it reads
+        (``referenced_files``), so that ``rerun`` reproduces the run from the file alone.
+
+    Raises
+    ------
+    RunFailed
+        After writing the file (marked incomplete), when the field blew up; or when the file
+        could not be written where asked (the result is then saved beside the scene or in the
+        working folder, and ``.path`` says where).
+    KeyboardInterrupt
+        After writing the file, on Ctrl-C (``Terminated`` for SIGTERM or SIGHUP under the command
+        line). A run that did not complete never replaces a complete result: it goes beside it
+        (``NAME.interrupted.h5``).
     """
     from warpsonar.destination import OutputFailed, check_destination, check_room, write_destination
     from warpsonar.termination import deferred
