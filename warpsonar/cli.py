@@ -56,8 +56,8 @@ Mcells/s and the error at every receiver against the exact solution (or a fine r
 """
 
 EPILOG_STABILITY = """examples:
-  warpsonar stability --quick                 # every case, 10x fewer steps (about 10 s)
-  warpsonar stability                         # the full suite (about a minute on 2 cores)
+  warpsonar stability --quick                 # every case, 10x fewer steps (about 45 s on 2 cores)
+  warpsonar stability                         # the full suite (10x the steps of --quick)
   warpsonar stability --case float32-1e6 --json stability.json
 exit code 0 when every case behaves (the deliberately unstable one must be caught), 1 otherwise
 """
