@@ -1,18 +1,18 @@
 """Where a result goes: checked before any work, written without clobbering, saved elsewhere
 if writing it still fails.
 
-:func:`check_destination` runs before a simulation is built. It refuses, with one sentence
+``check_destination`` runs before a simulation is built. It refuses, with one sentence
 naming the path: a name that is a folder (``.``, ``DIR``, ``sub/``); a folder that cannot be
 made or written (a file is created and removed there to know); a file that is not a warpsonar
 output (a scene, a README: never replaced); a complete warpsonar result unless ``overwrite``.
 A symbolic link is followed (the link stays, its target is replaced) and a replaced file keeps
-its permission bits. :func:`check_room` compares the estimated size of the file with the free
+its permission bits. ``check_room`` compares the estimated size of the file with the free
 space of its folder once the run's size is known (still before the time loop).
 
-:func:`write_destination` writes the result. A run that did not complete never replaces a
+``write_destination`` writes the result. A run that did not complete never replaces a
 complete result: it goes beside it, ``NAME.interrupted.h5`` or ``NAME.blew-up.h5``. If writing
 fails (the disk filled, the folder went away), the result is written to the first of the
-fallback folders that takes it, and :class:`OutputFailed` says where.
+fallback folders that takes it, and ``OutputFailed`` says where.
 """
 
 from __future__ import annotations
@@ -73,7 +73,7 @@ def _warpsonar_status(path: Path) -> str | None:
 
 
 def check_destination(path, overwrite: bool = False, key: str = "-o/--output", suffixes=None) -> Destination:
-    """The :class:`Destination` of ``path``, or a SceneError of one sentence (module docstring).
+    """The ``Destination`` of ``path``, or a SceneError of one sentence (module docstring).
     ``suffixes``: a file that is not HDF5 (a PNG, a CSV): its name must end in one of them, and
     an existing file of that name is replaced (it is not checked for a warpsonar result)."""
     raw = str(path)
@@ -112,7 +112,7 @@ def check_destination(path, overwrite: bool = False, key: str = "-o/--output", s
 
 def check_room(dest: Destination, size: int, key: str = "-o/--output") -> None:
     """Refuse (SceneError) when the folder of ``dest`` has less free space than ``size`` bytes
-    plus :data:`ROOM_MARGIN`."""
+    plus ``ROOM_MARGIN``."""
     free = shutil.disk_usage(dest.target.parent if str(dest.target.parent) else ".").free
     if size + ROOM_MARGIN > free:
         raise SceneError(f"{key} '{dest.requested}': the result needs up to {size / 2 ** 20:.1f} MiB and its "
@@ -122,7 +122,7 @@ def check_room(dest: Destination, size: int, key: str = "-o/--output") -> None:
 def write_destination(dest: Destination, write, complete: bool, fallbacks=()) -> Path:
     """``write(path)`` the result to ``dest`` (``Destination.path_for``), keeping a replaced
     file's permission bits; on an OSError, to the first of ``fallbacks`` (folders) that takes it,
-    then :class:`OutputFailed` naming where it went."""
+    then ``OutputFailed`` naming where it went."""
     path = dest.path_for(complete)
     try:
         written = write(path)

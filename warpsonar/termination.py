@@ -2,10 +2,10 @@
 ssh session ends a run at the next step boundary with its partial result written, marked
 interrupted, instead of throwing it away.
 
-:func:`handle_termination` installs the handlers (the command line does, for the whole
+``handle_termination`` installs the handlers (the command line does, for the whole
 command) and returns a function that restores the previous ones. A handler raises
-:class:`~warpsonar.errors.Terminated` (a ``KeyboardInterrupt``) in the main thread; the time
-loop turns it into an interrupted result as it does Ctrl-C. Inside :func:`deferred` (while a
+``Terminated`` (a ``KeyboardInterrupt``) in the main thread; the time
+loop turns it into an interrupted result as it does Ctrl-C. Inside ``deferred`` (while a
 file is written) a signal is only recorded, and raised when the block ends, so a file is never
 cut short by one.
 """
@@ -32,7 +32,7 @@ def _handler(signum, frame):
 
 
 def handle_termination():
-    """Install the handlers of :data:`SIGNALS` (main thread only; elsewhere nothing is changed)
+    """Install the handlers of ``SIGNALS`` (main thread only; elsewhere nothing is changed)
     and return a function that puts the previous handlers back."""
     if threading.current_thread() is not threading.main_thread():
         return lambda: None
@@ -47,7 +47,7 @@ def handle_termination():
 @contextlib.contextmanager
 def deferred():
     """A block a signal does not cut short: a handled signal that arrives inside it is raised
-    as :class:`~warpsonar.errors.Terminated` when it ends."""
+    as ``Terminated`` when it ends."""
     _state["defer"] += 1
     try:
         yield

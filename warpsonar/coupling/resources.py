@@ -1,14 +1,14 @@
 """What a run will take, estimated before anything is allocated: steps, host memory, device
 memory, snapshots and file size; and the refusal of a run that does not fit.
 
-:func:`estimate_resources` needs only the scene and its resolved tiles: the time step is
+``estimate_resources`` needs only the scene and its resolved tiles: the time step is
 estimated from the constant-density CFL limit of each tile's order and spacing at the scene's
 fastest sound speed (the variable-density operator's limit is within a few per cent of it), so
 no material array is built. The per-node figures are upper bounds of the peak resident memory
 per node a run reaches on the CPU (measured by benchmarks/memory_per_node.py; the figures are in
-docs/numerics.md). :func:`check_resources` refuses,
-with the figures and what to change, a run whose steps exceed :data:`MAX_STEPS` or whose host
-memory exceeds :data:`HOST_FRACTION` of the memory available, and warns when it takes more than
+docs/numerics.md). ``check_resources`` refuses,
+with the figures and what to change, a run whose steps exceed ``MAX_STEPS`` or whose host
+memory exceeds ``HOST_FRACTION`` of the memory available, and warns when it takes more than
 half of it. The device's own memory (a GPU) is checked by the simulation, which knows the device.
 """
 
@@ -79,7 +79,7 @@ def available_host_bytes() -> int | None:
 
 def estimate_resources(scene, tiles, courant: float, density: bool,
                        time_step: float | None = None) -> ResourceEstimate:
-    """The :class:`ResourceEstimate` of ``scene`` on resolved ``tiles`` at ``courant`` (or with
+    """The ``ResourceEstimate`` of ``scene`` on resolved ``tiles`` at ``courant`` (or with
     ``time_step``; the variable-density operator when ``density``)."""
     c_max = float(scene.max_sound_speed())
     dt = time_step or courant * min(max_time_step(t.order, t.spacing, c_max) for t in tiles)
@@ -110,7 +110,7 @@ def estimate_resources(scene, tiles, courant: float, density: bool,
 
 def check_resources(est: ResourceEstimate, scene, available: int | None = None) -> None:
     """Refuse (SceneError, one sentence with the figures) a run of too many steps or of more host
-    memory than :data:`HOST_FRACTION` of ``available`` (default: :func:`available_host_bytes`);
+    memory than ``HOST_FRACTION`` of ``available`` (default: ``available_host_bytes``);
     warn when it takes more than half of it, and when snapshots are asked more often than Δt."""
     if est.steps > MAX_STEPS:
         raise SceneError(f"time.duration = {scene.time.duration:g} s is {est.steps:.3g} steps of Δt ≈ "
