@@ -367,7 +367,7 @@ class TileStepper:
         nz1, nx1 = tile.shape
         inv = (self._np(1.0 / tile.dx ** 2), self._np(1.0 / tile.dz ** 2))
         K, pk = self._kernels, self._pk
-        # load every module before any thread launches (warp issue 1491)
+        # load every module before any thread launches (NVIDIA/warp#1491)
         pmlk = [getattr(self._pmlk, f) for f in self._pmlk.__dataclass_fields__] if self._pmlk else []
         maskk = list(self._seabed[2]) if self._seabed else []
         for kern in (K.cell, K.rows, self._mirror.cell, self._mirror.sides, *pk.values(), *pmlk, *maskk):
