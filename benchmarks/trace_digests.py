@@ -139,8 +139,9 @@ def compare(name: str, stored: dict, stored_traces: np.ndarray, result) -> tuple
         return False, f"differs in {', '.join(k for k in now if now[k] != stored.get(k))} (no stored traces)"
     if p.shape != stored_traces.shape:
         return False, f"shape {p.shape} against stored {stored_traces.shape} (dt {now['dt']:.6g} against {stored['dt']:.6g})"
-    peak = np.max(np.abs(stored_traces), axis=1, keepdims=True)
-    rel = float(np.max(np.abs(p - stored_traces) / np.where(peak > 0, peak, 1.0)))
+    from warpsonar.runner import trace_difference
+
+    rel = trace_difference(p, stored_traces)
     parts = [k for k in now if now[k] != stored.get(k)]
     return False, f"differs in {', '.join(parts)}: largest trace difference {rel:.3e} of the peak"
 

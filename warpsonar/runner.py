@@ -124,8 +124,8 @@ def run_scene(scene, output=None, device: str = "cpu", progress: bool | None = N
         layout = auto_layout(scene)
     sim = Simulation(scene, layout, device=device, threads=threads, **simulation_options)
     try:
-        if dest is not None:
-            check_room(dest, sim.file_bytes())
+        if dest is not None and sim.discretisation.resources is not None:
+            check_room(dest, sim.discretisation.resources.file_bytes)
         if layout is not None:
             extra.update(tile_layout=layout.text if hasattr(layout, "text") else "", tiles=len(sim.tiles))
         result = sim.run(progress=progress, callback=callback)
@@ -224,6 +224,17 @@ def rerun(path, output=None, device: str = "cpu", progress: bool | None = None,
         new = new[:, :old.shape[1]]
     if old.shape != new.shape:
         return RerunResult(result, False, float("inf"), str(f.attrs.get("status", "")))
-    peak = np.maximum(np.abs(old).max(axis=1, keepdims=True), 1e-300) if old.size else 1.0
-    diff = float(np.max(np.abs(new - old) / peak)) if old.size else 0.0
-    return RerunResult(result, bool(np.array_equal(old, new)), diff, str(f.attrs.get("status", "")))
+    return RerunResult(result, bool(np.array_equal(old, new)), trace_difference(new, old),
+                       str(f.attrs.get("status", "")))
+
+
+def trace_difference(new, old) -> float:
+    """The largest difference of ``new`` from ``old`` ([n_traces, n_samples]), relative to each
+    trace's peak in ``old`` (absolute for a trace that is zero throughout; 0 for no samples)."""
+    import numpy as np
+
+    old, new = np.asarray(old, dtype=float), np.asarray(new, dtype=float)
+    if not old.size:
+        return 0.0
+    peak = np.max(np.abs(old), axis=1, keepdims=True)
+    return float(np.max(np.abs(new - old) / np.where(peak > 0, peak, 1.0)))

@@ -73,15 +73,18 @@ SAND = "\n[seabed]\ndepth = 0.08\nkind = \"fluid\"\nsound_speed = 1700.0\ndensit
 @pytest.mark.parametrize("extra, layout, time_order", [("", None, 2), (SAND, None, 2), (SAND, None, 4),
                                                        (SAND, LAYOUT, 2), ("", LAYOUT, 4)],
                          ids=["constant", "lossy", "lossy-t4", "tiled-lossy", "tiled-t4"])
-def test_the_estimate_bounds_the_runs_own_size(extra, layout, time_order):
+def test_the_estimate_bounds_the_runs_own_size(extra, layout, time_order, tmp_path):
+    from warpsonar.output import write_result
+
     t = text(bottom="absorbing", snapshot=5e-6, receivers=((0.05, 0.02),)) + extra
     scene = parse_scene(t.replace("[grid]", f"[grid]\ntime_order = {time_order}"))
     sim = Simulation(scene, layout)
     try:
         est = sim.discretisation.resources
         assert est.device_bytes >= sim.device_bytes()
-        assert est.file_bytes >= sim.file_bytes() - 2 ** 20
         assert est.steps <= sim.steps * 1.1 and est.steps >= sim.steps * 0.9
+        written = write_result(sim.run(progress=False), tmp_path / "r.h5")
+        assert est.file_bytes >= written.stat().st_size
     finally:
         sim.close()
 

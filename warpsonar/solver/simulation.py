@@ -332,25 +332,6 @@ class Simulation:
         cropped; a patch layout: the whole array, 0 where another tile owns the node)."""
         return [self.steppers[0].pressure()] if self._coupled is None else self._coupled.pressures()
 
-    def file_bytes(self) -> int:
-        """An upper bound of the HDF5 file's size (before compression): the receivers' and
-        sources' time series in float64 and the snapshots in float32 (several tiles: the
-        composite on the finest spacing and each tile's own nodes)."""
-        sc = self.scene
-        series = 8 * self.n_samples * (len(sc.receivers) + len(sc.sources) + 2)
-        if not self.snapshot_every:
-            return series + 2 ** 20
-        count = self.steps // self.snapshot_every + 2
-        tiles = self.tiles
-        if len(tiles) == 1:
-            nodes = int(np.prod([len(r) for r in (tiles[0].z_nodes()[tiles[0].core[0]],
-                                                  tiles[0].x_nodes()[tiles[0].core[1]])]))
-        else:
-            h = min(min(t.dx, t.dz) for t in tiles)
-            (x0, x1), (z0, z1) = sc.domain.x, sc.domain.z
-            nodes = (round((x1 - x0) / h) + 1) * (round((z1 - z0) / h) + 1) + sum(t.cells for t in tiles)
-        return series + 4 * count * nodes + 2 ** 20
-
     def device_bytes(self) -> int:
         """Device memory of the run's arrays (fields, coefficients, layers, records, interface maps)."""
         return self.steppers[0].device_bytes() if self._coupled is None else self._coupled.device_bytes()
