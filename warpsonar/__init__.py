@@ -18,6 +18,7 @@ def __getattr__(name):
     # the public API, imported lazily so that ``import warpsonar`` does not start Warp
     lazy = {
         "load_scene": ("scene", "load_scene"), "parse_scene": ("scene", "parse_scene"),
+        "scene_toml": ("scene", "scene_toml"),
         "Scene": ("scene", "Scene"), "Simulation": ("solver.simulation", "Simulation"),
         "SimulationResult": ("solver.simulation", "SimulationResult"), "run_scene": ("runner", "run_scene"),
         "builtin_scene": ("runner", "builtin_scene"), "RunFailed": ("runner", "RunFailed"),
@@ -37,7 +38,7 @@ def __getattr__(name):
     raise AttributeError(f"module 'warpsonar' has no attribute '{name}'")
 
 
-__all__ = ["SceneError", "load_scene", "parse_scene", "Scene", "Simulation", "SimulationResult", "run_scene",
+__all__ = ["SceneError", "load_scene", "parse_scene", "scene_toml", "Scene", "Simulation", "SimulationResult", "run_scene",
            "builtin_scene", "RunFailed", "read_output", "write_result", "single_tile", "Tile", "load_layout",
            "parse_layout", "auto_layout", "TiledSimulation", "discretise", "run_study", "run_suite", "sidescan",
            "ping_scenes"]

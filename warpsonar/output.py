@@ -27,8 +27,8 @@ Root attributes: ``dt``, ``steps``, ``steps_done``, ``cells``, ``cell_updates``,
 ``mcells_per_second``, ``status`` (complete | blew-up | interrupted), ``complete``, ``message``,
 ``courant``, ``dtype``, ``layer_cells``, ``layer_bytes``, ``device``, ``threads``,
 ``warpsonar_version``, ``warp_version``, ``machine``, ``created`` and ``scene_toml`` (the full
-scene text); a run on one tile also ``order``, ``dx`` and ``dz`` (several tiles: each its own,
-in ``/tiles``).
+scene text; ``run_scene`` writes one for a scene built in Python with ``scene_toml``); a run on
+one tile also ``order``, ``dx`` and ``dz`` (several tiles: each its own, in ``/tiles``).
 
 A file is written under a temporary name in the same folder and renamed when complete, so a
 reader never sees a half-written file.

@@ -85,7 +85,10 @@ def run_scene(scene, output=None, device: str = "cpu", progress: bool | None = N
     -------
     SimulationResult
         The run. The file also holds the scene's text and the files it reads
-        (``referenced_files``), so that ``rerun`` reproduces the run from the file alone.
+        (``referenced_files``), so that ``rerun`` reproduces the run from the file alone; a scene
+        built in Python, which has no text, is written as TOML by ``scene_toml`` (a scene with a
+        piece that a scene file cannot hold, such as a ``FunctionSoundSpeed``, is logged as a
+        warning and its file holds no scene text).
 
     Raises
     ------
@@ -109,6 +112,7 @@ def run_scene(scene, output=None, device: str = "cpu", progress: bool | None = N
     dest = None
     if output is not False:
         dest = check_destination(output if output is not None else scene.output.file, overwrite=overwrite)
+        text = scene_text(scene)                     # before --quick: rerun halves the resolution itself
     if layout is None and scene.tiles is not None:
         layout = "auto"
     if quick and layout is not None and not (isinstance(layout, str) and layout == "auto"):
@@ -133,7 +137,7 @@ def run_scene(scene, output=None, device: str = "cpu", progress: bool | None = N
         sim.close()
     path = None
     if dest is not None:
-        result = dataclasses.replace(result, scene_files=scene_files(scene))
+        result = dataclasses.replace(result, scene_files=scene_files(scene), scene_text=text)
         fallbacks = tuple(dict.fromkeys(str(Path(d).resolve()) for d in (scene.base_dir, ".")))
         with deferred():
             try:
@@ -152,6 +156,25 @@ def run_scene(scene, output=None, device: str = "cpu", progress: bool | None = N
     if not result.summary.complete:
         raise RunFailed(result.summary.message, result, path)
     return result
+
+
+def scene_text(scene) -> str:
+    """The scene's TOML text for its output file: the text it was parsed from, or for a scene built
+    in Python the text ``scene_toml`` writes (logged); "" with a warning when a piece of it has no
+    TOML form."""
+    text = getattr(scene, "text", "")
+    if text:
+        return text
+    from warpsonar.scene.writer import scene_toml
+
+    try:
+        text = scene_toml(scene)
+    except SceneError as e:
+        log.warning("%s; the output file holds no scene text, so it cannot be rerun", e)
+        return ""
+    log.info("the scene was built in Python: serialised as TOML (scene_toml) into the output file, so that "
+             "warpsonar rerun reproduces it")
+    return text
 
 
 def scene_files(scene) -> tuple[tuple[str, bytes], ...]:
@@ -186,8 +209,10 @@ def rerun(path, output=None, device: str = "cpu", progress: bool | None = None,
           overwrite: bool = False) -> RerunResult:
     """Run again the scene a warpsonar output file holds (its text, the files it read, its tile
     layout, ``--quick``), on ``device``, and compare the new traces with the file's. ``output``:
-    write the new run too (None: no file). Raises SceneError for a file without a scene's text
-    (a scene built in Python) or whose scene no longer parses."""
+    write the new run too (None: no file). A scene built in Python reruns from the TOML text
+    ``run_scene`` wrote for it (``scene_toml``), bit for bit. Raises SceneError for a file without
+    a scene's text (its scene had a piece with no TOML form, such as a ``FunctionSoundSpeed``, or
+    the file was not written by ``run_scene``) or whose scene no longer parses."""
     import tempfile
 
     import numpy as np
@@ -198,8 +223,9 @@ def rerun(path, output=None, device: str = "cpu", progress: bool | None = None,
     f = read_output(path)
     text = str(f.attrs.get("scene_toml", ""))
     if not text:
-        raise SceneError(f"'{path}' holds no scene text (its scene was built in Python): it cannot be rerun "
-                         f"from the file; run the script that built it again")
+        raise SceneError(f"'{path}' holds no scene text (its scene was built in Python with a piece that a scene "
+                         f"file cannot hold, such as a FunctionSoundSpeed, or the file was not written by "
+                         f"run_scene): it cannot be rerun from the file; run the script that built it again")
     with tempfile.TemporaryDirectory(prefix="warpsonar-rerun-") as tmp:
         for name, data in (f.scene_files or {}).items():
             target = Path(tmp) / name

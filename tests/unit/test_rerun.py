@@ -1,6 +1,7 @@
-"""Reproducible from the file alone: an output file holds the scene's text, the files it reads
-(a seabed CSV, a samples signal), its tile layout and --quick; ``warpsonar rerun`` runs it again
-from the file with those files gone, and says whether the traces match."""
+"""Reproducible from the file alone: an output file holds the scene's text (written as TOML for a
+scene without one), the files it reads (a seabed CSV, a samples signal), its tile layout and --quick;
+``warpsonar rerun`` runs it again from the file with those files gone, and says whether the traces
+match."""
 
 import h5py
 import numpy as np
@@ -68,11 +69,15 @@ def test_a_changed_trace_is_reported_and_an_interrupted_file_compares_what_it_co
     assert "the traces differ, by up to" in capsys.readouterr().out
 
 
-def test_a_scene_built_in_python_cannot_be_rerun_and_says_so(tmp_path, capsys):
+def test_a_scene_without_text_reruns_from_the_toml_written_for_it_and_a_file_without_any_is_refused(tmp_path, capsys):
     import dataclasses
 
     scene = parse_scene(scene_text(sources=[(0.03, 0.05, '{ type = "ricker", frequency = 75e3 }')], grid="dx = 2e-3",
                                    duration=2e-5))
     run_scene(dataclasses.replace(scene, text=""), output=tmp_path / "p.h5", progress=False)
+    assert cli.main(["rerun", str(tmp_path / "p.h5"), "--quiet"]) == 0
+    assert "the traces match bit for bit" in capsys.readouterr().out
+    with h5py.File(tmp_path / "p.h5", "r+") as f:
+        f.attrs["scene_toml"] = ""
     assert cli.main(["rerun", str(tmp_path / "p.h5")]) == 2
-    assert "built in Python" in capsys.readouterr().err
+    assert "holds no scene text (its scene was built in Python with a piece" in capsys.readouterr().err

@@ -15,13 +15,13 @@ import tomllib
 
 import numpy as np
 
-from warpsonar.checks import check_string, describe_value, key_context
+from warpsonar.checks import check_number, check_string, describe_value, key_context
 from warpsonar.errors import SceneError, suggest
 from warpsonar.scene.media import (OBJECT_MATERIALS, OBJECT_SHAPES, SEABED_KINDS, Circle, Fluid, Polygon, SeabedSpec,
                                    SedimentLayer)
 from warpsonar.scene.boundary import Boundary
-from warpsonar.scene.water import (ChannelSoundSpeed, MunkSoundSpeed, ProfileSoundSpeed, SoundSpeed,
-                                   UniformSoundSpeed, Water)
+from warpsonar.scene.water import (ChannelSoundSpeed, FieldSoundSpeed, MunkSoundSpeed, ProfileSoundSpeed,
+                                   SoundSpeed, UniformSoundSpeed, Water)
 from warpsonar.scene.domain import Domain, _outside
 from warpsonar.scene.settings import GridSpec, OutputSpec, TilesRule, TimeSpec
 from warpsonar.scene.sources import PointSource, Receiver, ReceiverArray, SourceArray
@@ -143,16 +143,19 @@ def _water(table: dict | None) -> Water:
     speed = table.get("sound_speed", 1500.0)
     if isinstance(speed, dict) and "type" in speed and speed["type"] != "table":
         kinds = {"munk": (MunkSoundSpeed, ("axis_depth", "c_axis", "width", "epsilon")),
-                 "channel": (ChannelSoundSpeed, ("axis_depth", "c_axis", "gradient"))}
+                 "channel": (ChannelSoundSpeed, ("axis_depth", "c_axis", "gradient")),
+                 "field": (FieldSoundSpeed, ("x", "z", "c"))}
         kind = speed["type"]
         if kind not in kinds:
             raise SceneError(f"water.sound_speed.type = '{kind}' is not one of 'table', 'munk', "
-                             f"'channel'{suggest(str(kind), ('table', 'munk', 'channel'))}")
+                             f"'channel', 'field'{suggest(str(kind), ('table', 'munk', 'channel', 'field'))}")
         cls, keys = kinds[kind]
         _check_keys({k: v for k, v in speed.items() if k != "type"}, "water.sound_speed", keys)
         if kind == "channel" and "axis_depth" not in speed:
             raise SceneError("water.sound_speed.axis_depth is required for a sound channel (the depth of "
                              "its minimum, m)")
+        if kind == "field":
+            _check_field_table(speed)
         with key_context("water.sound_speed"):
             ssp = cls(**{k: v for k, v in speed.items() if k != "type"})
     elif isinstance(speed, dict):
@@ -170,10 +173,25 @@ def _water(table: dict | None) -> Water:
     else:
         extra = " (SI units, no unit suffix)" if isinstance(speed, str) else ""
         raise SceneError(f"water.sound_speed must be a number in m/s{extra}, a profile table "
-                         f"{{ z = [...], c = [...] }} or {{ type = \"munk\" | \"channel\", ... }}, got "
-                         f"{describe_value(speed)}")
+                         f"{{ z = [...], c = [...] }} or {{ type = \"munk\" | \"channel\" | \"field\", ... }}, "
+                         f"got {describe_value(speed)}")
     with key_context("water"):
         return Water(ssp, table.get("density", 1000.0))
+
+
+def _check_field_table(speed: dict) -> None:
+    """The keys of ``water.sound_speed = { type = "field", x, z, c }``: all three, and c an array of
+    rows (one per depth) of numbers; the values are checked by ``FieldSoundSpeed``."""
+    for k, what in (("x", "ranges in m"), ("z", "depths in m"), ("c", "rows of sound speeds in m/s, one per depth")):
+        if k not in speed:
+            raise SceneError(f"water.sound_speed.{k} is required for a sound-speed field ({what})")
+    rows = speed["c"]
+    if not isinstance(rows, list) or not all(isinstance(r, list) for r in rows):
+        raise SceneError(f"water.sound_speed.c must be an array of rows [[c, ...], ...] (one per depth, m/s), "
+                         f"got {describe_value(rows)}")
+    for j, row in enumerate(rows):
+        for i, v in enumerate(row):
+            check_number(v, f"water.sound_speed.c[{j}][{i}]", "m/s")
 
 
 def parse_scene(text: str, base_dir: str | pathlib.Path = ".", name: str = "scene") -> Scene:
@@ -359,9 +377,13 @@ def _seabed(table: dict, domain: Domain, base: pathlib.Path) -> SeabedSpec:
             if not isinstance(prof, dict):
                 raise SceneError(f"seabed.profile must be a table {{ x = [...], z = [...] }} in m, got "
                                  f"{describe_value(prof)}")
-            _check_keys(prof, "seabed.profile", ("x", "z"))
+            _check_keys(prof, "seabed.profile", ("x", "z", "source"))
+            source = prof.get("source", "")
+            if not isinstance(source, str):
+                raise SceneError(f"seabed.profile.source must be a string (where the points came from), got "
+                                 f"{describe_value(source)}")
             with key_context("seabed.profile"):
-                shape = ProfileSeabed(x=prof.get("x", ()), z=prof.get("z", ()))
+                shape = ProfileSeabed(x=prof.get("x", ()), z=prof.get("z", ()), source=source)
         elif shapes[0] == "file":
             if not isinstance(table["file"], str):
                 raise SceneError(f"seabed.file must be a CSV file name (columns x, z in m), got "
@@ -372,14 +394,16 @@ def _seabed(table: dict, domain: Domain, base: pathlib.Path) -> SeabedSpec:
             if not isinstance(fr, dict):
                 raise SceneError(f"seabed.fractal must be a table {{ dimension = ..., rms = ..., outer_scale = "
                                  f"..., seed = ... }}, got {describe_value(fr)}")
-            _check_keys(fr, "seabed.fractal", ("dimension", "rms", "outer_scale", "seed", "points"))
+            _check_keys(fr, "seabed.fractal", ("dimension", "rms", "outer_scale", "seed", "points", "x_range"))
             for k in ("dimension", "rms", "outer_scale"):
                 if k not in fr:
                     raise SceneError(f"seabed.fractal.{k} is required")
             if "depth" not in table:
                 raise SceneError("seabed.depth (the mean depth of the fractal seabed, m) is required")
+            fr = dict(fr)
             with key_context("seabed.fractal", {"mean_depth": "seabed.depth"}):
-                shape = FractalSeabed(mean_depth=table["depth"], x_range=tuple(domain.x), **fr)
+                x_range = _pair(fr.pop("x_range", domain.x), "seabed.fractal.x_range", "m", "[x_min, x_max]")
+                shape = FractalSeabed(mean_depth=table["depth"], x_range=x_range, **fr)
         return SeabedSpec(shape=shape, kind=kind, sediment=sediment, layers=layers)
 
 
@@ -414,6 +438,8 @@ def referenced_files(text: str) -> tuple[str, ...]:
         entries = doc.get(kind, [])
         for entry in entries if isinstance(entries, list) else [entries]:
             sig = entry.get("signal") if isinstance(entry, dict) else None
+            while isinstance(sig, dict) and sig.get("type") == "scaled":     # the signal it scales
+                sig = sig.get("signal")
             if isinstance(sig, dict) and sig.get("type") == "samples" and isinstance(sig.get("file"), str):
                 out.append(sig["file"])
     return tuple(dict.fromkeys(out))

@@ -112,7 +112,7 @@ def _is_number(s: str) -> bool:
         return False
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True)
 class FractalSeabed(Seabed):
     """A fractal rough seabed: mean depth plus fractional Brownian motion (module docstring).
 

@@ -401,7 +401,7 @@ class Samples(Signal):
     Evaluated by cubic-spline interpolation (scipy ``CubicSpline``, not-a-knot ends) scaled by
     ``amplitude``, and zero before the first and after the last sample. ``source`` records
     where the samples came from (a file name) for provenance. Load files with
-    ``Samples.from_file``.
+    ``Samples.from_file``. Two ``Samples`` are equal when their values and other fields are.
     """
 
     values: np.ndarray
@@ -435,6 +435,17 @@ class Samples(Signal):
                              f"{describe_value(self.source)}")
         from scipy.interpolate import CubicSpline
         _set(self, "_spline", CubicSpline(np.arange(v.size) / self.sample_rate, v))
+
+    def _key(self) -> tuple:
+        return (self.sample_rate, self.delay, self.amplitude, self.source)
+
+    def __eq__(self, other):
+        if type(other) is not type(self):
+            return NotImplemented
+        return self._key() == other._key() and bool(np.array_equal(self.values, other.values))
+
+    def __hash__(self):
+        return hash((self._key(), (self.values + 0.0).tobytes()))      # + 0.0: -0.0 hashes as 0.0
 
     @property
     def duration(self) -> float:
@@ -610,19 +621,22 @@ _SPECS: dict[str, tuple[type, dict[str, str | None], tuple[str, ...]]] = {
                 "delay": "s", "amplitude": None}, ("frequency",)),
     "chirp": (Chirp, {"f_start": "Hz", "f_stop": "Hz", "length": "s", "taper": None,
                       "delay": "s", "amplitude": None}, ("f_start", "f_stop", "length")),
-    "samples": (Samples, {"file": "", "sample_rate": "Hz", "delay": "s", "amplitude": None},
-                ("file",)),
+    "samples": (Samples, {"file": "", "values": "", "source": "", "sample_rate": "Hz", "delay": "s",
+                          "amplitude": None}, ()),
+    "scaled": (Scaled, {"signal": "", "weight": None, "delay": "s"}, ("signal",)),
 }
 SIGNAL_TYPES: tuple[str, ...] = tuple(_SPECS)
+_NOT_NUMBERS = ("file", "values", "source", "signal")      # keys that are not plain numbers
 
 
 def signal_from_table(table: dict, key: str, base_dir: pathlib.Path | str = ".") -> Signal:
     """Build a signal from a scene file's table, e.g. ``{ type = "ricker", frequency = 75e3 }``.
 
     ``key`` is the table's full key path (``source[0].signal``), used in every message;
-    a ``samples`` file is looked up relative to ``base_dir``. Raises SceneError for an unknown
-    type or key, a missing required key, a wrong type (``"75 kHz"`` for a number) or a value
-    out of range.
+    a ``samples`` file is looked up relative to ``base_dir`` (or its ``values`` are given
+    inline); a ``scaled`` table holds another signal table under ``signal``. Raises SceneError
+    for an unknown type or key, a missing required key, a wrong type (``"75 kHz"`` for a number)
+    or a value out of range.
     """
     types = ", ".join(f"'{t}'" for t in SIGNAL_TYPES)
     if not isinstance(table, dict):
@@ -647,19 +661,52 @@ def signal_from_table(table: dict, key: str, base_dir: pathlib.Path | str = ".")
     for name in required:
         if name not in table:
             unit = units[name]
-            what = f"in {unit}" if unit else "(a file name)"
+            what = f"in {unit}" if unit else ("a signal table" if name == "signal" else "a file name")
             raise SceneError(f"{key}.{name} is required for a '{kind}' signal ({what})")
     args: dict[str, Any] = {}
     for name, unit in units.items():
-        if name not in table or name == "file":
+        if name not in table or name in _NOT_NUMBERS:
             continue
         args[name] = check_number(table[name], f"{key}.{name}", unit)
+    if cls is Scaled:
+        inner = signal_from_table(table["signal"], f"{key}.signal", base_dir)
+        with key_context(key):
+            return Scaled(inner, **args)
+    if cls is Samples:
+        return _samples_from_table(table, key, base_dir, args)
     with key_context(key):
-        if cls is Samples:
-            fname = table["file"]
-            if not isinstance(fname, str) or not fname:
-                raise SceneError(f"{key}.file must be a file name (a string), got "
-                                 f"{describe_value(fname)}")
-            path = pathlib.Path(base_dir) / fname
-            return Samples.from_file(path, **args)
         return cls(**args)
+
+
+def _samples_from_table(table: dict, key: str, base_dir: pathlib.Path | str, args: dict) -> Samples:
+    """A ``samples`` signal: from its ``file``, or from inline ``values`` (with ``sample_rate``
+    and an optional ``source``, the provenance the samples keep)."""
+    given = [k for k in ("file", "values") if k in table]
+    if not given:
+        raise SceneError(f"{key}.file or {key}.values is required for a 'samples' signal (a .npy or .csv "
+                         f"file name, or an inline array of sample values)")
+    if len(given) == 2:
+        raise SceneError(f"{key}.file and {key}.values cannot both be given: a 'samples' signal takes its "
+                         f"samples from a file or inline, so give one")
+    if given[0] == "file":
+        if "source" in table:
+            raise SceneError(f"{key}.source is only for inline {key}.values: a file's samples record "
+                             f"the file itself as their source; remove {key}.source")
+        fname = table["file"]
+        if not isinstance(fname, str) or not fname:
+            raise SceneError(f"{key}.file must be a file name (a string), got "
+                             f"{describe_value(fname)}")
+        with key_context(key):
+            return Samples.from_file(pathlib.Path(base_dir) / fname, **args)
+    values = table["values"]
+    if not isinstance(values, list):
+        raise SceneError(f"{key}.values must be an array of sample values, got {describe_value(values)}")
+    values = [check_number(v, f"{key}.values[{i}]") for i, v in enumerate(values)]
+    if "sample_rate" not in args:
+        raise SceneError(f"{key}.sample_rate is required with {key}.values (in Hz)")
+    source = table.get("source", "")
+    if not isinstance(source, str):
+        raise SceneError(f"{key}.source must be a string (where the samples came from), got "
+                         f"{describe_value(source)}")
+    with key_context(key):
+        return Samples(np.array(values, dtype=np.float64), source=source, **args)

@@ -208,6 +208,7 @@ class FieldSoundSpeed(SoundSpeed):
 
     Interpolated bilinearly (scipy ``RegularGridInterpolator``) and clamped to the nearest
     edge value outside the grid. x and z strictly increasing (m), c positive and finite (m/s).
+    Two fields are equal when their x, z and c are.
     """
 
     x: np.ndarray
@@ -250,6 +251,14 @@ class FieldSoundSpeed(SoundSpeed):
         _set(self, "c", c)
         from scipy.interpolate import RegularGridInterpolator
         _set(self, "_interp", RegularGridInterpolator((axes["z"], axes["x"]), c, method="linear"))
+
+    def __eq__(self, other):
+        if type(other) is not type(self):
+            return NotImplemented
+        return all(bool(np.array_equal(getattr(self, k), getattr(other, k))) for k in ("x", "z", "c"))
+
+    def __hash__(self):
+        return hash(tuple((getattr(self, k) + 0.0).tobytes() for k in ("x", "z", "c")))
 
     @property
     def is_uniform(self) -> bool:
