@@ -27,7 +27,7 @@ from warpsonar.scene.settings import GridSpec, OutputSpec, TilesRule, TimeSpec
 from warpsonar.scene.sources import PointSource, Receiver, ReceiverArray, SourceArray
 from warpsonar.scene.description import Scene
 from warpsonar.scene.fields import _pair
-from warpsonar.scene.signals import signal_from_table
+from warpsonar.scene.signals import LevelScaled, Signal, signal_from_table
 
 
 _SECTIONS = ("domain", "water", "boundary", "seabed", "object", "source", "source_array", "receiver",
@@ -36,8 +36,8 @@ _KEYS = {
     "domain": ("x", "z"),
     "water": ("sound_speed", "density"),
     "boundary": ("top", "bottom", "left", "right", "absorbing"),
-    "source": ("position", "signal", "name"),
-    "source_array": ("centre", "count", "spacing", "orientation", "signal", "weights",
+    "source": ("position", "signal", "level", "name"),
+    "source_array": ("centre", "count", "spacing", "orientation", "signal", "level", "weights",
                      "delays", "steer", "name"),
     "receiver": ("position", "name"),
     "receiver_array": ("centre", "count", "spacing", "orientation", "name"),
@@ -216,6 +216,9 @@ def parse_scene(text: str, base_dir: str | pathlib.Path = ".", name: str = "scen
         with key_context(key):
             src = PointSource(entry["position"], signal, entry.get("name", f"source{i}"))
         _outside(domain, f"{key}.position", src.position, "move it inside or enlarge [domain]")
+        if "level" in entry:
+            src = PointSource(src.position, _at_level(entry, f"source '{src.name}'", signal, water, src.position),
+                              src.name)
         built["source"].append([src])
     built["source_array"] = []
     for i, entry in enumerate(_entries(doc, "source_array")):
@@ -223,14 +226,18 @@ def parse_scene(text: str, base_dir: str | pathlib.Path = ".", name: str = "scen
         signal = signal_from_table(entry["signal"], f"{key}.signal", base)
         args = {k: v for k, v in entry.items() if k != "signal"}
         args.setdefault("name", f"source_array{i}")
+        args.pop("level", None)
         c_centre = None
-        if "steer" in entry:
+        if "steer" in entry or "level" in entry:
             with key_context(key):
                 centre = _pair(entry["centre"], f"{key}.centre", "m", "[x, z]")
             c_centre = float(water.sound_speed.sample(np.array([centre[0]]),
                                                       np.array([centre[1]]))[0, 0])
+        if "level" in entry:
+            name = args["name"] if isinstance(args["name"], str) else f"source_array{i}"
+            signal = _at_level(entry, f"source_array '{name}'", signal, water, centre)
         with key_context(key):
-            arr = SourceArray(signal=signal, sound_speed=c_centre, **args)
+            arr = SourceArray(signal=signal, sound_speed=c_centre if "steer" in entry else None, **args)
         _check_array_inside(domain, key, arr.positions())
         built["source_array"].append(list(arr.elements()))
     built["receiver"] = []
@@ -273,6 +280,17 @@ def parse_scene(text: str, base_dir: str | pathlib.Path = ".", name: str = "scen
         return Scene(domain=domain, water=water, boundary=boundary, sources=sources,
                      receivers=receivers, grid=grid, time=time, output=output, text=text,
                      base_dir=str(base), seabed=seabed, objects=objects, tiles=tiles)
+
+
+def _at_level(entry: dict, label: str, signal: Signal, water: Water, position) -> LevelScaled:
+    """``signal`` scaled to the entry's ``level`` (dB re 1 µPa at 1 m) at the water's sound speed at
+    ``position``; ``label`` (``source 'tx'``) names the keys in messages."""
+    if isinstance(entry.get("signal"), dict) and "amplitude" in entry["signal"]:
+        raise SceneError(f"{label}.level and {label}.signal.amplitude cannot both be given: the level sets "
+                         f"the signal's scale (dB re 1 µPa at 1 m); remove one of them")
+    c = float(water.sound_speed.sample(np.array([position[0]]), np.array([position[1]]))[0, 0])
+    with key_context(label):
+        return LevelScaled(signal, entry["level"], c)
 
 
 def _fluid(table: dict, key: str, what: str) -> Fluid:

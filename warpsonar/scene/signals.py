@@ -13,6 +13,9 @@ Each signal also knows
   edge of its amplitude spectrum** (see ``Signal.max_frequency``). The grid's
   points-per-wavelength ``ppw`` refers to the wavelength at this frequency and the slowest
   sound speed;
+* ``centre_frequency()`` – the frequency (Hz) at which a source level is defined
+  (``LevelScaled``): the ``frequency`` of a tone burst, CW or Ricker, the middle of a chirp's
+  sweep, the spectrum's peak for samples;
 * ``describe()`` – a one-line summary.
 
 ``signal_from_table`` builds a signal from a scene file's inline table, e.g.
@@ -42,8 +45,8 @@ from warpsonar.errors import SceneError, suggest
 log = logging.getLogger(__name__)
 
 __all__ = [
-    "Signal", "ToneBurst", "Ricker", "CW", "Chirp", "Samples", "Scaled",
-    "SIGNAL_TYPES", "signal_from_table",
+    "Signal", "ToneBurst", "Ricker", "CW", "Chirp", "Samples", "Scaled", "LevelScaled",
+    "REFERENCE_PRESSURE", "REFERENCE_DISTANCE", "free_field_rms", "SIGNAL_TYPES", "signal_from_table",
 ]
 
 # --------------------------------------------------------------------------- base class
@@ -106,6 +109,25 @@ class Signal:
             cached = self._spectrum_point(edge=False)
             object.__setattr__(self, "_peak_frequency_cache", cached)
         return cached
+
+    def centre_frequency(self) -> float:
+        """The frequency (Hz) at which a source level is defined (``LevelScaled``): here the
+        amplitude spectrum's peak (``peak_frequency``); a tone burst, CW or Ricker gives its
+        ``frequency``, a chirp the middle of its sweep."""
+        return self.peak_frequency()
+
+    def peak_value(self) -> float:
+        """max |s(t)| over the signal's support (over 64 periods for an endless CW): sampled at
+        40 or more points per period of its top frequency, then refined around the largest
+        sample on a 400 times finer grid."""
+        t0, t1 = self._analysis_window()
+        fs = _OVERSAMPLE * self._nominal_top()
+        n = max(int(math.ceil((t1 - t0) * fs)) + 1, 64)
+        t = t0 + np.arange(n) / fs
+        a = np.abs(self(t))
+        k = int(np.argmax(a))
+        fine = np.clip(t[k] + np.linspace(-1.0, 1.0, 801) / fs, t0, t1)
+        return float(max(a[k], np.abs(self(fine)).max()))
 
     def _spectral_edge(self) -> float:
         return self._spectrum_point(edge=True)
@@ -199,6 +221,9 @@ class ToneBurst(Signal):
         r = self.rise_time
         return (max(0.0, self.t_on - 40 * r), self.t_off + 40 * r)   # envelope < 4e-18 beyond
 
+    def centre_frequency(self) -> float:
+        return self.frequency
+
     def _nominal_top(self) -> float:
         return self.frequency + 1.0 / min(self.cycles / self.frequency, 4 * self.rise_time)
 
@@ -241,6 +266,9 @@ class Ricker(Signal):
     def support(self) -> tuple[float, float]:
         half = 2.3 / self.frequency                     # |s| < 1e-21 beyond
         return (self.t0 - half, self.t0 + half)
+
+    def centre_frequency(self) -> float:
+        return self.frequency
 
     def _nominal_top(self) -> float:
         return 3.0 * self.frequency
@@ -315,6 +343,9 @@ class CW(Signal):
             return (self.delay, self.delay + (_CW_PERIODS + self.ramp) / self.frequency)
         return self.support
 
+    def centre_frequency(self) -> float:
+        return self.frequency
+
     def _nominal_top(self) -> float:
         return self.frequency
 
@@ -382,6 +413,9 @@ class Chirp(Signal):
     @property
     def support(self) -> tuple[float, float]:
         return (self.delay, self.delay + self.length)
+
+    def centre_frequency(self) -> float:
+        return 0.5 * (self.f_start + self.f_stop)
 
     def _nominal_top(self) -> float:
         return max(self.f_start, self.f_stop) + 1.0 / self.length
@@ -587,8 +621,18 @@ class Scaled(Signal):
         a, b = self.signal.support
         return (a + self.delay, b + self.delay)
 
+    def _analysis_window(self) -> tuple[float, float]:
+        a, b = self.signal._analysis_window()
+        return (a + self.delay, b + self.delay)
+
     def max_frequency(self) -> float:
         return self.signal.max_frequency()
+
+    def peak_frequency(self) -> float:
+        return self.signal.peak_frequency()
+
+    def centre_frequency(self) -> float:
+        return self.signal.centre_frequency()
 
     def _nominal_top(self) -> float:
         return self.signal._nominal_top()
@@ -596,6 +640,93 @@ class Scaled(Signal):
     def describe(self) -> str:
         return (f"{self.signal.describe()}, weighted {self.weight:g} and delayed "
                 f"{_fmt_time(self.delay)}")
+
+
+# --------------------------------------------------------------------------- source level
+
+#: The reference pressure of source levels: dB re 1 µPa (Pa).
+REFERENCE_PRESSURE = 1e-6
+#: The reference distance of source levels (m).
+REFERENCE_DISTANCE = 1.0
+
+
+def free_field_rms(peak: float, frequency: float, sound_speed: float, r: float = REFERENCE_DISTANCE) -> float:
+    """The RMS pressure (Pa) at distance ``r`` (m) of the 2-D free field of the CW source
+    s(t) = ``peak`` · sin(2π f t) (Pa·m²/s²), steady state, in water of ``sound_speed`` c (m/s).
+
+    The 2-D Green's function of p_tt − c²∇²p = s δ(x − x_s) (time dependence e^{iωt}) is
+    G = H₀⁽²⁾(kr) / (4i c²), k = 2π f / c, so the pressure's amplitude is
+    ``peak`` · |H₀⁽²⁾(kr)| / (4 c²) and its RMS that over √2. Far from the source
+    (kr ≫ 1) |H₀⁽²⁾(kr)| → √(2 / (π k r)): the field falls off as r^(−1/2).
+    """
+    from scipy.special import hankel2
+
+    k = 2 * math.pi * frequency / sound_speed
+    return float(abs(peak) * abs(hankel2(0, k * r)) / (4 * math.sqrt(2.0) * sound_speed ** 2))
+
+
+@dataclass(frozen=True)
+class LevelScaled(Signal):
+    """``signal`` scaled to a source level: ``weight · signal(t)``, the weight chosen so that
+    ``level`` (dB re 1 µPa at 1 m) is 20 log₁₀(p_rms / 1 µPa), p_rms the RMS pressure at 1 m of
+    the exact 2-D free field (``free_field_rms``) of a CW at the signal's
+    ``centre_frequency()`` whose amplitude is the scaled signal's peak |s| (``peak_value``), in
+    water of ``sound_speed`` (m/s, the water's at the source).
+
+    For a CW this is the RMS of the steady pressure at 1 m; a tone burst's or a Ricker's peak
+    pressure at 1 m is then √2 p_rms within a few tenths of a dB (docs/physics.md). The
+    signal's own scale (its ``amplitude``) is replaced, not multiplied.
+    """
+
+    signal: Signal
+    level: float
+    sound_speed: float
+    _weight: float = field(init=False, repr=False, compare=False, default=1.0)
+
+    def __post_init__(self):
+        if not isinstance(self.signal, Signal):
+            raise SceneError(f"{key_name(self, 'signal')} must be a Signal, got "
+                             f"{describe_value(self.signal)}")
+        _set(self, "level", check_number(self.level, key_name(self, "level"), "dB re 1 µPa at 1 m"))
+        _set(self, "sound_speed", check_number(self.sound_speed, key_name(self, "sound_speed"), "m/s",
+                                               positive=True))
+        peak = self.signal.peak_value()
+        if not peak > 0:
+            raise SceneError(f"{key_name(self, 'signal')} is zero throughout: a silent signal cannot be "
+                             f"scaled to {key_name(self, 'level')} = {self.level:g} dB re 1 µPa at 1 m")
+        target = REFERENCE_PRESSURE * 10 ** (self.level / 20)
+        _set(self, "_weight", target / free_field_rms(peak, self.signal.centre_frequency(), self.sound_speed))
+
+    @property
+    def weight(self) -> float:
+        """The factor applied to ``signal``."""
+        return self._weight
+
+    def __call__(self, t) -> np.ndarray:
+        return self._weight * self.signal(np.asarray(t, dtype=np.float64))
+
+    @property
+    def support(self) -> tuple[float, float]:
+        return self.signal.support
+
+    def _analysis_window(self) -> tuple[float, float]:
+        return self.signal._analysis_window()
+
+    def max_frequency(self) -> float:
+        return self.signal.max_frequency()
+
+    def peak_frequency(self) -> float:
+        return self.signal.peak_frequency()
+
+    def centre_frequency(self) -> float:
+        return self.signal.centre_frequency()
+
+    def _nominal_top(self) -> float:
+        return self.signal._nominal_top()
+
+    def describe(self) -> str:
+        return (f"{self.signal.describe()}, scaled to a source level of {self.level:g} dB re 1 µPa at 1 m "
+                f"(×{self._weight:.4g}, at {self.centre_frequency():g} Hz and c = {self.sound_speed:g} m/s)")
 
 
 # --------------------------------------------------------------------------- from TOML
