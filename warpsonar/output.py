@@ -36,12 +36,15 @@ reader never sees a half-written file.
 
 from __future__ import annotations
 
+import contextlib
 import datetime as _dt
 import hashlib
 import os
 import platform
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Iterator
 
 import h5py
 import numpy as np
@@ -209,3 +212,24 @@ def read_output(path) -> OutputFile:
             if "tiles" in f else {},
             scene_files={str(ds.attrs["name"]): ds[...].tobytes() for ds in f["scene_files"].values()}
             if "scene_files" in f else {})
+
+
+@contextlib.contextmanager
+def file_scene(f: OutputFile, name: str = "the file's scene") -> Iterator:
+    """The ``Scene`` a run file holds (``f``, an ``OutputFile``), rebuilt from its text
+    (``scene_toml``) in a temporary folder that holds the files the scene read
+    (``/scene_files``); the folder, the scene's ``base_dir``, lasts while the block runs.
+    ``name`` is how messages refer to the scene. Raises SceneError when the file holds no
+    scene text (a scene built in Python) or its text no longer parses."""
+    from warpsonar.errors import SceneError
+    from warpsonar.scene import parse_scene
+
+    text = str(f.attrs.get("scene_toml", "") or "")
+    if not text:
+        raise SceneError(f"{name} cannot be rebuilt: the file holds no scene text (its scene was built in Python)")
+    with tempfile.TemporaryDirectory(prefix="warpsonar-scene-") as tmp:
+        for file_name, data in (f.scene_files or {}).items():
+            target = Path(tmp) / file_name
+            target.parent.mkdir(parents=True, exist_ok=True)
+            target.write_bytes(data)
+        yield parse_scene(text, base_dir=tmp, name=name)

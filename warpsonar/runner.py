@@ -188,24 +188,15 @@ def rerun(path, output=None, device: str = "cpu", progress: bool | None = None,
     layout, ``--quick``), on ``device``, and compare the new traces with the file's. ``output``:
     write the new run too (None: no file). Raises SceneError for a file without a scene's text
     (a scene built in Python) or whose scene no longer parses."""
-    import tempfile
-
     import numpy as np
 
-    from warpsonar.output import read_output
-    from warpsonar.scene import parse_scene
+    from warpsonar.output import file_scene, read_output
 
     f = read_output(path)
-    text = str(f.attrs.get("scene_toml", ""))
-    if not text:
+    if not str(f.attrs.get("scene_toml", "")):
         raise SceneError(f"'{path}' holds no scene text (its scene was built in Python): it cannot be rerun "
                          f"from the file; run the script that built it again")
-    with tempfile.TemporaryDirectory(prefix="warpsonar-rerun-") as tmp:
-        for name, data in (f.scene_files or {}).items():
-            target = Path(tmp) / name
-            target.parent.mkdir(parents=True, exist_ok=True)
-            target.write_bytes(data)
-        scene = parse_scene(text, base_dir=tmp, name=f"the scene of '{path}'")
+    with file_scene(f, name=f"the scene of '{path}'") as scene:
         if bool(f.attrs.get("quick", False)):
             scene = quick_scene(scene)
         layout = None
