@@ -213,25 +213,16 @@ def rerun(path, output=None, device: str = "cpu", progress: bool | None = None,
     ``run_scene`` wrote for it (``scene_toml``), bit for bit. Raises SceneError for a file without
     a scene's text (its scene had a piece with no TOML form, such as a ``FunctionSoundSpeed``, or
     the file was not written by ``run_scene``) or whose scene no longer parses."""
-    import tempfile
-
     import numpy as np
 
-    from warpsonar.output import read_output
-    from warpsonar.scene import parse_scene
+    from warpsonar.output import file_scene, read_output
 
     f = read_output(path)
-    text = str(f.attrs.get("scene_toml", ""))
-    if not text:
+    if not str(f.attrs.get("scene_toml", "")):
         raise SceneError(f"'{path}' holds no scene text (its scene was built in Python with a piece that a scene "
                          f"file cannot hold, such as a FunctionSoundSpeed, or the file was not written by "
                          f"run_scene): it cannot be rerun from the file; run the script that built it again")
-    with tempfile.TemporaryDirectory(prefix="warpsonar-rerun-") as tmp:
-        for name, data in (f.scene_files or {}).items():
-            target = Path(tmp) / name
-            target.parent.mkdir(parents=True, exist_ok=True)
-            target.write_bytes(data)
-        scene = parse_scene(text, base_dir=tmp, name=f"the scene of '{path}'")
+    with file_scene(f, name=f"the scene of '{path}'") as scene:
         if bool(f.attrs.get("quick", False)):
             scene = quick_scene(scene)
         layout = None

@@ -22,7 +22,8 @@ from warpsonar.scene import (AbsorbingLayer, Boundary, ChannelSoundSpeed, Circle
                              ProfileSoundSpeed, Receiver, ReceiverArray, Scene, SeabedSpec, SedimentLayer,
                              SourceArray, TilesRule, TimeSpec, Water, load_scene, parse_scene, scene_toml)
 from warpsonar.scene.seabed import FlatSeabed, FractalSeabed, ProfileSeabed
-from warpsonar.scene.signals import CW, Chirp, Ricker, Samples, Scaled, Signal, ToneBurst, signal_from_table
+from warpsonar.scene.signals import (CW, Chirp, LevelScaled, Ricker, Samples, Scaled, Signal, ToneBurst,
+                                     signal_from_table)
 
 SHIPPED = sorted([*(ROOT / "examples" / "scenes").glob("*.toml"), *(ROOT / "warpsonar" / "scenes").glob("*.toml")])
 
@@ -89,6 +90,27 @@ def test_every_signal_type_and_source_arrays_read_back_equal():
     t = np.linspace(0, 1e-4, 301)
     for a, b in zip(scene.sources, back.sources):
         assert np.array_equal(a.signal(t), b.signal(t))
+
+
+def test_source_levels_read_back_equal_and_a_foreign_sound_speed_is_refused():
+    """A level on a point source and on a line array (its elements' LevelScaled signals, weighted
+    and delayed) is written as the source's ``level`` key, in a sound-speed profile too."""
+    water = Water(ProfileSoundSpeed(z=(0.0, 0.1), c=(1490.0, 1530.0)))
+    c_at = lambda z: float(water.sound_speed.sample(np.array([0.0]), np.array([z]))[0, 0])
+    point = PointSource((0.05, 0.03), LevelScaled(ToneBurst(75e3), 180.0, c_at(0.03)), "tx")
+    line = SourceArray((0.1, 0.06), 4, 2e-3, "vertical", LevelScaled(Ricker(60e3), 170.5, c_at(0.06)),
+                       weights=(0.5, 1.0, 1.0, 0.5), name="line")
+    scene = base(water=water, sources=(point, *line.elements()))
+    back = round_trip(scene)
+    doc = tomllib.loads(scene_toml(scene))
+    assert doc["source"][0]["level"] == 180.0 and "amplitude" not in doc["source"][0]["signal"]
+    assert doc["source_array"][0]["level"] == 170.5
+    t = np.linspace(0, 1e-4, 301)
+    for a, b in zip(scene.sources, back.sources):
+        assert np.array_equal(a.signal(t), b.signal(t))
+    foreign = base(sources=(PointSource((0.05, 0.03), LevelScaled(Ricker(50e3), 180.0, 1480.0), "tx"),))
+    with pytest.raises(SceneError, match=r"Scene.sources\[0\].signal of 'tx' is a LevelScaled at sound_speed"):
+        scene_toml(foreign)
 
 
 def test_every_water_seabed_object_and_setting_reads_back_equal():

@@ -28,7 +28,7 @@ import numpy as np
 from warpsonar.errors import SceneError
 from warpsonar.scene.media import Circle, Fluid, Polygon
 from warpsonar.scene.seabed import FlatSeabed, FractalSeabed, ProfileSeabed
-from warpsonar.scene.signals import CW, Chirp, Ricker, Samples, Scaled, ToneBurst
+from warpsonar.scene.signals import CW, Chirp, LevelScaled, Ricker, Samples, Scaled, ToneBurst
 from warpsonar.scene.sources import ReceiverArray, SourceArray
 from warpsonar.scene.water import (ChannelSoundSpeed, FieldSoundSpeed, FunctionSoundSpeed, MunkSoundSpeed,
                                    ProfileSoundSpeed, UniformSoundSpeed)
@@ -71,7 +71,7 @@ def scene_toml(scene) -> str:
         sections.append(("seabed", _seabed(scene.seabed, scene.domain), False))
     sections += [("object", _object(obj, k), True) for k, obj in enumerate(scene.objects)]
     for kind, items in (("source", scene.sources), ("receiver", scene.receivers)):
-        sections += [(name, table, True) for name, table in _points_and_lines(kind, items)]
+        sections += [(name, table, True) for name, table in _points_and_lines(kind, items, scene.water)]
     g = scene.grid
     sections.append(("grid", _given({"ppw": g.ppw, "dx": g.dx, "order": g.order, "time_order": g.time_order,
                                      "courant": g.courant, "dtype": g.dtype, "interpolation": g.interpolation,
@@ -90,21 +90,22 @@ def scene_toml(scene) -> str:
 
 # --------------------------------------------------------------------------- the pieces
 
-def _points_and_lines(kind: str, items: tuple) -> list[tuple[str, dict]]:
+def _points_and_lines(kind: str, items: tuple, water) -> list[tuple[str, dict]]:
     """``("source", table)`` / ``("source_array", table)`` pairs for ``Scene.sources`` (likewise for
     receivers), in order: a run of elements named ``name[0]``, ``name[1]``, ... that a line array
     reproduces exactly is written as that array, anything else as points."""
     out, i = [], 0
     while i < len(items):
         run = _run(items, i)
-        line = _line(kind, run, i) if len(run) > 1 else None
+        line = _line(kind, run, i, water) if len(run) > 1 else None
         if line is not None:
             out.append((f"{kind}_array", line))
         else:
             for k, item in enumerate(run, start=i):
                 table = {"name": item.name, "position": list(item.position)}
                 if kind == "source":
-                    table["signal"] = _signal(item.signal, f"Scene.sources[{k}].signal", item.name)
+                    table.update(_leveled(item.signal, f"Scene.sources[{k}].signal", item.name, water,
+                                          item.position))
                 out.append((kind, table))
         i += len(run)
     return out
@@ -122,7 +123,24 @@ def _run(items: tuple, i: int) -> tuple:
     return items[i:i + n]
 
 
-def _line(kind: str, run: tuple, i: int) -> dict | None:
+def _leveled(sig, key: str, name: str, water, position) -> dict:
+    """The ``signal`` table of a source, and its ``level`` when the signal is a ``LevelScaled``
+    at the water's own sound speed at ``position`` (as the reader makes it)."""
+    if type(sig) is not LevelScaled:
+        return {"signal": _signal(sig, key, name)}
+    c = float(water.sound_speed.sample(np.array([position[0]]), np.array([position[1]]))[0, 0])
+    if sig.sound_speed != c:
+        raise SceneError(f"{key} of '{name}' is a LevelScaled at sound_speed = {sig.sound_speed!r} m/s, but the "
+                         f"water's sound speed there is {c!r} m/s: a scene file's level takes the water's own; "
+                         f"build the LevelScaled with sound_speed = {c!r}")
+    table = _signal(sig.signal, f"{key}.signal", name)
+    if table.pop("amplitude", 1.0) != 1.0:          # the reader takes a level or an amplitude
+        raise SceneError(f"{key}.signal of '{name}' has amplitude {sig.signal.amplitude!r} under a level, which "
+                         f"replaces it: a scene file gives one of them; build the signal with amplitude 1")
+    return {"level": sig.level, "signal": table}
+
+
+def _line(kind: str, run: tuple, i: int, water) -> dict | None:
     """The ``[[source_array]]`` (or ``[[receiver_array]]``) table whose elements equal ``run``
     (``Scene.sources[i:]`` ...) exactly, or None. The geometry is recovered from the end points
     and checked by building the array: a centre, spacing or orientation that rounding does not
@@ -149,8 +167,13 @@ def _line(kind: str, run: tuple, i: int) -> dict | None:
                       **shading)
     if arr.elements() != tuple(run):
         return None
-    return {**table, "signal": _signal(sigs[0].signal, f"Scene.sources[{i}].signal.signal", run[0].name),
-            **{k: list(v) for k, v in shading.items()}}
+    inner = sigs[0].signal
+    if type(inner) is LevelScaled:
+        c = float(water.sound_speed.sample(np.array([geometry.centre[0]]), np.array([geometry.centre[1]]))[0, 0])
+        if inner.sound_speed != c:
+            return None
+    signal = _leveled(inner, f"Scene.sources[{i}].signal.signal", run[0].name, water, geometry.centre)
+    return {**table, **signal, **{k: list(v) for k, v in shading.items()}}
 
 
 def _geometry(pos: np.ndarray, stem: str) -> ReceiverArray | None:
