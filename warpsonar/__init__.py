@@ -21,6 +21,7 @@ def __getattr__(name):
         "Scene": ("scene", "Scene"), "Simulation": ("solver.simulation", "Simulation"),
         "SimulationResult": ("solver.simulation", "SimulationResult"), "run_scene": ("runner", "run_scene"),
         "builtin_scene": ("runner", "builtin_scene"), "RunFailed": ("runner", "RunFailed"),
+        "StoredRun": ("runner", "StoredRun"),
         "read_output": ("output", "read_output"), "write_result": ("output", "write_result"),
         "single_tile": ("grid.tiles", "single_tile"), "Tile": ("grid.tiles", "Tile"),
         "load_layout": ("coupling.layout", "load_layout"), "parse_layout": ("coupling.layout", "parse_layout"),
@@ -38,6 +39,6 @@ def __getattr__(name):
 
 
 __all__ = ["SceneError", "load_scene", "parse_scene", "Scene", "Simulation", "SimulationResult", "run_scene",
-           "builtin_scene", "RunFailed", "read_output", "write_result", "single_tile", "Tile", "load_layout",
+           "builtin_scene", "RunFailed", "StoredRun", "read_output", "write_result", "single_tile", "Tile", "load_layout",
            "parse_layout", "auto_layout", "TiledSimulation", "discretise", "run_study", "run_suite", "sidescan",
            "ping_scenes"]

@@ -211,7 +211,7 @@ def _cmd_run(args) -> int:
         where = {"scene_path": str(Path(args.scene).resolve()) if args.scene else "built-in scene 'reference'"}
         result = run_scene(scene, output=args.output, device=args.device, progress=progress,
                            quick=args.quick, threads=args.threads, layout=layout, overwrite=args.overwrite,
-                           extra_attrs=where)
+                           extra_attrs=where, keep=False)
     except RunFailed as e:
         where = f"; what was computed is in {e.path}" if e.path is not None and str(e.path) not in str(e) else ""
         print(f"warpsonar: run failed: {e}{where}", file=sys.stderr)

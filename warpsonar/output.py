@@ -85,74 +85,157 @@ def warp_version() -> str:
     return version("warp-lang")
 
 
-def write_result(result, path, extra_attrs: dict | None = None) -> Path:
-    """Write a ``SimulationResult`` to ``path`` atomically."""
-    path = Path(path)
-    s, t = result.summary, result.tile
+#: Samples per chunk of the time series datasets (receivers, sources, their time axes).
+TIME_CHUNK = 4096
+#: Bytes of HDF5's chunk cache per dataset of a file being written: blocks arrive whole, so a
+#: small cache suffices, and the library's default would grow with the chunks written.
+CHUNK_CACHE = 1 << 20
 
-    def write(f):
+
+def _series(group, name, rows: int, dtype="f8", **options):
+    """A [rows, n] dataset that grows along n as blocks of samples arrive."""
+    ds = group.create_dataset(name, shape=(rows, 0), maxshape=(rows if rows else None, None), dtype=dtype,
+                              chunks=(max(1, min(rows, 64)), TIME_CHUNK), **options)
+    return ds
+
+
+def _growing_scale(group, name, units, label):
+    ds = group.create_dataset(name, shape=(0,), maxshape=(None,), dtype="f8", chunks=(TIME_CHUNK,))
+    ds.attrs["units"] = units
+    ds.make_scale(label)
+    return ds
+
+
+def _append(ds, start: int, block: np.ndarray):
+    """Write ``block`` at samples [start, start + k) of ``ds`` (its last axis), growing it."""
+    stop = start + block.shape[-1]
+    if ds.shape[-1] < stop:
+        ds.resize(stop, axis=ds.ndim - 1)
+    if block.size:
+        ds[..., start:stop] = block
+
+
+class ResultWriter:
+    """A run's records written to an HDF5 file as they come, then its description.
+
+    A ``warpsonar.solver.records.Record``: ``receivers``, ``sources`` and ``snapshot`` append
+    to the file's datasets (the layout in this module's docstring), so that nothing of a long
+    run's records need stay in memory; ``finish`` writes the axes' last samples, the tiles, the
+    scene and the summary, and closes the file; ``abort`` closes and removes it. ``path`` is the
+    file written: ``write_result`` and ``run_scene`` give a temporary name and rename it when
+    it is finished, so that a reader never sees a half-written file.
+    """
+
+    def __init__(self, path, *, dt: float, receiver_names, receiver_positions, source_names, source_positions,
+                 tiles):
+        self.path = Path(path)
+        self.dt, self.tiles = float(dt), tuple(tiles)
+        self._f = f = h5py.File(self.path, "w", rdcc_nbytes=CHUNK_CACHE)
         rec = f.create_group("receivers")
-        time = _scale(rec, "time", result.time, "s", "time")
-        nrec = result.receiver_pressure.shape[0]
+        nrec = len(receiver_names)
+        self._rtime = _growing_scale(rec, "time", "s", "time")
         ridx = _scale(rec, "receiver", np.arange(nrec), "1", "receiver")
         rax = _scale(rec, "axis", np.array([0, 1]), "1", "axis")
         rax.attrs["description"] = "0 = x (range), 1 = z (depth)"
-        p = rec.create_dataset("pressure", data=result.receiver_pressure, compression="gzip", shuffle=True)
+        self._pressure = p = _series(rec, "pressure", nrec, compression="gzip", shuffle=True)
         p.attrs["units"] = "Pa"
-        pos = rec.create_dataset("position", data=result.receiver_positions)
+        pos = rec.create_dataset("position", data=np.asarray(receiver_positions, dtype=float).reshape(-1, 2))
         pos.attrs["units"] = "m"
         pos.attrs["columns"] = "x, z"
-        names = rec.create_dataset("name", data=np.array(result.receiver_names, dtype=object), dtype=STR)
-        _attach(p, ridx, time)
+        names = rec.create_dataset("name", data=np.array(tuple(receiver_names), dtype=object), dtype=STR)
+        _attach(p, ridx, self._rtime)
         _attach(pos, ridx, rax)
         _attach(names, ridx)
         src = f.create_group("sources")
-        sidx = _scale(src, "source", np.arange(result.source_signal.shape[0]), "1", "source")
+        nsrc = len(source_names)
+        sidx = _scale(src, "source", np.arange(nsrc), "1", "source")
         sax = _scale(src, "axis", np.array([0, 1]), "1", "axis")
         sax.attrs["description"] = "0 = x (range), 1 = z (depth)"
-        stime = _scale(src, "time", result.time, "s", "time")
-        sig = src.create_dataset("signal", data=result.source_signal)
+        self._stime = _growing_scale(src, "time", "s", "time")
+        self._signal = sig = _series(src, "signal", nsrc)
         sig.attrs["units"] = "Pa m2 s-2"
         sig.attrs["description"] = "s(t_n) in p_tt = c^2 lap p + s(t) delta(x - x_s), as injected"
-        spos = src.create_dataset("position", data=result.source_positions)
+        spos = src.create_dataset("position", data=np.asarray(source_positions, dtype=float).reshape(-1, 2))
         spos.attrs["units"] = "m"
         spos.attrs["columns"] = "x, z"
-        snames = src.create_dataset("name", data=np.array(result.source_names, dtype=object), dtype=STR)
-        _attach(sig, sidx, stime)
+        snames = src.create_dataset("name", data=np.array(tuple(source_names), dtype=object), dtype=STR)
+        _attach(sig, sidx, self._stime)
         _attach(spos, sidx, sax)
         _attach(snames, sidx)
-        if result.snapshots is not None:
-            sn = result.snapshots
-            g = f.create_group("snapshots")
-            st = _scale(g, "time", sn.time, "s", "time")
-            sz = _scale(g, "z", sn.z, "m", "z")
-            sx = _scale(g, "x", sn.x, "m", "x")
-            sp = g.create_dataset("pressure", data=sn.pressure, compression="gzip", shuffle=True,
-                                  chunks=(1,) + sn.pressure.shape[1:])
-            sp.attrs["units"] = "Pa"
-            _attach(sp, st, sz, sx)
-            tiles = getattr(result, "tile_snapshots", ())
-            if tiles:
-                g.attrs["composite"] = "the tiles' own nodes, linear in x then z onto the finest spacing"
-                for tile, ts in zip(result.tiles, tiles):
-                    gt = g.create_group(f"tiles/{tile.name}")
-                    tz = _scale(gt, "z", ts.z, "m", "z")
-                    tx = _scale(gt, "x", ts.x, "m", "x")
-                    tp = gt.create_dataset("pressure", data=ts.pressure, compression="gzip", shuffle=True,
-                                           chunks=(1,) + ts.pressure.shape[1:])
-                    tp.attrs["units"] = "Pa"
-                    tp.attrs.update(dx=tile.dx, dz=tile.dz, order=tile.order)
-                    _attach(tp, st, tz, tx)
-        for k, (name, data) in enumerate(getattr(result, "scene_files", ()) or ()):
+        self._snap = None
+
+    @classmethod
+    def for_simulation(cls, sim, path) -> "ResultWriter":
+        """The writer of a ``Simulation``'s run to ``path``."""
+        sc = sim.scene
+        return cls(path, dt=sim.dt, receiver_names=[r.name for r in sc.receivers],
+                   receiver_positions=[r.position for r in sc.receivers], source_names=[s.name for s in sc.sources],
+                   source_positions=[s.position for s in sc.sources], tiles=sim.tiles)
+
+    # ------------------------------------------------------------------ the records
+    def _times(self, ds, start: int, count: int):
+        _append(ds, start, self.dt * np.arange(start, start + count))
+
+    def receivers(self, start: int, block: np.ndarray) -> None:
+        _append(self._pressure, start, np.asarray(block, dtype=np.float64))
+        self._times(self._rtime, start, block.shape[1])
+
+    def sources(self, start: int, block: np.ndarray) -> None:
+        _append(self._signal, start, np.asarray(block, dtype=np.float64))
+        self._times(self._stime, start, block.shape[1])
+
+    def snapshot(self, frame) -> None:
+        if self._snap is None:
+            self._snap = self._snapshot_datasets(frame)
+        t, fields = self._snap
+        k = t.shape[0]
+        t.resize(k + 1, axis=0)
+        t[k] = frame.time
+        for ds, data in zip(fields, (frame.pressure, *(own for _, own, _, _ in frame.tiles))):
+            ds.resize(k + 1, axis=0)
+            ds[k] = data
+
+    def _snapshot_datasets(self, frame):
+        g = self._f.create_group("snapshots")
+        st = _growing_scale(g, "time", "s", "time")
+        fields = []
+        for group, data, x, z in ((g, frame.pressure, frame.x, frame.z),
+                                  *((g.create_group(f"tiles/{name}"), own, x, z) for name, own, x, z in frame.tiles)):
+            sz = _scale(group, "z", np.asarray(z), "m", "z")
+            sx = _scale(group, "x", np.asarray(x), "m", "x")
+            ds = group.create_dataset("pressure", shape=(0,) + data.shape, maxshape=(None,) + data.shape,
+                                      dtype="f4", chunks=(1,) + data.shape, compression="gzip", shuffle=True)
+            ds.attrs["units"] = "Pa"
+            _attach(ds, st, sz, sx)
+            fields.append(ds)
+        if frame.tiles:
+            g.attrs["composite"] = "the tiles' own nodes, linear in x then z onto the finest spacing"
+            by_name = {t.name: t for t in self.tiles}
+            for name, *_ in frame.tiles:
+                t = by_name[name]
+                g[f"tiles/{name}/pressure"].attrs.update(dx=t.dx, dz=t.dz, order=t.order)
+        return st, fields
+
+    # ------------------------------------------------------------------ the description
+    def finish(self, summary, scene_text: str = "", scene_files=(), extra_attrs: dict | None = None) -> Path:
+        """``describe``, close the file and return its path."""
+        self.describe(summary, scene_text, scene_files, extra_attrs)
+        self.close()
+        return self.path
+
+    def describe(self, summary, scene_text: str = "", scene_files=(), extra_attrs: dict | None = None) -> None:
+        """Write the tiles, the scene's files and the root attributes (``summary`` a
+        ``RunSummary``) and flush the file to its disk."""
+        f, s = self._f, summary
+        for k, (name, data) in enumerate(scene_files or ()):
             ds = f.create_dataset(f"scene_files/{k}", data=np.frombuffer(data, dtype=np.uint8))
             ds.attrs.update(name=name, sha256=hashlib.sha256(data).hexdigest(), units="1")
-        for k, tile in enumerate(getattr(result, "tiles", ()) or (t,)):
+        for k, tile in enumerate(self.tiles):
             gt = f.create_group(f"tiles/{tile.name}")
             gt.attrs.update(index=k, x=np.array(tile.x), z=np.array(tile.z), dx=tile.dx, dz=tile.dz, order=tile.order,
                             time_order=tile.time_order, layer_cells=np.array(tile.pml), cells=tile.cells)
             for a in ("x", "z", "dx", "dz"):
                 gt.attrs[f"{a}_units"] = "m"
-        one = len(getattr(result, "tiles", ()) or (t,)) == 1
         attrs = dict(dt=s.dt, steps=s.steps, steps_done=s.steps_done, cells=s.cells,
                      cell_updates=s.cell_updates, wall_seconds=s.wall_seconds,
                      mcells_per_second=s.mcells_per_second, status=s.status, complete=s.complete,
@@ -162,15 +245,81 @@ def write_result(result, path, extra_attrs: dict | None = None) -> Path:
                      warp_version=warp_version(), machine=f"{platform.node()} {platform.machine()} "
                      f"{platform.processor() or ''}".strip(),
                      created=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
-                     scene_toml=result.scene_text)
-        if one:                                   # several tiles: each tile's own, in /tiles
+                     scene_toml=scene_text)
+        if len(self.tiles) == 1:                       # several tiles: each tile's own, in /tiles
+            t = self.tiles[0]
             attrs.update(order=t.order, dx=t.dx, dz=t.dz)
-        attrs.update(result.extra_attrs)
         attrs.update(extra_attrs or {})
         for k, v in attrs.items():
             f.attrs[k] = v
+        f.flush()
 
-    return write_atomic(path, write)
+    def close(self) -> None:
+        if self._f.id.valid:
+            self._f.close()
+
+    def copy_to(self, path) -> Path:
+        """Copy the open file's bytes to ``path`` (a temporary name beside it, renamed), even when
+        its own name was removed under the run (a folder that went away), then close it."""
+        path = Path(path)
+        tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+        self._f.flush()
+        fd = self._f.id.get_vfd_handle()
+        try:
+            with open(tmp, "wb") as out:
+                offset = 0
+                while block := os.pread(fd, 1 << 24, offset):
+                    out.write(block)
+                    offset += len(block)
+            os.replace(tmp, path)
+        finally:
+            if tmp.exists():
+                tmp.unlink()
+        self.close()
+        return path
+
+    def abort(self) -> None:
+        """Close the file and remove it."""
+        try:
+            self.close()
+        finally:
+            try:
+                self.path.unlink(missing_ok=True)
+            except OSError:                        # its folder went away
+                pass
+
+
+def write_result(result, path, extra_attrs: dict | None = None) -> Path:
+    """Write a ``SimulationResult`` to ``path`` atomically (a ``ResultWriter`` under a
+    temporary name beside it, renamed when finished)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    try:
+        w = ResultWriter(tmp, dt=result.summary.dt, receiver_names=result.receiver_names,
+                         receiver_positions=result.receiver_positions, source_names=result.source_names,
+                         source_positions=result.source_positions, tiles=getattr(result, "tiles", ()) or (result.tile,))
+        try:
+            w.receivers(0, result.receiver_pressure)
+            w.sources(0, result.source_signal)
+            if result.snapshots is not None:
+                from warpsonar.solver.records import Frame
+
+                sn, own = result.snapshots, getattr(result, "tile_snapshots", ()) or ()
+                names = [t.name for t in result.tiles] if own else []
+                for k, t in enumerate(sn.time):
+                    w.snapshot(Frame(float(t), sn.pressure[k], sn.x, sn.z,
+                                     tuple((n, ts.pressure[k], ts.x, ts.z) for n, ts in zip(names, own))))
+            w.finish(result.summary, result.scene_text, getattr(result, "scene_files", ()),
+                     {**result.extra_attrs, **(extra_attrs or {})})
+        except BaseException:
+            w.abort()
+            raise
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+    return path
 
 
 @dataclass(frozen=True)

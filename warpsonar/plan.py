@@ -88,14 +88,15 @@ class Plan:
 
 
 def _stepper_bytes(sim_like) -> int:
-    """Device bytes of one tile, by the same count TileStepper.device_bytes() makes."""
+    """Device bytes of one tile, by the same count TileStepper.device_bytes() makes (the
+    record and the signals hold a window of ``n_samples`` steps)."""
     t, it = sim_like["tile"], sim_like["itemsize"]
     n_samples, n_src, n_rec = sim_like["n_samples"], sim_like["n_sources"], sim_like["n_receivers"]
     rows, cols = t.padded_shape
     total = 2 * rows * cols * it                                      # pⁿ, pⁿ⁻¹ with ghost nodes
     if not sim_like.get("density"):
         total += (t.cells if sim_like["field"] else 1) * it           # (cΔt)² per node, or a 1x1 stand-in
-    total += 4 + it + 4                                               # clock, max, non-finite flag
+    total += 4 + 4 + it + 4                                           # clock, window start, max, non-finite flag
     e = sim_like["source_entries"]
     if n_src:
         total += e * (3 * 4 + it) + n_src * n_samples * it           # entries and the sampled signals
@@ -154,7 +155,7 @@ def _wall_node_count(medium, m: int) -> int:
 
 
 def plan_run(scene, layout=None, device: str = "cpu", calibrate: bool = True, courant: float | None = None,
-             threads: int | None = None) -> Plan:
+             threads: int | None = None, in_memory: bool = False) -> Plan:
     """The ``Plan`` of a run of ``scene`` on ``layout`` (as for
     ``Simulation``: None, ``"auto"``, a
     ``TileLayout`` or resolved tiles) on ``device``. The
@@ -162,10 +163,12 @@ def plan_run(scene, layout=None, device: str = "cpu", calibrate: bool = True, co
     tiles, Δt, steps, media and where each source and receiver lies); nothing of the grid is
     allocated on the device (the materials and the interface's maps are built on the host: the
     time step depends on them; a calibration, if asked for, runs a small copy of the same
-    kernels, on ``threads`` CPU threads as the run would take them)."""
+    kernels, on ``threads`` CPU threads as the run would take them). ``in_memory``: the host
+    memory of a run that keeps its records in memory (``run_scene``'s default); False, that of
+    ``warpsonar run``, whose records stream to the file."""
     from warpsonar.coupling.discretisation import discretise
 
-    d = discretise(scene, layout, courant=courant)
+    d = discretise(scene, layout, courant=courant, in_memory=in_memory)
     joined = tuple(f"tiles {', '.join(repr(n) for n in names)} (one spacing and order, side by side) run as one "
                    f"array '{'+'.join(names)}'" for names in d.members if len(names) > 1)
     plan = _plan_one(d, device, calibrate, threads) if d.single else _plan_coupled(d, device, calibrate, threads)
@@ -200,8 +203,11 @@ def _layer_bytes(tile: Tile, it: int, density: bool) -> int:
 
 
 def _stepper_counts(part, it: int, n_samples: int, field: bool, seabed: bool, density: bool) -> int:
+    from warpsonar.coupling.resources import RECORD_WINDOW
+
     src, rec = [st for _, st in part.sources], [st for _, st in part.receivers]
-    return _stepper_bytes(dict(tile=part.tile, itemsize=it, n_samples=n_samples, n_sources=len(src),
+    return _stepper_bytes(dict(tile=part.tile, itemsize=it, n_samples=min(n_samples, RECORD_WINDOW),
+                               n_sources=len(src),
                                n_receivers=len(rec), field=field, source_entries=sum(len(s.rows) for s in src),
                                receiver_points=max((len(s.rows) for s in rec), default=1),
                                layer_bytes=_layer_bytes(part.tile, it, density), seabed=seabed, density=density))

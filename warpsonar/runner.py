@@ -6,16 +6,32 @@ from __future__ import annotations
 import dataclasses
 import logging
 import os
+import shutil
 from importlib import resources
 from pathlib import Path
 
 from warpsonar.errors import SceneError, Terminated
-from warpsonar.output import write_result
+from warpsonar.output import ResultWriter, write_result
+from warpsonar.solver.records import MemoryRecord, Records
 from warpsonar.solver.simulation import Simulation, SimulationResult
 
 log = logging.getLogger("warpsonar")
 
 BUILTIN_SCENES = ("reference",)
+
+
+@dataclasses.dataclass(frozen=True)
+class StoredRun:
+    """A run whose records went to its file alone (``run_scene(..., keep=False)``): the file's
+    ``path`` and the run's ``summary``; ``read()`` reads the file back (``OutputFile``)."""
+
+    path: Path
+    summary: object
+
+    def read(self):
+        from warpsonar.output import read_output
+
+        return read_output(self.path)
 
 
 class RunFailed(RuntimeError):
@@ -53,7 +69,8 @@ def quick_scene(scene):
 
 def run_scene(scene, output=None, device: str = "cpu", progress: bool | None = None,
               quick: bool = False, threads: int | None = None, callback=None, layout=None,
-              overwrite: bool = False, extra_attrs: dict | None = None, **simulation_options) -> SimulationResult:
+              overwrite: bool = False, extra_attrs: dict | None = None, keep: bool = True,
+              **simulation_options) -> SimulationResult | StoredRun:
     """Simulate ``scene`` and write its HDF5 file: the Python face of ``warpsonar run``.
 
     Parameters
@@ -78,13 +95,18 @@ def run_scene(scene, output=None, device: str = "cpu", progress: bool | None = N
         Replace a complete result already in ``output``.
     extra_attrs
         More root attributes of the file (the command line records the scene file's path).
+    keep
+        The receiver traces, source signals and snapshots go to the file as the run goes, a
+        window of steps at a time. True: they are also kept in memory for the returned
+        ``SimulationResult``. False (the command line): they are held only in the file, so the
+        run's memory does not grow with its duration, and a ``StoredRun`` is returned.
     **simulation_options
         ``courant``, ``allow_unstable``, ``check_interval``, ... for ``Simulation``.
 
     Returns
     -------
-    SimulationResult
-        The run. The file also holds the scene's text and the files it reads
+    SimulationResult or StoredRun
+        The run (``keep=False``: its file and summary). The file also holds the scene's text and the files it reads
         (``referenced_files``), so that ``rerun`` reproduces the run from the file alone.
 
     Raises
@@ -122,36 +144,84 @@ def run_scene(scene, output=None, device: str = "cpu", progress: bool | None = N
         from warpsonar.coupling.layout import auto_layout
 
         layout = auto_layout(scene)
-    sim = Simulation(scene, layout, device=device, threads=threads, **simulation_options)
+    if dest is None and not keep:
+        raise SceneError("keep=False keeps the run's records only in its file: give an output file")
+    sim = Simulation(scene, layout, device=device, threads=threads, in_memory=keep, **simulation_options)
+    memory = writer = None
     try:
         if dest is not None and sim.discretisation.resources is not None:
             check_room(dest, sim.discretisation.resources.file_bytes)
         if layout is not None:
             extra.update(tile_layout=layout.text if hasattr(layout, "text") else "", tiles=len(sim.tiles))
-        result = sim.run(progress=progress, callback=callback)
+        records = []
+        if keep:
+            memory = MemoryRecord(len(scene.receivers), len(scene.sources), sim.n_samples)
+            records.append(memory)
+        if dest is not None:
+            writer = ResultWriter.for_simulation(sim, _spool_path(dest.target))
+            records.append(writer)
+        summary = sim.run_into(records[0] if len(records) == 1 else Records(*records), progress=progress,
+                               callback=callback)
+    except BaseException as e:
+        if writer is not None:
+            writer.abort()
+        if isinstance(e, OSError) and writer is not None:
+            raise OutputFailed(f"could not write '{dest.target}' during the run ({e.strerror or e}); nothing "
+                               f"was saved", None) from None
+        raise
     finally:
         sim.close()
+    result = sim.result(summary, memory) if keep else None
     path = None
     if dest is not None:
-        result = dataclasses.replace(result, scene_files=scene_files(scene))
+        files = scene_files(scene)
+        if result is not None:
+            result = dataclasses.replace(result, scene_files=files)
         fallbacks = tuple(dict.fromkeys(str(Path(d).resolve()) for d in (scene.base_dir, ".")))
         with deferred():
             try:
-                path = write_destination(dest, lambda p: write_result(result, p, extra_attrs=extra),
-                                         complete=result.summary.complete, fallbacks=fallbacks)
-            except OutputFailed as e:
-                log.error("%s", e)
-                raise RunFailed(str(e), result, e.path) from None
-        log.info("wrote %s (%s)", path, result.summary.status)
-    if result.summary.status == "interrupted":
+                try:
+                    writer.describe(summary, getattr(scene, "text", ""), files, extra)
+                except OSError:
+                    writer.abort()
+                    writer = None
+                    if result is None:
+                        raise
+
+                def write(p):
+                    if writer is None:                       # describing it failed: from memory
+                        return write_result(result, p, extra_attrs=extra)
+                    if writer.path.exists():
+                        writer.close()
+                        return Path(shutil.move(writer.path, p))
+                    return writer.copy_to(p)               # its folder went away under the run
+
+                path = write_destination(dest, write, complete=summary.complete, fallbacks=fallbacks)
+            except OSError as e:
+                if writer is not None:
+                    writer.abort()
+                saved = e.path if isinstance(e, OutputFailed) else None
+                message = str(e) if isinstance(e, OutputFailed) else f"could not write '{dest.target}' ({e})"
+                log.error("%s", message)
+                raise RunFailed(message, result if result is not None else StoredRun(saved, summary),
+                                saved) from None
+        log.info("wrote %s (%s)", path, summary.status)
+    if result is None:
+        result = StoredRun(path, summary)
+    if summary.status == "interrupted":
         where = f"; what was computed is in {path}" if path is not None else ""
         cause = sim.interruption
         if isinstance(cause, Terminated):
-            raise Terminated(cause.signum, result.summary.message + where)
-        raise KeyboardInterrupt(result.summary.message + where)
-    if not result.summary.complete:
-        raise RunFailed(result.summary.message, result, path)
+            raise Terminated(cause.signum, summary.message + where)
+        raise KeyboardInterrupt(summary.message + where)
+    if not summary.complete:
+        raise RunFailed(summary.message, result, path)
     return result
+
+
+def _spool_path(target: Path) -> Path:
+    """The temporary name, beside ``target``, of a file written while a run goes."""
+    return target.with_name(f".{target.name}.tmp-{os.getpid()}")
 
 
 def scene_files(scene) -> tuple[tuple[str, bytes], ...]:

@@ -7,6 +7,7 @@ import os
 import stat
 
 import h5py
+import numpy as np
 import pytest
 
 from conftest import scene_text
@@ -119,9 +120,11 @@ def test_too_little_room_is_refused_with_the_figures(tmp_path):
     check_room(dest, max(0, free // 2 - ROOM_MARGIN))
 
 
-def test_a_result_that_cannot_be_written_is_saved_elsewhere(tmp_path, monkeypatch):
-    """The folder vanishes (a removed mount) between the check and the end of the run: the
-    result is saved in the working folder and RunFailed says where."""
+@pytest.mark.parametrize("keep", [True, False])
+def test_a_result_that_cannot_be_written_is_saved_elsewhere(tmp_path, monkeypatch, keep):
+    """The folder vanishes (a removed mount) under the run, the file being written in it
+    included: the result is saved in the working folder and RunFailed says where, whether the
+    records were also kept in memory or held in the file alone."""
     import shutil
 
     from warpsonar import runner
@@ -132,7 +135,8 @@ def test_a_result_that_cannot_be_written_is_saved_elsewhere(tmp_path, monkeypatc
     monkeypatch.chdir(work)
     gone = tmp_path / "mount"
     gone.mkdir()
-    real = runner.Simulation.run
+    reference = run_scene(scene, output=False, progress=False)
+    real = runner.Simulation.run_into
 
     def run_then_unmount(self, *a, **k):
         out = real(self, *a, **k)
@@ -140,13 +144,14 @@ def test_a_result_that_cannot_be_written_is_saved_elsewhere(tmp_path, monkeypatc
         (tmp_path / "mount").write_text("not a folder any more")
         return out
 
-    monkeypatch.setattr(runner.Simulation, "run", run_then_unmount)
+    monkeypatch.setattr(runner.Simulation, "run_into", run_then_unmount)
     with pytest.raises(RunFailed, match="the result was saved to") as info:
-        run_scene(scene, output=gone / "out.h5", progress=False)
+        run_scene(scene, output=gone / "out.h5", progress=False, keep=keep)
     saved = info.value.path
     assert saved is not None and saved.parent == work.resolve() and saved.name.startswith("out.recovered-")
     with h5py.File(saved, "r") as f:
-        assert f.attrs["complete"] and f["receivers/pressure"].shape[1] == info.value.result.time.size
+        assert f.attrs["complete"] and np.array_equal(f["receivers/pressure"][...], reference.receiver_pressure)
+    assert info.value.result.summary.complete
 
 
 def test_plot_sidescan_and_study_check_their_files_before_work(tmp_path, scene_file, capsys):

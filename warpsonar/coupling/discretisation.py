@@ -149,10 +149,20 @@ class Discretisation:
     def times(self) -> np.ndarray:
         return self.dt * np.arange(self.n_samples)
 
-    def source_signals(self) -> np.ndarray:
-        """[n_sources, n_samples] s(tₙ) of the scene's sources at the run's times."""
+    def source_signals(self, start: int = 0, stop: int | None = None) -> np.ndarray:
+        """[n_sources, stop − start] s(tₙ) of the scene's sources at the steps n of [start, stop)
+        (default: the whole run)."""
         sc = self.scene
-        return np.array([s.signal(self.times) for s in sc.sources]).reshape(len(sc.sources), self.n_samples)
+        stop = self.n_samples if stop is None else stop
+        t = self.dt * np.arange(start, stop)
+        return np.array([s.signal(t) for s in sc.sources]).reshape(len(sc.sources), t.size)
+
+    def source_abs_sums(self, block: int) -> np.ndarray:
+        """Σₙ |s(tₙ)| of each source over the whole run, evaluated ``block`` steps at a time."""
+        out = np.zeros(len(self.scene.sources))
+        for a in range(0, self.n_samples, block):
+            out += np.abs(self.source_signals(a, min(a + block, self.n_samples))).sum(axis=1)
+        return out
 
 
 def layout_tiles(scene, layout=None, tile: Tile | None = None) -> tuple[Tile, ...]:
@@ -184,9 +194,10 @@ def _checked_time_step(time_step: float, limit: float, allow_unstable: bool, wha
 
 def discretise(scene, layout=None, *, tile: Tile | None = None, courant: float | None = None,
                allow_unstable: bool = False, averaging: str | None = None, time_step: float | None = None,
-               variable_density: bool | None = None) -> Discretisation:
+               variable_density: bool | None = None, in_memory: bool = True) -> Discretisation:
     """``scene`` on ``layout`` (``layout_tiles``), on the host: the options as for
-    ``Simulation``. Raises SceneError of one sentence for a layout,
+    ``Simulation`` (``in_memory``: whether the run's records are held in memory, for its size
+    estimate). Raises SceneError of one sentence for a layout,
     an option or a point the discretisation cannot take."""
     from warpsonar.coupling.resources import check_resources, estimate_resources
 
@@ -197,7 +208,7 @@ def discretise(scene, layout=None, *, tile: Tile | None = None, courant: float |
     if courant > 0 and (time_step is None or time_step > 0):      # before any array is built
         density = (len(tiles) > 1 or bool(variable_density) or needs_density(scene)
                    or any(t.time_order == 4 for t in tiles))
-        est = estimate_resources(scene, tiles, courant, density, time_step)
+        est = estimate_resources(scene, tiles, courant, density, time_step, in_memory=in_memory)
         check_resources(est, scene)
     if len(tiles) == 1:
         d = _one_tile(scene, tiles[0], members, courant, allow_unstable, averaging, time_step, variable_density)

@@ -38,13 +38,15 @@ INTERFACE_PER_NODE = 4
 #: sound-speed array), variable density (two levels, two fluxes, two buoyancies, Kt, the time
 #: correction's three arrays and the relaxation memories of a lossy medium).
 DEVICE_PER_NODE = {"constant": 3, "variable": 17}
+#: Steps of receiver samples and source signals a run's device holds between two transfers.
+RECORD_WINDOW = 4096
 
 
 @dataclass(frozen=True)
 class ResourceEstimate:
     """A run's size before it is built: ``nodes`` (all arrays, absorbing layers included), an
     estimated Δt and step count, and upper bounds of host memory, device memory, the snapshots
-    held in memory and the file (bytes)."""
+    (all of them, in memory or in the file) and the file (bytes)."""
 
     nodes: int
     dt: float
@@ -78,9 +80,12 @@ def available_host_bytes() -> int | None:
 
 
 def estimate_resources(scene, tiles, courant: float, density: bool,
-                       time_step: float | None = None) -> ResourceEstimate:
+                       time_step: float | None = None, in_memory: bool = True,
+                       window: int = RECORD_WINDOW) -> ResourceEstimate:
     """The ``ResourceEstimate`` of ``scene`` on resolved ``tiles`` at ``courant`` (or with
-    ``time_step``; the variable-density operator when ``density``)."""
+    ``time_step``; the variable-density operator when ``density``). ``in_memory``: the run
+    keeps its records (traces, signals, snapshots) in memory; False: they stream to the file,
+    and the host holds a ``window`` of steps and one snapshot at a time."""
     c_max = float(scene.max_sound_speed())
     dt = time_step or courant * min(max_time_step(t.order, t.spacing, c_max) for t in tiles)
     steps_float = scene.time.duration / dt
@@ -100,8 +105,12 @@ def estimate_resources(scene, tiles, courant: float, density: bool,
         every = max(1, round(interval / dt))
         count = steps // every + 2
     snapshot_bytes = 4 * count * snap_nodes
-    host = HOST_PER_NODE[kind] * nodes * (item // 4) + per_sample * samples + snapshot_bytes
-    device = (DEVICE_PER_NODE[kind] * item * padded + 2 * item * layer + item * (n_src + n_rec) * samples
+    held = min(samples, window)
+    if in_memory:
+        host = HOST_PER_NODE[kind] * nodes * (item // 4) + per_sample * samples + snapshot_bytes
+    else:
+        host = HOST_PER_NODE[kind] * nodes * (item // 4) + per_sample * held + 4 * snap_nodes * min(count, 2)
+    device = (DEVICE_PER_NODE[kind] * item * padded + 2 * item * layer + item * (n_src + n_rec) * held
               + (INTERFACE_PER_NODE * item * padded if len(tiles) > 1 else 0))
     file = 8 * samples * (n_src + n_rec + 2) + snapshot_bytes + 2 ** 20
     return ResourceEstimate(nodes=nodes, dt=dt, steps=steps, host_bytes=int(host), device_bytes=int(device),

@@ -1,7 +1,10 @@
 """Point operators: source injection, receiver sampling, the step clock and a field check.
 
 The step index n lives on the device (``clock[0]``), so a step's launches never change their
-arguments and can be replayed or captured without a host synchronisation.
+arguments and can be replayed or captured without a host synchronisation. The receiver record
+and the sampled source signals hold a window of steps [n₀, n₀ + W) (``start[0]`` = n₀, W
+their column count): the host moves the window between chunks of steps, so their memory does
+not grow with the run's duration.
 """
 
 from functools import lru_cache
@@ -18,21 +21,23 @@ def point_kernels(dtype: str = "float32"):
 
     def inject_sources(rows: wp.array(dtype=int), cols: wp.array(dtype=int), weights: wp.array(dtype=T),
                        source: wp.array(dtype=int), signal: wp.array2d(dtype=T),
-                       clock: wp.array(dtype=int), q: wp.array2d(dtype=T)):
-        """q[r_e, c_e] += w_e · s_{src(e)}(tₙ) for every entry e (w_e includes Δt²/(Δx Δz))."""
+                       clock: wp.array(dtype=int), start: wp.array(dtype=int), q: wp.array2d(dtype=T)):
+        """q[r_e, c_e] += w_e · s_{src(e)}(tₙ) for every entry e (w_e includes Δt²/(Δx Δz));
+        s(tₙ) is column n − n₀ of ``signal``, nothing outside the window."""
         e = wp.tid()
-        n = clock[0]
-        if n >= signal.shape[1]:
+        n = clock[0] - start[0]
+        if n < 0 or n >= signal.shape[1]:
             return
         wp.atomic_add(q, rows[e], cols[e], weights[e] * signal[source[e], n])
 
     def sample_receivers(p: wp.array2d(dtype=T), rows: wp.array2d(dtype=int), cols: wp.array2d(dtype=int),
-                         weights: wp.array2d(dtype=T), clock: wp.array(dtype=int),
+                         weights: wp.array2d(dtype=T), clock: wp.array(dtype=int), start: wp.array(dtype=int),
                          out: wp.array2d(dtype=T)):
-        """out[k, n] = Σ_e w_{k,e} p[r_{k,e}, c_{k,e}]: the interpolated pressure at receiver k."""
+        """out[k, n − n₀] = Σ_e w_{k,e} p[r_{k,e}, c_{k,e}]: the interpolated pressure at
+        receiver k (nothing outside the window)."""
         k = wp.tid()
-        n = clock[0]
-        if n >= out.shape[1]:
+        n = clock[0] - start[0]
+        if n < 0 or n >= out.shape[1]:
             return
         acc = T(0.0)
         for e in range(rows.shape[1]):

@@ -9,6 +9,12 @@ coupling, media, Δt, where each source and receiver lies), prepares the device 
 ``CoupledTiles``) and runs ``steps`` leapfrog steps, recording every
 receiver at every step. ``Simulation.run`` returns a ``SimulationResult``, complete or
 not: a blow-up or an interruption stops the loop and keeps what was computed.
+
+The device holds the receiver samples and source signals of a window of ``record_window``
+steps; as each window fills, the loop hands its block to a record
+(``warpsonar.solver.records``) and moves the window on. ``run`` keeps the blocks in memory;
+``run_into`` hands them to any record, such as the HDF5 writer, so that a long run's memory
+does not grow with its duration.
 """
 
 from __future__ import annotations
@@ -23,10 +29,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from warpsonar.coupling.resources import RECORD_WINDOW
 from warpsonar.coupling.discretisation import discretise, layer_profiles, needs_density, node_sound_speed, time_stepping
 from warpsonar.errors import SceneError, Terminated
 from warpsonar.grid.sides import held_at_zero
 from warpsonar.solver.progress import ProgressBar
+from warpsonar.solver.records import Frame, MemoryRecord
 from warpsonar.solver.stepper import SourceOperator, TileStepper
 from warpsonar.grid.tiles import Tile
 
@@ -182,18 +190,27 @@ class Simulation:
         The variable-density update folds its two passes into one stencil on the rows where the
         buoyancy is constant (kernels/density.py; the same operator, to round-off). None: for the
         orders in ``stepper.FOLD_ORDERS``; True: any order; False: the two passes everywhere.
+    record_window
+        Steps of receiver samples and source signals the device holds between two transfers
+        to the host (default ``RECORD_WINDOW``; never more than the run's samples).
+    in_memory
+        True: ``run`` keeps the whole records in memory for its ``SimulationResult``. False: the
+        records go only to the record given to ``run_into`` (a file writer), and the run's size
+        is estimated and checked without them.
     """
 
     def __init__(self, scene, layout=None, device: str = "cpu", tile: Tile | None = None, threads: int | None = None,
                  check_interval: int = 25, growth_limit: float = 1e3, form: str | None = None,
                  courant: float | None = None, allow_unstable: bool = False, averaging: str | None = None,
-                 time_step: float | None = None, variable_density: bool | None = None, fold: bool | None = None):
+                 time_step: float | None = None, variable_density: bool | None = None, fold: bool | None = None,
+                 record_window: int | None = None, in_memory: bool = True):
         from warpsonar.solver import device as _device
 
         self.scene = scene
         self.device = _device.resolve(device)
         d = discretise(scene, layout, tile=tile, courant=courant, allow_unstable=allow_unstable,
-                       averaging=averaging, time_step=time_step, variable_density=variable_density)
+                       averaging=averaging, time_step=time_step, variable_density=variable_density,
+                       in_memory=in_memory)
         self.discretisation = d
         if self.device.is_cuda and d.resources is not None:
             free = self.device.free_memory
@@ -203,8 +220,13 @@ class Simulation:
                                  f"the domain, or run on the CPU")
         self.tiles, self.members, self.coupling = d.tiles, d.members, d.coupling
         self.dt, self.steps, self.courant, self.c_max = d.dt, d.steps, d.courant, d.c_max
-        self.n_samples, self.times = d.n_samples, d.times
-        self.source_signal = d.source_signals()
+        self.n_samples = d.n_samples
+        if record_window is not None and (isinstance(record_window, bool) or not isinstance(record_window, int)
+                                          or record_window < 1):
+            raise SceneError(f"record_window = {record_window!r} must be a whole number of steps, at least 1")
+        self.window = min(self.n_samples, record_window or RECORD_WINDOW)
+        self.in_memory = bool(in_memory)
+        self._signals = d.source_signals(0, self.window)      # s(tₙ) of the window on the device
         self.check_interval, self.growth_limit = check_interval, growth_limit
         interval = scene.output.snapshot_interval
         self.snapshot_every = max(1, round(interval / self.dt)) if interval else 0
@@ -236,14 +258,17 @@ class Simulation:
         """One ``TileStepper`` per array of the discretisation."""
         d, g = self.discretisation, self.scene.grid
         out = []
+        sums = d.source_abs_sums(self.window) if self.window < self.n_samples else None
         for part in d.parts:
             stencils = tuple(st for _, st in part.sources)
-            sources = SourceOperator(stencils, self.source_signal[[i for i, _ in part.sources]]) if stencils else None
+            idx = [i for i, _ in part.sources]
+            sources = (SourceOperator(stencils, self._signals[idx], None if sums is None else sums[idx])
+                       if stencils else None)
             out.append(TileStepper(part.tile, part.sides, part.sound_speed, self.dt, self.n_samples, sources,
                                    tuple(st for _, st in part.receivers), dtype=g.dtype, device=self.device,
                                    layers=part.layers, seabed_rows=part.seabed_rows, medium=part.medium,
                                    face_layers=part.face_layers, rows=part.rows, correction=part.correction,
-                                   **options))
+                                   window=self.window, **options))
         return out
 
     # ------------------------------------------------------------------ one tile's names
@@ -359,13 +384,39 @@ class Simulation:
                     f"the largest amplitude the sources and initial field can produce ({scale:.3g}); {hint}")
         return None
 
-    def _snapshot(self):
-        """(the composite p at the output nodes, each tile's own nodes or None), float32."""
+    def _frame(self, n: int) -> Frame:
+        """The snapshot of step ``n`` (float32): one tile's nodes, or the composite and each tile's own."""
         if self._coupled is None:
-            return self.steppers[0].pressure()[self.tiles[0].core].astype(np.float32), None
+            t = self.tiles[0]
+            rows, cols = t.core
+            return Frame(n * self.dt, self.steppers[0].pressure()[t.core].astype(np.float32),
+                         t.x_nodes()[cols], t.z_nodes()[rows])
         fields = [st.pressure() for st in self.steppers]
-        return (self._mosaic.composite(fields).astype(np.float32),
-                [f.astype(np.float32) for f in self._mosaic.tile_fields(fields)])
+        m = self._mosaic
+        own = m.tile_fields(fields)
+        return Frame(n * self.dt, m.composite(fields).astype(np.float32), m.x, m.z,
+                     tuple((t.name, f.astype(np.float32), part.x, part.z)
+                           for t, f, part in zip(self.tiles, own, m.parts)))
+
+    def _flush(self, record, start: int, stop: int):
+        """Hand the receiver samples and source signals of steps [start, stop) of the window
+        that begins at ``start`` to ``record``."""
+        count = stop - start
+        if count <= 0:
+            return
+        block = np.zeros((len(self.scene.receivers), count))
+        for idx, st in zip(self._rec_index, self.steppers):
+            if idx:
+                block[idx] = st.receiver_block(count)
+        record.receivers(start, block)
+        record.sources(start, self._signals[:, :count].copy())
+
+    def _move_window(self, start: int):
+        """The device's window of receiver samples and source signals to steps [start, start + window)."""
+        d = self.discretisation
+        self._signals = d.source_signals(start, min(start + self.window, self.n_samples))
+        for part, st in zip(d.parts, self.steppers):
+            st.move_window(start, self._signals[[i for i, _ in part.sources]])
 
     def run(self, progress: bool | None = None, callback=None) -> SimulationResult:
         """Run to the end (or to a blow-up or Ctrl-C) and return what was computed.
@@ -373,27 +424,39 @@ class Simulation:
         ``progress``: show a bar (default: only on a terminal). ``callback(sim, n)`` is called
         after every snapshot interval (or every ``check_interval`` steps without snapshots).
         """
+        if not self.in_memory:
+            raise ValueError("this simulation was built with in_memory=False: hand its records to a writer "
+                             "with run_into(record)")
+        record = MemoryRecord(len(self.scene.receivers), len(self.scene.sources), self.n_samples)
+        summary = self.run_into(record, progress=progress, callback=callback)
+        return self.result(summary, record)
+
+    def run_into(self, record, progress: bool | None = None, callback=None) -> RunSummary:
+        """Run as ``run`` does, handing the receiver samples, source signals and snapshots to
+        ``record`` (a ``warpsonar.solver.records.Record``) as each window of steps fills;
+        return the run's summary."""
         if self.snapshot_every and self._coupled is not None:
             from warpsonar.coupling.mosaic import Mosaic
 
             self._mosaic = Mosaic(self.tiles, self.coupling.own_rows, self.scene.domain, self.coupling.own_masks)
         bar = ProgressBar(self.steps, self.cells, enabled=progress)
         scale = max(max(st.injected_bound for st in self.steppers), self._initial_max)
-        snaps_t, snaps = [], []
         status, message = "complete", ""
-        n = 0
+        n = base = 0
         t0 = time.perf_counter()
         try:
             if self.snapshot_every:
-                snaps_t.append(0.0)
-                snaps.append(self._snapshot())
+                record.snapshot(self._frame(0))
             while n < self.steps:
-                k = chunk(n, self.steps, self.snapshot_every, self.check_interval)
+                k = chunk(n, self.steps, self.snapshot_every, self.check_interval, self.window)
                 self.advance(k)
                 n += k
+                if n - base == self.window:
+                    self._flush(record, base, n)
+                    self._move_window(n)
+                    base = n
                 if self.snapshot_every and n % self.snapshot_every == 0:
-                    snaps_t.append(n * self.dt)
-                    snaps.append(self._snapshot())
+                    record.snapshot(self._frame(n))
                     if callback:
                         callback(self, n)
                 if self.check_interval and (n % self.check_interval == 0 or n == self.steps):
@@ -416,44 +479,42 @@ class Simulation:
         wall = time.perf_counter() - t0
         bar.close(n)
         samples = n + 1 if status == "complete" else n
-        return self._result(samples, n, wall, status, message, snaps_t, snaps)
+        self._flush(record, base, samples)
+        return self._summary(n, wall, status, message)
 
-    def _result(self, samples, n, wall, status, message, snaps_t, snaps) -> SimulationResult:
-        sc, tiles = self.scene, self.tiles
+    def _summary(self, n, wall, status, message) -> RunSummary:
+        tiles = self.tiles
         cells = self.cells
         updates = cells * n
         layer_cells = tuple(max(t.pml[s] for t in tiles) for s in range(4))
         summary = RunSummary(cells=cells, steps=self.steps, steps_done=n, dt=self.dt, courant=self.courant,
                              cell_updates=updates, wall_seconds=wall,
                              mcells_per_second=updates / wall / 1e6 if wall > 0 else 0.0,
-                             threads=self.workers, device=str(self.device), dtype=sc.grid.dtype,
+                             threads=self.workers, device=str(self.device), dtype=self.scene.grid.dtype,
                              layer_cells=layer_cells, layer_bytes=sum(st.pml_bytes for st in self.steppers),
                              status=status, message=message)
         log.info("run %s: %d cells x %d steps = %.4g cell updates in %.3f s (%.0f Mcells/s, %d thread%s)",
                  status, cells, n, updates, wall, summary.mcells_per_second, self.workers,
                  "" if self.workers == 1 else "s")
-        traces = np.zeros((len(sc.receivers), min(samples, self.n_samples)))
-        for idx, st in zip(self._rec_index, self.steppers):
-            rec = st.receiver_record(samples)
-            for j, i in enumerate(idx):
-                traces[i] = rec[j]
+        return summary
+
+    def result(self, summary: RunSummary, record: MemoryRecord) -> SimulationResult:
+        """The ``SimulationResult`` of a run whose records ``record`` holds."""
+        sc, tiles = self.scene, self.tiles
+        samples = summary.steps_done + 1 if summary.complete else summary.steps_done
+        frames = record.frames
         composite, per_tile = None, ()
-        if snaps:
-            tt = np.array(snaps_t)
-            if self._coupled is None:
-                rows, cols = tiles[0].core
-                composite = Snapshots(time=tt, pressure=np.stack([c for c, _ in snaps]), x=tiles[0].x_nodes()[cols],
-                                      z=tiles[0].z_nodes()[rows])
-            else:
-                m = self._mosaic
-                composite = Snapshots(time=tt, pressure=np.stack([c for c, _ in snaps]), x=m.x, z=m.z)
-                per_tile = tuple(Snapshots(time=tt, pressure=np.stack([parts[k] for _, parts in snaps]), x=part.x,
-                                           z=part.z) for k, part in enumerate(m.parts))
+        if frames:
+            tt = np.array([f.time for f in frames])
+            f0 = frames[0]
+            composite = Snapshots(time=tt, pressure=np.stack([f.pressure for f in frames]), x=f0.x, z=f0.z)
+            per_tile = tuple(Snapshots(time=tt, pressure=np.stack([f.tiles[k][1] for f in frames]), x=x, z=z)
+                             for k, (_, _, x, z) in enumerate(f0.tiles))
         return SimulationResult(
-            time=self.times[:samples].copy(), receiver_pressure=traces,
+            time=self.dt * np.arange(samples), receiver_pressure=record.traces[:, :samples],
             receiver_positions=np.array([r.position for r in sc.receivers], dtype=float).reshape(-1, 2),
             receiver_names=tuple(r.name for r in sc.receivers),
-            source_signal=self.source_signal[:, :samples].copy(),
+            source_signal=record.signals[:, :samples],
             source_positions=np.array([s.position for s in sc.sources], dtype=float).reshape(-1, 2),
             source_names=tuple(s.name for s in sc.sources),
             snapshots=composite, summary=summary, tile=tiles[0], scene_text=getattr(sc, "text", ""),

@@ -5,7 +5,7 @@ ghost nodes), its sound-speed coefficient (a scalar for a uniform tile, an array
 the source and receiver operators, the receiver record and the device-side step clock. One call
 of ``TileStepper.step`` advances pⁿ → pⁿ⁺¹:
 
-    1. sample the receivers from pⁿ            (record column n)
+    1. sample the receivers from pⁿ            (record column n − n₀ of the window)
     2. fill the ghost nodes of pⁿ               (mirror sides)
     3. q ← 2pⁿ − pⁿ⁻¹ + (cΔt)² L pⁿ             (interior update, in place in q)
     4. absorbing strips: memory ψ, then q += (cΔt)² (stretched − plain) ∂²p   (CPML, if any)
@@ -85,10 +85,15 @@ class _Strip:
 
 @dataclass(frozen=True)
 class SourceOperator:
-    """All source entries of a tile: nodes, weights (with Δt²/(Δx Δz)) and sampled signals."""
+    """All source entries of a tile: nodes, weights (with Δt²/(Δx Δz)) and sampled signals.
+
+    ``signals`` [n_sources, ≤ n_samples] holds s(tₙ) from the first step: the whole run, or
+    its first window (``TileStepper.move_window`` brings the next ones). ``abs_sum``: Σₙ |s(tₙ)|
+    of each source over the whole run, the blow-up check's scale (None: from ``signals``)."""
 
     stencils: tuple[PointStencil, ...]
-    signals: np.ndarray            # [n_sources, n_samples], s(tₙ)
+    signals: np.ndarray
+    abs_sum: np.ndarray | None = None
 
 
 #: The orders whose variable-density update folds by default where b is constant: those where
@@ -120,7 +125,8 @@ class TileStepper:
     A tile of ``time_order`` 4 adds the modified-equation correction where its medium allows
     (``_correction_plan``); ``correction``: its region (``correction_region``) from the
     physical medium, which a tiled run gives since ``medium`` carries the interface's weights
-    (default: from ``medium``)."""
+    (default: from ``medium``). ``window``: the steps [n₀, n₀ + window) whose receiver samples
+    and source signals the device holds (default: the whole run); ``move_window`` moves it."""
 
     def __init__(self, tile, boundary, sound_speed, dt: float, n_samples: int,
                  sources: SourceOperator | None, receivers: tuple[PointStencil, ...],
@@ -128,7 +134,7 @@ class TileStepper:
                  form: str | None = None, layers: dict | None = None, seabed_rows: np.ndarray | None = None,
                  medium=None, face_layers: dict | None = None, pool: bool = True,
                  rows: tuple[int, int] | None = None, fold: bool | None = None,
-                 correction: "CorrectionRegion | None" = None):
+                 correction: "CorrectionRegion | None" = None, window: int | None = None):
         self.tile, self.dt, self.dtype = tile, dt, dtype
         nz1 = tile.shape[0]
         lo, hi = (0, nz1) if rows is None else (int(rows[0]), int(rows[1]))
@@ -144,6 +150,7 @@ class TileStepper:
         self.medium = medium
         self.device = wp.get_device(device)
         self.n_samples = n_samples
+        self.window = max(1, min(n_samples, window or n_samples))
         T = warp_dtype(dtype)
         npt = np.float32 if dtype == "float32" else np.float64
         self._np = npt
@@ -167,6 +174,7 @@ class TileStepper:
             self.k2 = npt(0.0)
             self.k2_field = wp.array(((c * dt) ** 2).astype(npt), dtype=T, device=dev)
         self.clock = wp.zeros(1, dtype=int, device=dev)
+        self.window_start = wp.zeros(1, dtype=int, device=dev)
         signs = [MIRROR_SIGN[boundary.top], MIRROR_SIGN[boundary.bottom],
                  MIRROR_SIGN[boundary.left], MIRROR_SIGN[boundary.right]]
         self._signs = wp.vec4(*signs)
@@ -188,11 +196,14 @@ class TileStepper:
             self._src_cols = wp.array(np.concatenate(cols).astype(np.int32), dtype=int, device=dev)
             self._src_w = wp.array(np.concatenate(w).astype(npt), dtype=T, device=dev)
             self._src_id = wp.array(np.concatenate(src), dtype=int, device=dev)
-            sig = np.zeros((len(sources.stencils), n_samples), dtype=npt)
-            sig[:, :sources.signals.shape[1]] = sources.signals[:, :n_samples]
+            sig = np.zeros((len(sources.stencils), self.window), dtype=npt)
+            first = sources.signals[:, :self.window]
+            sig[:, :first.shape[1]] = first
             self._signal = wp.array(sig, dtype=T, device=dev)
             # the largest amplitude the sources can put into the field (blow-up scale)
-            self.injected_bound = float(sum(np.abs(st.weights).sum() * scale * np.abs(sources.signals[k]).sum()
+            sums = (np.abs(sources.signals).sum(axis=1) if sources.abs_sum is None
+                    else np.asarray(sources.abs_sum, dtype=np.float64))
+            self.injected_bound = float(sum(np.abs(st.weights).sum() * scale * sums[k]
                                             for k, st in enumerate(sources.stencils)))
         else:
             self._src_rows = None
@@ -212,7 +223,7 @@ class TileStepper:
         self._rec_rows = wp.array(rr, dtype=int, device=dev)
         self._rec_cols = wp.array(rc, dtype=int, device=dev)
         self._rec_w = wp.array(rw, dtype=T, device=dev)
-        self.record = wp.zeros((nrec, n_samples), dtype=T, device=dev)
+        self.record = wp.zeros((nrec, self.window), dtype=T, device=dev)
         if medium is not None:
             self._density_arrays(medium, T, npt)
             self.strips = [self._density_strip(side, prof, (face_layers or {})[side], T, npt)
@@ -379,7 +390,8 @@ class TileStepper:
         per_worker = [[None, None] for _ in range(nthreads)]
         for parity, (cur, prev) in enumerate(((self.p, self.q), (self.q, self.p))):
             self._sample.append(rec(pk["sample_receivers"], self.n_receivers,
-                                    [cur, self._rec_rows, self._rec_cols, self._rec_w, self.clock, self.record]))
+                                    [cur, self._rec_rows, self._rec_cols, self._rec_w, self.clock, self.window_start,
+                                     self.record]))
             args = [cur, prev, self.k2_field, self.k2, *inv]
             if self.form == "cell":
                 self._fill.append(rec(self._mirror.cell, (4, tile.halo, max(nz1, nx1)), [cur, self._signs, nz1, nx1]))
@@ -425,7 +437,8 @@ class TileStepper:
         face_sign = [-sg for sg in self._sign_list]                  # flux mirror: −σ of p's
         for parity, (cur, prev) in enumerate(((self.p, self.q), (self.q, self.p))):
             self._sample.append(rec(pk["sample_receivers"], self.n_receivers,
-                                    [cur, self._rec_rows, self._rec_cols, self._rec_w, self.clock, self.record]))
+                                    [cur, self._rec_rows, self._rec_cols, self._rec_w, self.clock, self.window_start,
+                                     self.record]))
             if cell:
                 self._fill.append(rec(self._mirror.cell, (4, M, max(nz1, nx1)), [cur, self._signs, nz1, nx1]))
             else:
@@ -623,7 +636,7 @@ class TileStepper:
         if self._src_rows is not None:
             self._inject.append(rec(pk["inject_sources"], self._src_rows.shape[0],
                                     [self._src_rows, self._src_cols, self._src_w, self._src_id,
-                                     self._signal, self.clock, prev]))
+                                     self._signal, self.clock, self.window_start, prev]))
 
     def _finish_prepare(self, rec, per_worker):
         """The clock, each worker's program of a step and (``pool``) the pool that replays them.
@@ -752,9 +765,31 @@ class TileStepper:
             return float("nan")
         return float(self._max.numpy()[0])
 
+    def move_window(self, start: int, signals: np.ndarray | None = None):
+        """Hold steps [``start``, ``start`` + ``window``) in the receiver record and the source
+        signals: ``signals`` [n_sources, ≤ window], s(tₙ) from step ``start`` (zero beyond).
+        Call it between chunks of steps, after reading the record of the window it replaces."""
+        self.window_start.assign(np.array([start], dtype=np.int32))
+        if self._src_rows is not None:
+            sig = np.zeros(self._signal.shape, dtype=self._np)
+            if signals is not None:
+                block = np.asarray(signals)[:, :self.window]
+                sig[:, :block.shape[1]] = block
+            self._signal.assign(sig)
+
+    def receiver_block(self, count: int) -> np.ndarray:
+        """The first ``count`` samples of the window of every receiver, float64 [n_receivers, count]."""
+        if not 0 <= count <= self.window:
+            raise ValueError(f"count = {count} must lie within the window of {self.window} samples")
+        return np.array(self.record.numpy()[:self.n_receivers, :count], dtype=np.float64)
+
     def receiver_record(self, n: int) -> np.ndarray:
-        """The first ``n`` samples of every receiver, float64 [n_receivers, n]."""
-        return np.array(self.record.numpy()[:self.n_receivers, :n], dtype=np.float64)
+        """The first ``n`` samples of every receiver, float64 [n_receivers, n], for a stepper
+        whose window holds the whole run (``window`` ≥ ``n_samples``)."""
+        if self.window < self.n_samples:
+            raise ValueError(f"the record holds a window of {self.window} of the run's {self.n_samples} samples: "
+                             "read it with receiver_block as the window moves")
+        return self.receiver_block(n)
 
     def close(self):
         if getattr(self, "_pool", None) is not None:
