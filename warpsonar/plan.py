@@ -87,58 +87,11 @@ class Plan:
         return "\n".join(out)
 
 
-def _stepper_bytes(sim_like) -> int:
-    """Device bytes of one tile, by the same count TileStepper.device_bytes() makes (the
-    record and the signals hold a window of ``n_samples`` steps)."""
-    t, it = sim_like["tile"], sim_like["itemsize"]
-    n_samples, n_src, n_rec = sim_like["n_samples"], sim_like["n_sources"], sim_like["n_receivers"]
-    rows, cols = t.padded_shape
-    total = 2 * rows * cols * it                                      # pⁿ, pⁿ⁻¹ with ghost nodes
-    if not sim_like.get("density"):
-        total += (t.cells if sim_like["field"] else 1) * it           # (cΔt)² per node, or a 1x1 stand-in
-    total += 4 + 4 + it + 4                                           # clock, window start, max, non-finite flag
-    e = sim_like["source_entries"]
-    if n_src:
-        total += e * (3 * 4 + it) + n_src * n_samples * it           # entries and the sampled signals
-    kmax, nrec = sim_like["receiver_points"], max(n_rec, 1)
-    total += nrec * kmax * (2 * 4 + it) + nrec * n_samples * it      # stencils and the record
-    total += sim_like["layer_bytes"]
-    if sim_like["seabed"]:
-        total += (t.nx + 1) * 4
-    return total
-
-
 def _folds(order: int) -> str:
     """The folded pass, where the update takes it (stepper.FOLD_ORDERS)."""
     from warpsonar.solver.stepper import FOLD_ORDERS
 
     return "; folded where the buoyancy is constant" if order in FOLD_ORDERS else ""
-
-
-def _density_bytes(tile: Tile, it: int, medium) -> int:
-    """Device bytes of a variable-density tile's own arrays (TileStepper._density_arrays and
-    _wall_lists): fluxes with ghost faces, face buoyancies (and per row for the folded update),
-    Kt, relaxation memories, walls."""
-    nz1, nx1 = tile.shape
-    m = tile.halo
-    L = medium.mechanisms
-    total = it * (nz1 * (nx1 - 1 + 2 * m) + (nz1 - 1 + 2 * m) * nx1)           # fluxes
-    total += it * (nz1 * (nx1 - 1) + (nz1 - 1) * nx1 + nz1 * nx1)               # B and Kt
-    total += it * 2 * nz1                                                         # the folded rows' B
-    total += it * (2 * L * nz1 * nx1 + L) if L else it * 3                      # ξ, W, e (or stand-ins)
-    if medium.x_reach is not None:
-        total += 4 * (nz1 * (nx1 - 1 + 2 * m) + (nz1 - 1 + 2 * m) * nx1) + it * (m + 1) * m
-        faces = [np.count_nonzero((r > 0) & (r < m)) for r in (medium.x_reach, medium.z_reach)]
-        total += 4 * 4 * sum(faces) + 4 * 2 * _wall_node_count(medium, m)        # index lists
-    return total
-
-
-def _correction(tile, region, it: int) -> tuple[int, int]:
-    """(nodes in χ, device bytes) of a tile's time correction (TileStepper._correction_plan:
-    s with ghost nodes, tc and tg); (0, 0) without one."""
-    n = region.nodes if region is not None and tile.time_order == 4 else 0
-    rows, cols = tile.padded_shape
-    return n, (it * (rows * cols + 2 * tile.cells) if n else 0)
 
 
 def _correction_kernel(n: int, cells: int, m: int, dtype: str) -> str:
@@ -147,31 +100,31 @@ def _correction_kernel(n: int, cells: int, m: int, dtype: str) -> str:
             f"or lossy media)")
 
 
-def _wall_node_count(medium, m: int) -> int:
-    """Nodes whose divergence reads a narrowed face (as TileStepper._wall_lists)."""
-    from warpsonar.grid.correction import wall_nodes
-
-    return int(np.count_nonzero(wall_nodes(medium, m)))
-
-
 def plan_run(scene, layout=None, device: str = "cpu", calibrate: bool = True, courant: float | None = None,
              threads: int | None = None, in_memory: bool = False) -> Plan:
     """The ``Plan`` of a run of ``scene`` on ``layout`` (as for
     ``Simulation``: None, ``"auto"``, a
-    ``TileLayout`` or resolved tiles) on ``device``. The
-    discretisation is the run's own (``discretise``: its
-    tiles, Δt, steps, media and where each source and receiver lies); nothing of the grid is
-    allocated on the device (the materials and the interface's maps are built on the host: the
-    time step depends on them; a calibration, if asked for, runs a small copy of the same
-    kernels, on ``threads`` CPU threads as the run would take them). ``in_memory``: the host
-    memory of a run that keeps its records in memory (``run_scene``'s default); False, that of
-    ``warpsonar run``, whose records stream to the file."""
-    from warpsonar.coupling.discretisation import discretise
+    ``TileLayout`` or resolved tiles) on ``device``. It is the run's own ``Simulation``
+    built with ``allocate=False``: the discretisation (tiles, Δt, steps, media, where each
+    source and receiver lies) and the device state of every tile and interface, whose arrays are
+    planned by the code that makes them in a run, so the device bytes are the run's; nothing is
+    allocated on the device and no kernel is compiled (the materials and the interface's maps
+    are built on the host: the time step depends on them). A calibration, if asked for, runs a
+    small copy of the same kernels, on ``threads`` CPU threads as the run would take them.
+    ``in_memory``: the host memory of a run that keeps its records in memory (``run_scene``'s
+    default); False, that of ``warpsonar run``, whose records stream to the file."""
+    from warpsonar.solver.simulation import Simulation
 
-    d = discretise(scene, layout, courant=courant, in_memory=in_memory)
+    sim = Simulation(scene, layout, device=device, courant=courant, threads=threads, in_memory=in_memory,
+                     allocate=False)
+    d = sim.discretisation
     joined = tuple(f"tiles {', '.join(repr(n) for n in names)} (one spacing and order, side by side) run as one "
                    f"array '{'+'.join(names)}'" for names in d.members if len(names) > 1)
-    plan = _plan_one(d, device, calibrate, threads) if d.single else _plan_coupled(d, device, calibrate, threads)
+    try:
+        plan = (_plan_one(sim, device, calibrate, threads) if d.single
+                else _plan_coupled(sim, device, calibrate, threads))
+    finally:
+        sim.close()
     r = d.resources
     sizes = () if r is None else (f"host memory at the run's peak about {r.host_bytes / 2 ** 20:.4g} MiB "
                                   f"({r.snapshots} snapshots: {r.snapshot_bytes / 2 ** 20:.4g} MiB of them); "
@@ -189,43 +142,29 @@ def plan_layout(scene, layout, device: str = "cpu", calibrate: bool = True) -> P
     return plan_run(scene, layout, device=device, calibrate=calibrate)
 
 
-def _layer_bytes(tile: Tile, it: int, density: bool) -> int:
-    """Device bytes of a tile's absorbing strips: ψ and ζ with the profiles (constant density:
-    ψ across the stencil's reach, 4 profiles per cell; variable density: ψ on the faces, ζ on the
-    nodes, 6 profiles)."""
-    nz1, nx1 = tile.shape
-    total = 0
-    for side, n in zip(SIDES, tile.pml):
-        if n:
-            along = nz1 if side in ("left", "right") else nx1
-            total += it * (2 * along * n + 6 * n) if density else it * (along * (n + 2 * tile.halo) + along * n + 4 * n)
-    return total
+def _walls(stepper) -> int:
+    """Nodes whose divergence reads a narrowed face next to a rigid body (0: none)."""
+    walls = getattr(stepper, "_walls", None)
+    return 0 if walls is None else len(walls["nodes"])
 
 
-def _stepper_counts(part, it: int, n_samples: int, field: bool, seabed: bool, density: bool) -> int:
-    from warpsonar.coupling.resources import RECORD_WINDOW
-
-    src, rec = [st for _, st in part.sources], [st for _, st in part.receivers]
-    return _stepper_bytes(dict(tile=part.tile, itemsize=it, n_samples=min(n_samples, RECORD_WINDOW),
-                               n_sources=len(src),
-                               n_receivers=len(rec), field=field, source_entries=sum(len(s.rows) for s in src),
-                               receiver_points=max((len(s.rows) for s in rec), default=1),
-                               layer_bytes=_layer_bytes(part.tile, it, density), seabed=seabed, density=density))
+def _corrected(stepper) -> int:
+    """Nodes of a tile's time correction (0: none)."""
+    corr = getattr(stepper, "_corr", None)
+    return 0 if corr is None else int(corr.nodes)
 
 
-def _plan_one(d, device: str, calibrate: bool, threads: int | None = None) -> Plan:
-    """A one-tile discretisation's plan."""
+def _plan_one(sim, device: str, calibrate: bool, threads: int | None = None) -> Plan:
+    """A one-tile simulation's plan (``sim`` built with ``allocate=False``)."""
+    d, st = sim.discretisation, sim.steppers[0]
     scene, part = d.scene, d.parts[0]
     tile, medium, g = part.tile, part.medium, scene.grid
-    it = 4 if g.dtype == "float32" else 8
     field = medium is None and not np.isscalar(part.sound_speed)
     m = tile.halo
     pml_sides = [s for s, n in zip(SIDES, tile.pml) if n]
-    layer_bytes = _layer_bytes(tile, it, medium is not None)
-    seabed = part.seabed_rows is not None and int(part.seabed_rows.min()) < tile.shape[0]
-    nbytes = _stepper_counts(part, it, d.n_samples, field, seabed, medium is not None)
-    if medium is not None:
-        nbytes += _density_bytes(tile, it, medium)
+    layer_bytes = st.pml_bytes
+    seabed = st._seabed is not None
+    nbytes = st.device_bytes()
     f_max = scene.max_frequency()
     ppw = scene.min_sound_speed() / (f_max * max(tile.dx, tile.dz))
     kind = "field" if field else "uniform"
@@ -237,15 +176,10 @@ def _plan_one(d, device: str, calibrate: bool, threads: int | None = None) -> Pl
         if not L:
             left_out.append("relaxation memories: no material has attenuation > 0")
         if medium.x_reach is not None:
-            kernels.append(f"rigid walls: {_wall_node_count(medium, m)} nodes next to narrowed stencils")
+            kernels.append(f"rigid walls: {_walls(st)} nodes next to narrowed stencils")
         else:
             left_out.append("rigid-wall corrections: no rigid body")
-        from warpsonar.grid.correction import correction_region
-        from warpsonar.grid.sides import side_signs
-
-        region = correction_region(tile, medium, side_signs(scene.boundary)) if tile.time_order == 4 else None
-        n_corr, corr_bytes = _correction(tile, region, it)
-        nbytes += corr_bytes
+        n_corr = _corrected(st)
         if n_corr:
             kernels.append(_correction_kernel(n_corr, tile.cells, m, g.dtype))
     else:
@@ -306,31 +240,26 @@ def _calibrate(scene, tile: Tile, dt: float, device: str, nodes: int = 384, step
     return cells * steps / sec / 1e6, f"calibrated on {device} with {steps} steps of a {shape}-node tile"
 
 
-def _plan_coupled(d, device: str, calibrate: bool, threads: int | None = None) -> Plan:
-    """A discretisation of several coupled tiles: every tile (band rows included), every
-    interface, the device bytes of every tile and of the interface maps (as
-    ``device_bytes``)."""
-    from warpsonar.coupling.stack import map_bytes
-    from warpsonar.solver import device as _device
-
+def _plan_coupled(sim, device: str, calibrate: bool, threads: int | None = None) -> Plan:
+    """A simulation of several coupled tiles (built with ``allocate=False``): every tile (band
+    rows included), every interface, the device bytes of every tile and of the interface maps."""
+    d = sim.discretisation
     scene, cp, g = d.scene, d.coupling, d.scene.grid
-    it = 4 if g.dtype == "float32" else 8
     tplans, total, corrections = [], 0, []
     f_max = scene.max_frequency()
-    for part in d.parts:
+    for part, st in zip(d.parts, sim.steppers):
         t = part.tile
-        nbytes = _stepper_counts(part, it, d.n_samples, False, False, True) + _density_bytes(t, it, part.medium)
-        n_corr, corr_bytes = _correction(t, part.correction, it)
-        nbytes += corr_bytes
+        nbytes = st.device_bytes()
+        n_corr = _corrected(st)
         if n_corr:
             corrections.append(f"tile '{t.name}': " + _correction_kernel(n_corr, t.cells, t.halo, g.dtype))
         total += nbytes
         ppw = scene.min_sound_speed() / (f_max * max(t.dx, t.dz))
         tplans.append(TilePlan(tile=t, ppw=ppw, courant=d.dt / part.limit, device_bytes=nbytes,
-                               layer_bytes=_layer_bytes(t, it, True), sound_speed_array=True))
-    cpu = _device.resolve(device).is_cpu
+                               layer_bytes=st.pml_bytes, sound_speed_array=True))
+    cpu = sim.device.is_cpu
     separable = cpu and cp.separable                      # the interface's CPU form (kernels/halo.py)
-    maps = map_bytes(cp, it, separable=cpu)
+    maps = sim._coupled.interface_bytes
     total += maps
     cells = d.cells
     edges = tuple(_edge_note(cp, e) for e in cp.edges) + tuple(_patch_note(cp, p) for p in cp.patches)

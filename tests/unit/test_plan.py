@@ -52,6 +52,55 @@ def test_plan_counts_what_the_run_allocates(variant):
     assert "variable-density operator" in left
 
 
+def _warp_arrays(obj, seen=None, found=None):
+    """Every Warp array reachable from ``obj`` through attributes and containers, once each."""
+    import types
+
+    import warp as wp
+
+    seen = set() if seen is None else seen
+    found = {} if found is None else found
+    if id(obj) in seen:
+        return found
+    seen.add(id(obj))
+    if isinstance(obj, wp.array):
+        found[obj.ptr] = obj.capacity
+    elif isinstance(obj, dict):
+        for v in obj.values():
+            _warp_arrays(v, seen, found)
+    elif isinstance(obj, (list, tuple, set)):
+        for v in obj:
+            _warp_arrays(v, seen, found)
+    elif hasattr(obj, "__dict__") and (type(obj).__module__.startswith("warpsonar.solver")
+                                       or isinstance(obj, types.SimpleNamespace)):
+        for k, v in vars(obj).items():
+            if k not in ("tile", "medium", "_region", "device", "_mem", "_pool", "programs", "interior", "steppers"):
+                _warp_arrays(v, seen, found)
+    return found
+
+
+@pytest.mark.parametrize("variant", ["layers", "fluid-seabed", "time-order-4"])
+def test_the_counted_bytes_are_the_arrays_the_run_holds(variant):
+    """Independently of the count: every Warp array a tile's state holds (found by walking its
+    attributes) adds up to the bytes its DeviceMemory counted, one tile and several."""
+    kw = dict(sources=[(0.05, 0.03, TONE)], receivers=[(0.06, 0.04)], grid="ppw = 12", duration=4e-5,
+              bottom="absorbing", left="absorbing")
+    text = scene_text(**kw) + (FLUID if variant != "layers" else "")
+    if variant == "time-order-4":
+        text = text.replace("ppw = 12", "ppw = 12\ntime_order = 4")
+    scene = parse_scene(text)
+    for layout in (None, "auto") if variant == "fluid-seabed" else (None,):
+        sim = Simulation(scene, layout, threads=2)
+        try:
+            for st in sim.steppers:
+                assert sum(_warp_arrays(st).values()) == st.device_bytes() > 0
+            if sim._coupled is not None:
+                maps = _warp_arrays([sim._coupled._maps, sim._coupled._buffers])
+                assert sum(maps.values()) == sim._coupled.interface_bytes > 0
+        finally:
+            sim.close()
+
+
 def test_plan_calibrates_an_estimate_and_formats():
     scene = parse_scene(scene_text(sources=[(0.05, 0.03, TONE)], grid="ppw = 12", duration=4e-5))
     plan = plan_scene(scene)

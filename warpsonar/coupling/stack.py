@@ -165,28 +165,6 @@ def separable_map(fine: int, coarse: int, r_buffer: int, s_buffer: int, coarse_r
                    band_rows=band_rows[order].astype(np.int32), fine_mask=np.asarray(mask, dtype=float))
 
 
-def map_bytes(coupling: Coupling, itemsize: int, separable: bool) -> int:
-    """Device bytes of a coupling's maps and buffers as a tiled run allocates them: on the CPU
-    (``separable``) the separable ``EdgeMap`` tables and the gathers they leave (a patch
-    layout's ``rest``), else (the CUDA form) the general gathers."""
-    n = itemsize * sum(int(np.prod(shape)) for shape in coupling.buffers)
-
-    def gathers(gs):
-        return sum(4 * (2 * len(g.rows) + len(g.ptr) + 2 * len(g.src_rows)) + itemsize * len(g.weights)
-                   for g in gs if len(g.rows))
-    if separable and (coupling.separable or coupling.edge_maps):
-        for em in coupling.edge_maps:
-            n += 4 * sum(len(a) for a in (em.coarse_rows, em.fine_rows, em.band_rows, em.along_ptr, em.along_cols,
-                                          em.restrict_ptr, em.restrict_cols))
-            n += itemsize * (len(em.coarse_signs) + em.normal.size + len(em.fine_mask) + len(em.along_weights)
-                             + len(em.restrict_weights))
-        if not coupling.separable:
-            n += gathers(list(coupling.rest[0]) + list(coupling.rest[1])) if coupling.rest else \
-                gathers(list(coupling.fills) + list(coupling.scatters))
-        return n
-    return n + gathers(list(coupling.fills) + list(coupling.scatters))
-
-
 def edge_cells(ratio: int, coarse_order: int, fine_order: int, nb: int = 4, q: int = 5) -> tuple[int, int]:
     """(coarse, fine): the fewest cells, each of its own spacing, that the coarse and the fine
     tile of a blended edge need across it — the reach of the edge's tables (the blend, the node

@@ -18,9 +18,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import warp as wp
 
 from warpsonar.coupling.tiled import per_node
+from warpsonar.solver.memory import DeviceMemory
 from warpsonar.solver.stepper import default_threads
 from warpsonar.solver.workers import StepPool
 
@@ -89,13 +89,15 @@ class CoupledTiles:
     the cells). Built by ``Simulation`` from a
     ``Discretisation`` of several tiles."""
 
-    def __init__(self, disc, steppers_of, device, threads: int | None = None, form: str | None = None):
+    def __init__(self, disc, steppers_of, device, threads: int | None = None, form: str | None = None,
+                 allocate: bool = True):
         self.scene, self.coupling, self.device = disc.scene, disc.coupling, device
+        self._mem = DeviceMemory(device, allocate)
         self.tiles = disc.tiles
         rows = (form or ("cell" if device.is_cuda else "rows")) != "cell"
         self.workers = (threads or default_threads(disc.cells)) if rows else 1
         self._heads, split = balance(self.tiles, self.workers)
-        self.steppers = steppers_of(threads=self.workers if split else 1, pool=False)
+        self.steppers = steppers_of(threads=self.workers if split else 1, pool=False, allocate=allocate)
         for st, fa in zip(self.steppers, self.coupling.factors):
             kt = st.kt.numpy()
             kt[np.broadcast_to(per_node(fa.band), kt.shape)] = 1.0   # the update leaves the band's divergence there
@@ -110,10 +112,11 @@ class CoupledTiles:
         cpu = self.steppers[0].form != "cell"
         npt = np.float32 if self.scene.grid.dtype == "float32" else np.float64
         T = self.steppers[0].p.dtype
-        ia = lambda a: wp.array(np.ascontiguousarray(a, dtype=np.int32), dtype=int, device=dev)
-        fa = lambda a: wp.array(np.ascontiguousarray(a).astype(npt), device=dev)
+        mem = self._mem
+        ia = lambda a: mem.array(np.ascontiguousarray(a, dtype=np.int32), int)
+        fa = lambda a: mem.array(np.ascontiguousarray(a).astype(npt), T)
         n = len(self.steppers)
-        self._buffers = [wp.zeros(shape, dtype=T, device=dev) for shape in self.coupling.buffers]
+        self._buffers = [mem.zeros(shape, T) for shape in self.coupling.buffers]
         self._maps = []
 
         def arrays(k, level, par):
@@ -131,8 +134,7 @@ class CoupledTiles:
         self._fill_targets, self._scatter_owners = [], []    # the tile each fill works for; a patch's scatters
         if rows_form:                           # the separable row form, one launch per edge and pass
             ek = edge_kernels(self.scene.grid.dtype)
-            for kern in (ek.fill, ek.scatter, ek.copy_rows):
-                kern.module.load(dev, 1)
+            mem.load(ek.fill, ek.scatter, ek.copy_rows)
             for em in self.coupling.edge_maps:
                 f, c = self.steppers[em.fine], self.steppers[em.coarse]
                 common = [ia(em.coarse_rows), fa(em.coarse_signs), ia(em.fine_rows)]
@@ -144,27 +146,23 @@ class CoupledTiles:
                 for par in (0, 1):
                     pc, _ = arrays(em.coarse, "cur", par)
                     pf, qf = arrays(em.fine, "cur", par)
-                    fills[par].append(wp.launch(ek.fill, dim=1, inputs=[pc, pf, qf, R, *common, *along, *normal],
-                                                device=dev, record_cmd=True))
+                    fills[par].append(mem.launch(ek.fill, 1, [pc, pf, qf, R, *common, *along, *normal]))
                     qc, _ = arrays(em.coarse, "prev", par)
                     qfp, _ = arrays(em.fine, "prev", par)
-                    scatters[par].append(wp.launch(ek.scatter, dim=1, inputs=[qc, qfp, S, c.kt, f.kt, *common,
-                                                                             *restrict, *normal],
-                                                   device=dev, record_cmd=True))
+                    scatters[par].append(mem.launch(ek.scatter, 1, [qc, qfp, S, c.kt, f.kt, *common,
+                                                                    *restrict, *normal]))
             for cm in self.coupling.copy_maps:  # same spacing and order: rows copied both ways
                 M = self.tiles[cm.target].halo
                 for par in (0, 1):
                     dst, _ = arrays(cm.target, "cur", par)
                     src, _ = arrays(cm.source, "cur", par)
-                    fills[par].append(wp.launch(ek.copy_rows, dim=1, inputs=[dst, src, cm.dst_row, cm.src_row,
-                                                                           cm.rows, M], device=dev, record_cmd=True))
+                    fills[par].append(mem.launch(ek.copy_rows, 1, [dst, src, cm.dst_row, cm.src_row, cm.rows, M]))
             self._fill_targets += [em.fine for em in cp.edge_maps] + [cm.target for cm in cp.copy_maps]
             if not separable:                   # a patch's scatters all on its head (they meet at its corners)
                 self._scatter_owners += [em.fine for em in cp.edge_maps]
         gathers = ()
         if not separable:                       # the gathers: one thread per target node, or on the CPU one loop
-            for kern in ((hk.fill_rows, hk.scatter_rows) if cpu else (hk.fill, hk.scatter)):
-                kern.module.load(dev, 1 if dev.is_cpu else 256)
+            mem.load(*((hk.fill_rows, hk.scatter_rows) if cpu else (hk.fill, hk.scatter)))
             if rows_form and cp.rest:           # the gathers the separable maps leave
                 g_fills, g_scatters, owners = cp.rest
             else:
@@ -193,10 +191,10 @@ class CoupledTiles:
                     else:
                         kern, inputs = (hk.fill_rows if cpu else hk.fill), [tgt, other, *maps, src, 0,
                                                                              int(gth.mode == "set2")]
-                    out[par].append(wp.launch(kern, dim=nt, inputs=inputs, device=dev, record_cmd=True))
+                    out[par].append(mem.launch(kern, nt, inputs))
         self._fills, self._scatters = fills, scatters
         self.parity = 0
-        self._pool = StepPool(self._programs(), dev)
+        self._pool = StepPool(self._programs(), dev) if mem.allocate else None
 
     def _programs(self) -> list:
         """Each worker's phases of one step (``StepPool``). With one
@@ -258,8 +256,13 @@ class CoupledTiles:
         return [st.pressure()[own] for st, own in zip(self.steppers, self.coupling.own_rows)]
 
     def device_bytes(self) -> int:
-        return (sum(st.device_bytes() for st in self.steppers) + sum(a.capacity for m in self._maps for a in m)
-                + sum(b.capacity for b in self._buffers))
+        """Every tile's arrays and the interface's maps and buffers (made or planned)."""
+        return sum(st.device_bytes() for st in self.steppers) + self.interface_bytes
+
+    @property
+    def interface_bytes(self) -> int:
+        """The interface's maps and buffers."""
+        return self._mem.nbytes
 
     def close(self):
         if getattr(self, "_pool", None) is not None:

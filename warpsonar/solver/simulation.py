@@ -197,13 +197,17 @@ class Simulation:
         True: ``run`` keeps the whole records in memory for its ``SimulationResult``. False: the
         records go only to the record given to ``run_into`` (a file writer), and the run's size
         is estimated and checked without them.
+    allocate
+        False: build everything but the device arrays, which are only planned
+        (``warpsonar.solver.memory``): ``device_bytes()`` and each stepper's count what the run
+        allocates, no kernel is compiled, and nothing can be run (``warpsonar plan``).
     """
 
     def __init__(self, scene, layout=None, device: str = "cpu", tile: Tile | None = None, threads: int | None = None,
                  check_interval: int = 25, growth_limit: float = 1e3, form: str | None = None,
                  courant: float | None = None, allow_unstable: bool = False, averaging: str | None = None,
                  time_step: float | None = None, variable_density: bool | None = None, fold: bool | None = None,
-                 record_window: int | None = None, in_memory: bool = True):
+                 record_window: int | None = None, in_memory: bool = True, allocate: bool = True):
         from warpsonar.solver import device as _device
 
         self.scene = scene
@@ -212,7 +216,8 @@ class Simulation:
                        averaging=averaging, time_step=time_step, variable_density=variable_density,
                        in_memory=in_memory)
         self.discretisation = d
-        if self.device.is_cuda and d.resources is not None:
+        self.allocate = bool(allocate)
+        if self.allocate and self.device.is_cuda and d.resources is not None:
             free = self.device.free_memory
             if d.resources.device_bytes > 0.9 * free:
                 raise SceneError(f"this run needs about {d.resources.device_bytes / 2 ** 30:.3g} GiB on "
@@ -234,15 +239,15 @@ class Simulation:
         self._initial_max = 0.0
         self.interruption = None         # the KeyboardInterrupt (or Terminated) that stopped a run
         self._coupled = None
-        with _compile_notice(self.tiles, scene.grid.dtype):
+        with _compile_notice(self.tiles, scene.grid.dtype) if self.allocate else contextlib.nullcontext():
             if d.single:
-                self.steppers = self._steppers(threads=threads, form=form, fold=fold)
+                self.steppers = self._steppers(threads=threads, form=form, fold=fold, allocate=self.allocate)
                 self.workers = self.steppers[0].threads_used
             else:
                 from warpsonar.solver.coupled import CoupledTiles
 
                 self._coupled = CoupledTiles(d, lambda **kw: self._steppers(form=form, fold=fold, **kw),
-                                             self.device, threads=threads, form=form)
+                                             self.device, threads=threads, form=form, allocate=self.allocate)
                 self.steppers = self._coupled.steppers
                 self.workers = self._coupled.workers
         log.info("simulation: %s, dt = %.4g s (courant %.3g), %d steps, %s, %s",
@@ -400,8 +405,9 @@ class Simulation:
 
     def _flush(self, record, start: int, stop: int):
         """Hand the receiver samples and source signals of steps [start, stop) of the window
-        that begins at ``start`` to ``record``."""
-        count = stop - start
+        that begins at ``start`` to ``record`` (none beyond the scene's duration: a loop run
+        past it, ``steps`` raised by hand, records nothing more and its sources are silent)."""
+        count = min(stop, self.n_samples) - start
         if count <= 0:
             return
         block = np.zeros((len(self.scene.receivers), count))
@@ -414,7 +420,7 @@ class Simulation:
     def _move_window(self, start: int):
         """The device's window of receiver samples and source signals to steps [start, start + window)."""
         d = self.discretisation
-        self._signals = d.source_signals(start, min(start + self.window, self.n_samples))
+        self._signals = d.source_signals(start, max(start, min(start + self.window, self.n_samples)))
         for part, st in zip(d.parts, self.steppers):
             st.move_window(start, self._signals[[i for i, _ in part.sources]])
 
@@ -435,6 +441,8 @@ class Simulation:
         """Run as ``run`` does, handing the receiver samples, source signals and snapshots to
         ``record`` (a ``warpsonar.solver.records.Record``) as each window of steps fills;
         return the run's summary."""
+        if not self.allocate:
+            raise ValueError("this simulation was only planned (allocate=False): build it with allocate=True to run")
         if self.snapshot_every and self._coupled is not None:
             from warpsonar.coupling.mosaic import Mosaic
 
@@ -501,7 +509,7 @@ class Simulation:
     def result(self, summary: RunSummary, record: MemoryRecord) -> SimulationResult:
         """The ``SimulationResult`` of a run whose records ``record`` holds."""
         sc, tiles = self.scene, self.tiles
-        samples = summary.steps_done + 1 if summary.complete else summary.steps_done
+        samples = min(summary.steps_done + 1 if summary.complete else summary.steps_done, self.n_samples)
         frames = record.frames
         composite, per_tile = None, ()
         if frames:

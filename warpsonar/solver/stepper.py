@@ -43,6 +43,7 @@ from warpsonar.kernels.points import point_kernels
 from warpsonar.kernels.update import update_kernels
 from warpsonar.grid.correction import CorrectionRegion, correction_order, correction_region, wall_nodes
 from warpsonar.grid.stencils import staggered_coefficients
+from warpsonar.solver.memory import DeviceMemory
 from warpsonar.solver.workers import StepPool
 
 log = logging.getLogger("warpsonar")
@@ -126,7 +127,10 @@ class TileStepper:
     (``_correction_plan``); ``correction``: its region (``correction_region``) from the
     physical medium, which a tiled run gives since ``medium`` carries the interface's weights
     (default: from ``medium``). ``window``: the steps [n₀, n₀ + window) whose receiver samples
-    and source signals the device holds (default: the whole run); ``move_window`` moves it."""
+    and source signals the device holds (default: the whole run); ``move_window`` moves it.
+    ``allocate=False`` builds the stepper without touching the device (a plan): the same code
+    plans every array (``warpsonar.solver.memory``), so ``device_bytes`` is what a run
+    allocates, and nothing can be stepped."""
 
     def __init__(self, tile, boundary, sound_speed, dt: float, n_samples: int,
                  sources: SourceOperator | None, receivers: tuple[PointStencil, ...],
@@ -134,7 +138,7 @@ class TileStepper:
                  form: str | None = None, layers: dict | None = None, seabed_rows: np.ndarray | None = None,
                  medium=None, face_layers: dict | None = None, pool: bool = True,
                  rows: tuple[int, int] | None = None, fold: bool | None = None,
-                 correction: "CorrectionRegion | None" = None, window: int | None = None):
+                 correction: "CorrectionRegion | None" = None, window: int | None = None, allocate: bool = True):
         self.tile, self.dt, self.dtype = tile, dt, dtype
         nz1 = tile.shape[0]
         lo, hi = (0, nz1) if rows is None else (int(rows[0]), int(rows[1]))
@@ -149,6 +153,7 @@ class TileStepper:
         self._region = correction
         self.medium = medium
         self.device = wp.get_device(device)
+        self._mem = DeviceMemory(self.device, allocate)
         self.n_samples = n_samples
         self.window = max(1, min(n_samples, window or n_samples))
         T = warp_dtype(dtype)
@@ -160,21 +165,21 @@ class TileStepper:
         uniform = medium is not None or np.isscalar(sound_speed) or np.ndim(sound_speed) == 0
         self.uniform = bool(uniform)
         self.form = form or ("cell" if dev.is_cuda else "rows")
-        self.p = wp.zeros(tile.padded_shape, dtype=T, device=dev)
-        self.q = wp.zeros(tile.padded_shape, dtype=T, device=dev)
+        self.p = self._mem.zeros(tile.padded_shape, T)
+        self.q = self._mem.zeros(tile.padded_shape, T)
         if medium is not None:
             self.k2, self.k2_field = npt(0.0), None                        # K Δt² lives in self.kt
         elif uniform:
             self.k2 = npt((float(sound_speed) * dt) ** 2)
-            self.k2_field = wp.zeros((1, 1), dtype=T, device=dev)          # unused by the kernel
+            self.k2_field = self._mem.zeros((1, 1), T)          # unused by the kernel
         else:
             c = np.asarray(sound_speed, dtype=np.float64)
             if c.shape != tile.shape:
                 raise ValueError(f"sound speed array has shape {c.shape}, the tile has {tile.shape} nodes")
             self.k2 = npt(0.0)
-            self.k2_field = wp.array(((c * dt) ** 2).astype(npt), dtype=T, device=dev)
-        self.clock = wp.zeros(1, dtype=int, device=dev)
-        self.window_start = wp.zeros(1, dtype=int, device=dev)
+            self.k2_field = self._mem.array(((c * dt) ** 2).astype(npt), T)
+        self.clock = self._mem.zeros(1, int)
+        self.window_start = self._mem.zeros(1, int)
         signs = [MIRROR_SIGN[boundary.top], MIRROR_SIGN[boundary.bottom],
                  MIRROR_SIGN[boundary.left], MIRROR_SIGN[boundary.right]]
         self._signs = wp.vec4(*signs)
@@ -192,14 +197,14 @@ class TileStepper:
                 cols.append(st.cols + h)
                 w.append(st.weights * scale)
                 src.append(np.full(len(st.rows), k, dtype=np.int32))
-            self._src_rows = wp.array(np.concatenate(rows).astype(np.int32), dtype=int, device=dev)
-            self._src_cols = wp.array(np.concatenate(cols).astype(np.int32), dtype=int, device=dev)
-            self._src_w = wp.array(np.concatenate(w).astype(npt), dtype=T, device=dev)
-            self._src_id = wp.array(np.concatenate(src), dtype=int, device=dev)
+            self._src_rows = self._mem.array(np.concatenate(rows).astype(np.int32), int)
+            self._src_cols = self._mem.array(np.concatenate(cols).astype(np.int32), int)
+            self._src_w = self._mem.array(np.concatenate(w).astype(npt), T)
+            self._src_id = self._mem.array(np.concatenate(src), int)
             sig = np.zeros((len(sources.stencils), self.window), dtype=npt)
             first = sources.signals[:, :self.window]
             sig[:, :first.shape[1]] = first
-            self._signal = wp.array(sig, dtype=T, device=dev)
+            self._signal = self._mem.array(sig, T)
             # the largest amplitude the sources can put into the field (blow-up scale)
             sums = (np.abs(sources.signals).sum(axis=1) if sources.abs_sum is None
                     else np.asarray(sources.abs_sum, dtype=np.float64))
@@ -220,10 +225,10 @@ class TileStepper:
             rc[k, :len(st.rows)] = st.cols + h
             rw[k, :len(st.rows)] = st.weights
         self.n_receivers = len(receivers)
-        self._rec_rows = wp.array(rr, dtype=int, device=dev)
-        self._rec_cols = wp.array(rc, dtype=int, device=dev)
-        self._rec_w = wp.array(rw, dtype=T, device=dev)
-        self.record = wp.zeros((nrec, self.window), dtype=T, device=dev)
+        self._rec_rows = self._mem.array(rr, int)
+        self._rec_cols = self._mem.array(rc, int)
+        self._rec_w = self._mem.array(rw, T)
+        self.record = self._mem.zeros((nrec, self.window), T)
         if medium is not None:
             self._density_arrays(medium, T, npt)
             self.strips = [self._density_strip(side, prof, (face_layers or {})[side], T, npt)
@@ -239,11 +244,11 @@ class TileStepper:
             if first.min() < nz1:
                 # the odd mirror only for a flat staircase (stable and exact); else p = 0 below
                 self.seabed_mirror = int(first.min() == first.max())
-                self._seabed = (wp.array(first, dtype=int, device=dev), int(first.min()),
+                self._seabed = (self._mem.array(first, int), int(first.min()),
                                 seabed_mask_kernels(h, dtype))
         self._pmlk = pml_kernels(tile.order, dtype, self.uniform) if self.strips and medium is None else None
-        self._max = wp.zeros(1, dtype=T, device=dev)
-        self._nonfinite = wp.zeros(1, dtype=int, device=dev)
+        self._max = self._mem.zeros(1, T)
+        self._nonfinite = self._mem.zeros(1, int)
         self.parity = 0
         self._pool = None
         self._own_pool = pool
@@ -260,47 +265,47 @@ class TileStepper:
         start = size - n if inner_first else 0
         wall = n - 1 if inner_first else 0
         order = slice(None) if inner_first else slice(None, None, -1)
-        coef = tuple(wp.array(np.ascontiguousarray(getattr(prof, k)[order]).astype(npt), dtype=T, device=self.device)
+        coef = tuple(self._mem.array(np.ascontiguousarray(getattr(prof, k)[order]).astype(npt), T)
                      for k in ("a", "b", "inv_kappa", "dkappa"))
         if axis == "x":
-            psi = wp.zeros((nz1, n + 2 * m), dtype=T, device=self.device)
-            zeta = wp.zeros((nz1, n), dtype=T, device=self.device)
+            psi = self._mem.zeros((nz1, n + 2 * m), T)
+            zeta = self._mem.zeros((nz1, n), T)
         else:
-            psi = wp.zeros((n + 2 * m, nx1), dtype=T, device=self.device)
-            zeta = wp.zeros((n, nx1), dtype=T, device=self.device)
+            psi = self._mem.zeros((n + 2 * m, nx1), T)
+            zeta = self._mem.zeros((n, nx1), T)
         return _Strip(side, axis, start, wall, n, psi, zeta, coef)
 
     def _density_arrays(self, medium, T, npt):
         """Fluxes (with M ghost faces), face buoyancies B = b/h², Kt = Δt² K_U and the relaxation
         memories of a variable-density tile (kernels/density.py)."""
-        t, dev, dt = self.tile, self.device, self.dt
+        t, dt = self.tile, self.dt
         nz1, nx1 = t.shape
         m = t.halo
-        arr = lambda a: wp.array(np.ascontiguousarray(a).astype(npt), dtype=T, device=dev)
-        self.fx = wp.zeros((nz1, nx1 - 1 + 2 * m), dtype=T, device=dev)
-        self.fz = wp.zeros((nz1 - 1 + 2 * m, nx1), dtype=T, device=dev)
+        arr = lambda a: self._mem.array(np.ascontiguousarray(a).astype(npt), T)
+        self.fx = self._mem.zeros((nz1, nx1 - 1 + 2 * m), T)
+        self.fz = self._mem.zeros((nz1 - 1 + 2 * m, nx1), T)
         self.bx = arr(medium.bx / t.dx ** 2)
         self.bz = arr(medium.bz / t.dz ** 2)
         self.kt = arr(medium.k_unrelaxed * dt * dt)
-        self.fold_bx = wp.zeros(nz1, dtype=T, device=dev)     # per node row: the folded update's B_x, B_z
-        self.fold_bz = wp.zeros(nz1, dtype=T, device=dev)
+        self.fold_bx = self._mem.zeros(nz1, T)     # per node row: the folded update's B_x, B_z
+        self.fold_bz = self._mem.zeros(nz1, T)
         L = medium.mechanisms
         if L:
             decay = np.exp(-dt / medium.taus)
-            self.xi = wp.zeros((L, nz1, nx1), dtype=T, device=dev)
+            self.xi = self._mem.zeros((L, nz1, nx1), T)
             self.w_relax = arr(0.5 * (1 - decay)[:, None, None] * medium.weights * dt * dt)
             self.decay = arr(decay)
         else:                                   # 1-element stand-ins, unused by the lossless kernels
-            self.xi = wp.zeros((1, 1, 1), dtype=T, device=dev)
-            self.w_relax = wp.zeros((1, 1, 1), dtype=T, device=dev)
-            self.decay = wp.zeros(1, dtype=T, device=dev)
+            self.xi = self._mem.zeros((1, 1, 1), T)
+            self.w_relax = self._mem.zeros((1, 1, 1), T)
+            self.decay = self._mem.zeros(1, T)
         self._dk = density_kernels(t.order, self.dtype, L)
         self._walls = self._wall_lists(medium, T, npt) if medium.x_reach is not None else None
 
     def _wall_lists(self, medium, T, npt) -> dict:
         """Faces with a reduced stencil next to rigid bodies, the nodes whose divergence reads
         them, and the reach of every face in the fluxes' index space (kernels/density.py)."""
-        t, dev = self.tile, self.device
+        t = self.tile
         M = t.halo
         # ghost faces mirror the inner ones (face −1−k ↔ k), their reach with them
         ox = np.pad(medium.x_reach.astype(np.int32), ((0, 0), (M, M)), mode="symmetric")
@@ -314,19 +319,19 @@ class TileStepper:
         table = np.zeros((M + 1, M))
         for m in range(1, M + 1):
             table[m, :m] = beta[m - 1]
-        ia = lambda a: wp.array(np.asarray(a, dtype=np.int32), dtype=int, device=dev)
+        ia = lambda a: self._mem.array(np.asarray(a, dtype=np.int32), int)
         fa = np.array(faces, dtype=np.int64).reshape(-1, 4)
         nj, ni = np.nonzero(node)
-        return dict(ox=ia(ox), oz=ia(oz), table=wp.array(table.astype(npt), dtype=T, device=dev),
+        return dict(ox=ia(ox), oz=ia(oz), table=self._mem.array(table.astype(npt), T),
                     faces=fa, nodes=np.stack([nj, ni], axis=1), rows={})
 
     def _wall_launches(self, rec, cur, prev, r0: int, r1: int):
         """The rigid-wall face and node corrections of rows [r0, r1) (none: two empty lists)."""
-        W, D, dev = self._walls, self._dk, self.device
+        W, D = self._walls, self._dk
         if W is None:
             return [], []
         if (r0, r1) not in W["rows"]:           # the index arrays of these rows, made once
-            ia = lambda a: wp.array(np.ascontiguousarray(a, dtype=np.int32), dtype=int, device=dev)
+            ia = lambda a: self._mem.array(np.ascontiguousarray(a, dtype=np.int32), int)
             fa = W["faces"][(W["faces"][:, 1] >= r0) & (W["faces"][:, 1] < r1)]
             na = W["nodes"][(W["nodes"][:, 0] >= r0) & (W["nodes"][:, 0] < r1)]
             W["rows"][(r0, r1)] = ([ia(fa[:, k]) for k in range(4)] if len(fa) else None,
@@ -345,25 +350,19 @@ class TileStepper:
         inner_first = side in ("right", "bottom")
         size = nx1 if axis == "x" else nz1
         order = slice(None) if inner_first else slice(None, None, -1)
-        arr = lambda a: wp.array(np.ascontiguousarray(a[order]).astype(npt), dtype=T, device=self.device)
+        arr = lambda a: self._mem.array(np.ascontiguousarray(a[order]).astype(npt), T)
         coef = tuple(arr(getattr(p, k)) for p in (faces, nodes) for k in ("a", "b", "inv_kappa"))
         shape = (nz1, n) if axis == "x" else (n, nx1)
-        psi = wp.zeros(shape, dtype=T, device=self.device)
-        zeta = wp.zeros(shape, dtype=T, device=self.device)
+        psi = self._mem.zeros(shape, T)
+        zeta = self._mem.zeros(shape, T)
         start = size - n if inner_first else 0                  # first node of the strip
         wall = (size - 1 - n) if inner_first else 0             # first face of the strip
         return _Strip(side, axis, start, wall, n, psi, zeta, coef)
 
     def device_bytes(self) -> int:
-        """Every device array of this tile: time levels, coefficients, operators, records, layers."""
-        arrays = [v for v in vars(self).values() if isinstance(v, wp.array)]
-        if self._seabed is not None:
-            arrays.append(self._seabed[0])
-        if getattr(self, "_walls", None) is not None:
-            W = self._walls
-            arrays += [W["ox"], W["oz"], W["table"]]
-            arrays += [a for pair in W["rows"].values() for group in pair if group for a in group]
-        return sum(a.capacity for a in arrays) + self.pml_bytes
+        """Every device array of this tile (time levels, coefficients, operators, records,
+        layers), as made or planned through its ``DeviceMemory``."""
+        return self._mem.nbytes
 
     @property
     def pml_bytes(self) -> int:
@@ -374,7 +373,7 @@ class TileStepper:
     def _prepare(self):
         if self.medium is not None:
             return self._prepare_density()
-        dev, tile = self.device, self.tile
+        tile = self.tile
         nz1, nx1 = tile.shape
         inv = (self._np(1.0 / tile.dx ** 2), self._np(1.0 / tile.dz ** 2))
         K, pk = self._kernels, self._pk
@@ -382,8 +381,8 @@ class TileStepper:
         pmlk = [getattr(self._pmlk, f) for f in self._pmlk.__dataclass_fields__] if self._pmlk else []
         maskk = list(self._seabed[2]) if self._seabed else []
         for kern in (K.cell, K.rows, self._mirror.cell, self._mirror.sides, *pk.values(), *pmlk, *maskk):
-            kern.module.load(dev, 1 if dev.is_cpu else 256)
-        rec = lambda kern, dim, inputs: wp.launch(kern, dim=dim, inputs=inputs, device=dev, record_cmd=True)
+            self._mem.load(kern)
+        rec = self._mem.launch
         self._sample, self._fill, self._inject, self._mask = [], [], [], []
         split = self._row_split(nz1, K.band) if self.form == "rows" else [0, nz1]
         nthreads = len(split) - 1
@@ -416,12 +415,12 @@ class TileStepper:
     def _prepare_density(self):
         """The launches of a variable-density step: phase 1 fluxes, strip faces, ghost faces;
         phase 2 nodes and strip nodes (a barrier between them on the CPU)."""
-        dev, tile, D = self.device, self.tile, self._dk
+        tile, D = self.tile, self._dk
         nz1, nx1 = tile.shape
         pk = self._pk
         for kern in (*D.all(), self._mirror.cell, self._mirror.sides, *pk.values()):
-            kern.module.load(dev, 1 if dev.is_cpu else 256)
-        rec = lambda kern, dim, inputs: wp.launch(kern, dim=dim, inputs=inputs, device=dev, record_cmd=True)
+            self._mem.load(kern)
+        rec = self._mem.launch
         self._sample, self._fill, self._inject, self._mask = [], [], [], []
         cell = self.form == "cell"
         lo, hi = self.rows
@@ -545,15 +544,14 @@ class TileStepper:
         g0 = self.dt ** 2 * region.kb                       # (c Δt)² of the physical medium
         tc = np.where(chi, g0 ** 2 / np.where(chi, kt, 1.0), 0.0)
         tg = np.where(ring, kt / 12.0, 0.0)
-        dev, T = self.device, self.p.dtype
-        arr = lambda a: wp.array(a.astype(self._np), dtype=T, device=dev)
-        self.corr_s = wp.zeros(t.padded_shape, dtype=T, device=dev)
+        T = self.p.dtype
+        arr = lambda a: self._mem.array(a.astype(self._np), T)
+        self.corr_s = self._mem.zeros(t.padded_shape, T)
         self.corr_tc, self.corr_tg = arr(tc), arr(tg)
         rows_chi, rows_ring = np.nonzero(chi.any(axis=1))[0], np.nonzero(ring.any(axis=1))[0]
         cols = np.nonzero(ring.any(axis=0))[0]
         K = correction_kernels(self.dtype, t.halo, correction_order(t.order))
-        for kern in K.all():
-            kern.module.load(dev, 1 if dev.is_cpu else 256)
+        self._mem.load(*K.all())
         return SimpleNamespace(kernels=K, tc=tc, tg=tg, nodes=region.nodes, order=correction_order(t.order),
                                laplace_rows=(int(rows_chi[0]), int(rows_chi[-1]) + 1),
                                apply_rows=(int(rows_ring[0]), int(rows_ring[-1]) + 1),
@@ -658,7 +656,7 @@ class TileStepper:
                 progs.append([first, *pw[par], last])
             self.programs.append(progs)
         self.threads_used = len(per_worker)
-        self._pool = StepPool(self.programs, self.device) if self._own_pool else None
+        self._pool = StepPool(self.programs, self.device) if self._own_pool and self._mem.allocate else None
 
     def _sequence(self, par: int) -> list:
         """Every launch of one step of parity ``par``, in order (one worker)."""
@@ -718,7 +716,8 @@ class TileStepper:
     def advance(self, steps: int):
         """Advance ``steps`` time steps (one chunk of the worker pool)."""
         if self._pool is None:
-            raise RuntimeError("this stepper's programs are run by its owner's pool (pool=False)")
+            raise RuntimeError("this stepper's programs are run by its owner's pool (pool=False), or it was "
+                               "only planned (allocate=False)")
         self._pool.run(self.parity, steps)
         self.parity ^= steps & 1
 
