@@ -12,6 +12,7 @@ from pathlib import Path
 
 from warpsonar.errors import SceneError, Terminated
 from warpsonar.output import ResultWriter, write_result
+from warpsonar.scene.writer import scene_file_text
 from warpsonar.solver.records import MemoryRecord, Records
 from warpsonar.solver.simulation import Simulation, SimulationResult
 
@@ -134,7 +135,7 @@ def run_scene(scene, output=None, device: str = "cpu", progress: bool | None = N
     dest = None
     if output is not False:
         dest = check_destination(output if output is not None else scene.output.file, overwrite=overwrite)
-        text = scene_text(scene)                     # before --quick: rerun halves the resolution itself
+        text = scene_file_text(scene)                # before --quick: rerun halves the resolution itself
     if layout is None and scene.tiles is not None:
         layout = "auto"
     if quick and layout is not None and not (isinstance(layout, str) and layout == "auto"):
@@ -178,7 +179,7 @@ def run_scene(scene, output=None, device: str = "cpu", progress: bool | None = N
     result = sim.result(summary, memory) if keep else None
     path = None
     if dest is not None:
-        files = scene_files(scene)
+        files = scene_files(scene) if text == getattr(scene, "text", "") else ()     # scene_toml: inline
         if result is not None:
             result = dataclasses.replace(result, scene_files=files, scene_text=text)
         fallbacks = tuple(dict.fromkeys(str(Path(d).resolve()) for d in (scene.base_dir, ".")))
@@ -221,25 +222,6 @@ def run_scene(scene, output=None, device: str = "cpu", progress: bool | None = N
     if not summary.complete:
         raise RunFailed(summary.message, result, path)
     return result
-
-
-def scene_text(scene) -> str:
-    """The scene's TOML text for its output file: the text it was parsed from, or for a scene built
-    in Python the text ``scene_toml`` writes (logged); "" with a warning when a piece of it has no
-    TOML form."""
-    text = getattr(scene, "text", "")
-    if text:
-        return text
-    from warpsonar.scene.writer import scene_toml
-
-    try:
-        text = scene_toml(scene)
-    except SceneError as e:
-        log.warning("%s; the output file holds no scene text, so it cannot be rerun", e)
-        return ""
-    log.info("the scene was built in Python: serialised as TOML (scene_toml) into the output file, so that "
-             "warpsonar rerun reproduces it")
-    return text
 
 
 def _spool_path(target: Path) -> Path:

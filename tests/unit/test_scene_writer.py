@@ -266,7 +266,7 @@ def test_a_scene_built_in_python_reruns_from_its_file_bit_for_bit(tmp_path, capl
     out = tmp_path / "p.h5"
     with caplog.at_level(logging.INFO, logger="warpsonar"):
         run_scene(scene, output=out, progress=False)
-    assert any("built in Python: serialised as TOML" in r.message for r in caplog.records)
+    assert any("built in Python: written as TOML" in r.message for r in caplog.records)
     text = str(warpsonar.read_output(out).attrs["scene_toml"])
     assert text == scene_toml(scene)
     r = rerun(out)
@@ -278,6 +278,23 @@ def test_a_scene_built_in_python_reruns_from_its_file_bit_for_bit(tmp_path, capl
     assert str(warpsonar.read_output(tmp_path / "q.h5").attrs["scene_toml"]) == text
     q = rerun(tmp_path / "q.h5")
     assert q.identical and q.result.receiver_pressure.shape[1] < r.result.receiver_pressure.shape[1]
+
+
+def test_a_parsed_scene_changed_in_python_is_written_as_it_runs(tmp_path, caplog):
+    """A scene read from a file, then changed in Python: the file holds the scene that ran, not
+    the text it was read from, and reruns bit for bit; an unchanged one keeps its own text."""
+    text = scene_toml(small_python_scene())
+    read = parse_scene(text, name="read")
+    assert read.text == text
+    changed = dataclasses.replace(read, time=TimeSpec(2e-5), receivers=read.receivers[:1])
+    with caplog.at_level(logging.INFO, logger="warpsonar"):
+        run_scene(changed, output=tmp_path / "c.h5", progress=False)
+        run_scene(read, output=tmp_path / "r.h5", progress=False)
+    assert any("changed in Python after it was read" in r.message for r in caplog.records)
+    stored = str(warpsonar.read_output(tmp_path / "c.h5").attrs["scene_toml"])
+    assert stored != text and fields(parse_scene(stored)) == fields(changed)
+    assert rerun(tmp_path / "c.h5").identical
+    assert str(warpsonar.read_output(tmp_path / "r.h5").attrs["scene_toml"]) == text
 
 
 def test_a_scene_with_no_toml_form_runs_warns_and_its_file_cannot_be_rerun(tmp_path, caplog, capsys):

@@ -19,6 +19,7 @@ writing needs no dependency beyond the standard library's ``tomllib`` that reads
 
 from __future__ import annotations
 
+import logging
 import math
 import numbers
 import re
@@ -33,7 +34,9 @@ from warpsonar.scene.sources import ReceiverArray, SourceArray
 from warpsonar.scene.water import (ChannelSoundSpeed, FieldSoundSpeed, FunctionSoundSpeed, MunkSoundSpeed,
                                    ProfileSoundSpeed, UniformSoundSpeed)
 
-__all__ = ["scene_toml"]
+__all__ = ["scene_toml", "scene_file_text"]
+
+log = logging.getLogger("warpsonar")
 
 _INLINE_ITEMS = 16        # a table holding a longer array is written as a [section], its arrays wrapped
 _PER_LINE = 6             # numbers per line of a wrapped array
@@ -86,6 +89,40 @@ def scene_toml(scene) -> str:
         lines.append("")
         _table(lines, name, table, array)
     return "\n".join(lines) + "\n"
+
+
+def scene_file_text(scene) -> str:
+    """The scene's TOML text for an output file: the text it was read from, while the scene is
+    still what that text says; else (a scene built in Python, or one changed in Python after it
+    was read) the text ``scene_toml`` writes, logged; "" with a warning when a piece of it has no
+    TOML form (the file then cannot be rerun)."""
+    from warpsonar.scene.reader import parse_scene
+
+    text = getattr(scene, "text", "")
+    if text:
+        try:
+            if _fields(parse_scene(text, base_dir=scene.base_dir)) == _fields(scene):
+                return text
+        except SceneError:                  # its files changed or went away since it was read
+            pass
+        how = "changed in Python after it was read"
+    else:
+        how = "built in Python"
+    try:
+        text = scene_toml(scene)
+    except SceneError as e:
+        log.warning("%s; the output file holds no scene text, so it cannot be rerun", e)
+        return ""
+    log.info("the scene was %s: written as TOML (scene_toml) into the output file, so that warpsonar rerun "
+             "reproduces it", how)
+    return text
+
+
+def _fields(scene) -> dict:
+    """A scene's fields but its provenance (the text it was read from, its folder)."""
+    import dataclasses
+
+    return {f.name: getattr(scene, f.name) for f in dataclasses.fields(scene) if f.name not in ("text", "base_dir")}
 
 
 # --------------------------------------------------------------------------- the pieces

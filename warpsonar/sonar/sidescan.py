@@ -678,6 +678,7 @@ def _assemble(output: Path, png, scene, spec: SidescanSpec, done: dict, status: 
         for k in sorted(done):
             _write_line_group(lines.create_group(str(k)), done[k])
         from warpsonar.output import warp_version
+        from warpsonar.scene.writer import scene_file_text
 
         attrs = dict(status=status, complete=status == "complete", message=message, lines=spec.lines,
                      lines_complete=int(complete.sum()), line_spacing=spec.line_spacing,
@@ -688,7 +689,7 @@ def _assemble(output: Path, png, scene, spec: SidescanSpec, done: dict, status: 
                      warpsonar_version=__version__, warp_version=warp_version(),
                      machine=f"{platform.node()} {platform.machine()} {platform.processor() or ''}".strip(),
                      created=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
-                     scene_toml=getattr(scene, "text", ""))
+                     scene_toml=scene_file_text(scene))
         attrs.update(info)
         for key, value in attrs.items():
             f.attrs[key] = value
