@@ -92,11 +92,16 @@ def _parser() -> argparse.ArgumentParser:
                    "one); a scene with a [tiles] rule runs on its automatic layout without it")
 
     pn = sub.add_parser("plan", parents=[verbose], help="what a run will cost, before anything is allocated",
-                        epilog="examples:\n  warpsonar plan scene.toml\n  warpsonar plan scene.toml --no-calibrate",
+                        epilog="examples:\n  warpsonar plan scene.toml\n  warpsonar plan scene.toml --no-calibrate\n"
+                               "  warpsonar plan scene.toml --exact --no-calibrate",
                         formatter_class=argparse.RawDescriptionHelpFormatter)
     pn.add_argument("scene", nargs="?", help="scene TOML file (default: the built-in reference scene)")
     pn.add_argument("--device", default="cpu", help="Warp device to calibrate the run-time estimate on")
     pn.add_argument("--no-calibrate", action="store_true", help="no calibration run, no time estimate")
+    pn.add_argument("--exact", action="store_true",
+                    help="build the run's own discretisation (materials, interfaces) and count its device arrays "
+                         "to the byte, with its exact time step (costs the host memory of the run's set-up; "
+                         "default: estimates, nothing of the grid built)")
     pn.add_argument("--tiles", metavar="LAYOUT",
                     help="plan the run on a tile layout (a tiles/*.toml file, or 'auto')")
     pn.add_argument("--quick", action="store_true", help="plan what 'run --quick' does (half the resolution)")
@@ -242,7 +247,8 @@ def _cmd_plan(args) -> int:
             raise SceneError("--quick halves the scene's [grid] resolution, but a tile layout file sets every "
                              "tile's spacing itself: plan it without --quick, or with --tiles auto")
         scene = quick_scene(scene)
-    plan = plan_run(scene, layout, device=args.device, calibrate=not args.no_calibrate, threads=args.threads)
+    plan = plan_run(scene, layout, device=args.device, calibrate=not args.no_calibrate, threads=args.threads,
+                    exact=args.exact)
     print(plan.format())
     return 0
 

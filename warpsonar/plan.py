@@ -51,6 +51,7 @@ class Plan:
     calibrated_mcells_per_second: float | None = None
     calibration: str = ""
     notes: tuple[str, ...] = field(default_factory=tuple)
+    exact: bool = True            # False: estimated without building the grid (``plan_run``)
 
     @property
     def estimated_seconds(self) -> float | None:
@@ -60,23 +61,26 @@ class Plan:
     def format(self) -> str:
         """The plan as the text ``warpsonar plan`` prints."""
         out = []
+        about = "" if self.exact else "at most "
         for k, tp in enumerate(self.tiles):
             t = tp.tile
             out.append(f"tile {k} ({t.name}): x = [{t.x[0]:.6g}, {t.x[1]:.6g}] m, z = [{t.z[0]:.6g}, {t.z[1]:.6g}] m, "
                        f"{t.nx + 1} x {t.nz + 1} nodes, dx = {t.dx:.4g} m, dz = {t.dz:.4g} m, order {t.order}"
                        + (f", time order {t.time_order}" if t.time_order != 2 else ""))
             out.append(f"  {tp.ppw:.1f} points per wavelength at the highest frequency; courant {tp.courant:.3f} of "
-                       f"the CFL limit (r = {tp.courant * cfl_limit(t.order):.4f}); {tp.device_bytes / 2**20:.2f} MiB "
-                       f"on the device ({tp.layer_bytes / 2**20:.2f} MiB of absorbing layers)")
+                       f"the CFL limit (r = {tp.courant * cfl_limit(t.order):.4f}); {about}"
+                       f"{tp.device_bytes / 2**20:.2f} MiB on the device ({tp.layer_bytes / 2**20:.2f} MiB of "
+                       f"absorbing layers)")
             if any(t.pml):
                 out.append(f"  absorbing layers outside the domain (cells top, bottom, left, right): {t.pml}")
         if len(self.tiles) == 1:
             out.append("interfaces: none (one tile)")
-        out.append(f"time: dt = {self.dt:.4g} s, {self.steps} steps, {self.dtype}")
+        approx = "" if self.exact else "about "
+        out.append(f"time: dt = {approx}{self.dt:.4g} s, {approx}{self.steps} steps, {self.dtype}")
         out.append("kernels compiled: " + ", ".join(self.kernels))
         for item in self.left_out:
             out.append(f"left out: {item}")
-        out.append(f"memory: {self.device_bytes / 2**20:.2f} MiB on the device")
+        out.append(f"memory: {about}{self.device_bytes / 2**20:.2f} MiB on the device")
         out.append(f"work: {self.cell_updates:.4g} cell updates, {self.cell_updates_per_simulated_second:.4g} per "
                    f"simulated second")
         if self.calibrated_mcells_per_second:
@@ -101,10 +105,17 @@ def _correction_kernel(n: int, cells: int, m: int, dtype: str) -> str:
 
 
 def plan_run(scene, layout=None, device: str = "cpu", calibrate: bool = True, courant: float | None = None,
-             threads: int | None = None, in_memory: bool = False) -> Plan:
+             threads: int | None = None, in_memory: bool = False, exact: bool = False) -> Plan:
     """The ``Plan`` of a run of ``scene`` on ``layout`` (as for
     ``Simulation``: None, ``"auto"``, a
-    ``TileLayout`` or resolved tiles) on ``device``. It is the run's own ``Simulation``
+    ``TileLayout`` or resolved tiles) on ``device``.
+
+    By default (``exact=False``) nothing of the grid is built: the tiles, an estimated Δt and
+    step count (each tile's constant-density CFL limit at the scene's fastest sound speed:
+    exact for a constant-density tile, within a few per cent of the variable-density
+    operator's), upper bounds of the device memory per tile and of the host memory and file
+    (``warpsonar.coupling.resources``), and the kernels the scene's features need; this costs
+    milliseconds at any size. ``exact=True`` is the run's own ``Simulation``
     built with ``allocate=False``: the discretisation (tiles, Δt, steps, media, where each
     source and receiver lies) and the device state of every tile and interface, whose arrays are
     planned by the code that makes them in a run, so the device bytes are the run's; nothing is
@@ -113,6 +124,8 @@ def plan_run(scene, layout=None, device: str = "cpu", calibrate: bool = True, co
     small copy of the same kernels, on ``threads`` CPU threads as the run would take them.
     ``in_memory``: the host memory of a run that keeps its records in memory (``run_scene``'s
     default); False, that of ``warpsonar run``, whose records stream to the file."""
+    if not exact:
+        return _estimated_plan(scene, layout, device, calibrate, courant, threads, in_memory)
     from warpsonar.solver.simulation import Simulation
 
     sim = Simulation(scene, layout, device=device, courant=courant, threads=threads, in_memory=in_memory,
@@ -126,20 +139,96 @@ def plan_run(scene, layout=None, device: str = "cpu", calibrate: bool = True, co
     finally:
         sim.close()
     r = d.resources
-    sizes = () if r is None else (f"host memory at the run's peak about {r.host_bytes / 2 ** 20:.4g} MiB "
+    sizes = () if r is None else (f"host memory at the run's peak at most {r.host_bytes / 2 ** 20:.4g} MiB "
                                   f"({r.snapshots} snapshots: {r.snapshot_bytes / 2 ** 20:.4g} MiB of them); "
                                   f"the file up to {r.file_bytes / 2 ** 20:.4g} MiB before compression",)
     return dataclasses.replace(plan, notes=joined + plan.notes + sizes)
 
 
-def plan_scene(scene, device: str = "cpu", calibrate: bool = True, courant: float | None = None) -> Plan:
+def plan_scene(scene, device: str = "cpu", calibrate: bool = True, courant: float | None = None,
+               exact: bool = False) -> Plan:
     """The ``Plan`` of a scene's run on its own ``[grid]`` (``plan_run`` without a layout)."""
-    return plan_run(scene, None, device=device, calibrate=calibrate, courant=courant)
+    return plan_run(scene, None, device=device, calibrate=calibrate, courant=courant, exact=exact)
 
 
-def plan_layout(scene, layout, device: str = "cpu", calibrate: bool = True) -> Plan:
+def plan_layout(scene, layout, device: str = "cpu", calibrate: bool = True, exact: bool = False) -> Plan:
     """The ``Plan`` of a scene on a tile layout (``warpsonar plan --tiles``): ``plan_run``."""
-    return plan_run(scene, layout, device=device, calibrate=calibrate)
+    return plan_run(scene, layout, device=device, calibrate=calibrate, exact=exact)
+
+
+def _estimated_plan(scene, layout, device: str, calibrate: bool, courant, threads, in_memory: bool) -> Plan:
+    """The plan of ``plan_run(exact=False)``: from the resolved tiles and the resource estimate,
+    no array of the grid built."""
+    from warpsonar.coupling.discretisation import checked_courant, layout_tiles, needs_density
+    from warpsonar.coupling.resources import check_resources, estimate_resources
+    from warpsonar.grid.media import MECHANISMS, is_lossy, scene_materials
+    from warpsonar.grid.stencils import max_time_step
+    from warpsonar.grid.tiles import join_side_by_side
+
+    from warpsonar.solver import device as _device
+
+    _device.resolve(device)                   # a device that is not here is refused as by the run
+    tiles, members = join_side_by_side(layout_tiles(scene, layout))
+    courant = checked_courant(tiles, scene.grid.courant if courant is None else float(courant))
+    density = len(tiles) > 1 or needs_density(scene) or any(t.time_order == 4 for t in tiles)
+    est = estimate_resources(scene, tiles, courant, density, in_memory=in_memory)
+    check_resources(est, scene)
+    g, c_max, f_max = scene.grid, float(scene.max_sound_speed()), scene.max_frequency()
+    field = not density and not scene.water.sound_speed.is_uniform
+    plans = tuple(TilePlan(tile=t, ppw=scene.min_sound_speed() / (f_max * max(t.dx, t.dz)),
+                           courant=est.dt / max_time_step(t.order, t.spacing, c_max), device_bytes=dev,
+                           layer_bytes=layer, sound_speed_array=field)
+                  for t, dev, layer in zip(tiles, est.tile_device_bytes, est.tile_layer_bytes))
+    lossy = is_lossy(scene)
+    rigid = "rigid" in sum(scene_materials(scene), ())
+    kernels, left_out = [], []
+    for o in sorted({t.order for t in tiles}):
+        if density and len(tiles) > 1:
+            kernels.append(f"variable-density update o{o} {g.dtype} (cell and row forms{_folds(o)})")
+        elif density:
+            kernels.append(f"variable-density update o{o} {g.dtype}, {MECHANISMS if lossy else 0} relaxation "
+                           f"mechanisms (cell and row forms{_folds(o)})")
+        else:
+            kernels.append(f"update o{o} {g.dtype} {'field' if field else 'uniform'} (cell and row forms)")
+    kernels += [f"ghost fill h{m}" for m in sorted({t.halo for t in tiles})] + [f"sources and receivers {g.dtype}"]
+    if any(any(t.pml) for t in tiles):
+        kernels.append(f"absorbing layers ({', '.join(scene.boundary.sides('absorbing'))})")
+    else:
+        left_out.append("absorbing-layer kernels and memory: no side is absorbing")
+    if density and rigid:
+        kernels.append("rigid walls next to the rigid bodies")
+    if any(t.time_order == 4 for t in tiles):
+        kernels.append("time correction (the modified-equation leapfrog where the medium allows it)")
+    if len(tiles) > 1:
+        kernels.append("interface: band fill and scatter")
+    elif not density and scene.seabed is not None:
+        kernels.append("pressure-release seabed")
+    if not density:
+        left_out.append("variable-density operator: one density, no losses, no objects")
+    joined = tuple(f"tiles {', '.join(repr(n) for n in names)} (one spacing and order, side by side) run as one "
+                   f"array '{'+'.join(names)}'" for names in members if len(names) > 1)
+    cells = sum(t.cells for t in tiles)
+    rate, how, notes = None, "", ()
+    if calibrate:
+        try:
+            if len(tiles) == 1:
+                rate, how = _calibrate(scene, tiles[0], est.dt, device, threads=threads)
+            else:
+                stack = all(t.x[0] <= scene.domain.x[0] and t.x[1] >= scene.domain.x[1] for t in tiles)
+                rate, how = _calibrate_layout(scene, tiles, est.dt, device, cells, whole=not stack, threads=threads)
+        except SceneError as exc:
+            notes = (f"no run-time estimate: the miniature could not be built ({exc})",)
+    notes = joined + notes + (
+        f"estimated without building the grid: Δt from each tile's constant-density CFL limit at c = {c_max:g} "
+        f"m/s, memory as upper bounds; plan --exact builds the run's own discretisation and counts its arrays "
+        f"to the byte (as much host memory as the run's set-up)",
+        f"host memory at the run's peak at most {est.host_bytes / 2 ** 20:.4g} MiB ({est.snapshots} snapshots: "
+        f"{est.snapshot_bytes / 2 ** 20:.4g} MiB of them); the file up to {est.file_bytes / 2 ** 20:.4g} MiB "
+        f"before compression")
+    return Plan(tiles=plans, dt=est.dt, steps=est.steps, dtype=g.dtype, kernels=tuple(kernels),
+                left_out=tuple(left_out), device_bytes=est.device_bytes, cell_updates=cells * est.steps,
+                cell_updates_per_simulated_second=cells / est.dt, calibrated_mcells_per_second=rate,
+                calibration=how, notes=notes, exact=False)
 
 
 def _walls(stepper) -> int:

@@ -181,7 +181,7 @@ def test_time_order_4_through_run_and_plan_and_a_bad_time_order(tmp_path):
     (tmp_path / "t.toml").write_text("[[tile]]\nx = [0.0, 0.048]\nz = [0.0, 0.06]\ndx = 3e-3\norder = 8\n"
                                      "[[tile]]\nx = [0.0, 0.048]\nz = [0.06, 0.096]\ndx = 1e-3\norder = 4\n"
                                      "time_order = 2\n")
-    plan = cli("plan", "s.toml", "--tiles", "t.toml", "--no-calibrate", cwd=tmp_path)
+    plan = cli("plan", "s.toml", "--tiles", "t.toml", "--no-calibrate", "--exact", cwd=tmp_path)
     assert plan.returncode == 0, plan.stderr
     assert "tile 'tile0': time correction" in plan.stdout and "tile 'tile1': time correction" not in plan.stdout
     (tmp_path / "bad.toml").write_text(scene.replace("time_order = 4", "time_order = 3"))

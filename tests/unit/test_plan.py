@@ -31,7 +31,7 @@ def test_plan_counts_what_the_run_allocates(variant):
     if variant == "fluid-seabed":
         text = scene_text(**dict(kw, bottom="absorbing", left="absorbing")) + FLUID
     scene = parse_scene(text)
-    plan = plan_scene(scene, calibrate=False)
+    plan = plan_scene(scene, calibrate=False, exact=True)
     sim = Simulation(scene)
     try:
         assert plan.device_bytes == sim.stepper.device_bytes()
@@ -123,7 +123,7 @@ def test_plan_of_a_tile_layout_counts_what_the_tiled_run_allocates():
     scene = parse_scene(text + "\n[seabed]\ndepth = 0.085\nsound_speed = 1700.0\ndensity = 1900.0\nattenuation = 0.5\n")
     layout = parse_layout("[[tile]]\nx = [0.0, 0.048]\nz = [0.0, 0.06]\ndx = 3e-3\norder = 8\n"
                           "[[tile]]\nx = [0.0, 0.048]\nz = [0.06, 0.096]\ndx = 1e-3\norder = 4\n")
-    plan = plan_layout(scene, layout, calibrate=False)
+    plan = plan_layout(scene, layout, calibrate=False, exact=True)
     ts = Simulation(scene, layout)
     try:
         assert plan.device_bytes == ts.device_bytes()
@@ -140,7 +140,7 @@ def test_plan_of_a_tile_layout_counts_what_the_tiled_run_allocates():
     assert "estimated run time" in timed.format()
     same = parse_layout("[[tile]]\nx = [0.0, 0.048]\nz = [0.0, 0.05]\ndx = 1e-3\norder = 4\n"
                         "[[tile]]\nx = [0.0, 0.048]\nz = [0.05, 0.096]\ndx = 1e-3\norder = 4\n")
-    copied = plan_layout(scene, same, calibrate=False)
+    copied = plan_layout(scene, same, calibrate=False, exact=True)
     assert "a copy of 3 rows each way" in copied.format()
     ts = Simulation(scene, same)
     try:
@@ -151,7 +151,7 @@ def test_plan_of_a_tile_layout_counts_what_the_tiled_run_allocates():
     tee = parse_layout("[[tile]]\nname = 'water'\nx = [0.0, 0.048]\nz = [0.0, 0.06]\ndx = 3e-3\norder = 8\n"
                        "[[tile]]\nname = 'west'\nx = [0.0, 0.021]\nz = [0.06, 0.096]\ndx = 1e-3\norder = 4\n"
                        "[[tile]]\nname = 'east'\nx = [0.021, 0.048]\nz = [0.06, 0.096]\ndx = 1e-3\norder = 4\n")
-    joined = plan_layout(scene, tee, calibrate=False)
+    joined = plan_layout(scene, tee, calibrate=False, exact=True)
     assert joined.device_bytes == plan.device_bytes and joined.steps == plan.steps
     assert "tiles 'west', 'east' (one spacing and order, side by side) run as one array 'west+east'" in joined.format()
     assert [t.tile.name for t in joined.tiles] == ["water", "west+east"]
@@ -173,7 +173,7 @@ def test_plan_of_a_patch_layout_counts_what_the_run_allocates():
                           + t("west", (0.0, 0.039), (0.054, 0.108), 3e-3, 4)
                           + t("patch", (0.039, 0.069), (0.054, 0.108), 1e-3, 4)
                           + t("east", (0.069, 0.108), (0.054, 0.108), 3e-3, 4))
-    plan = plan_layout(scene, layout, calibrate=False)
+    plan = plan_layout(scene, layout, calibrate=False, exact=True)
     ts = Simulation(scene, layout)
     try:
         assert plan.device_bytes == ts.device_bytes()
@@ -202,7 +202,7 @@ def test_plan_of_time_order_4_counts_the_correction_as_the_run(layout):
     t = lambda n, x, z, dx, o: f"[[tile]]\nname = '{n}'\nx = {list(x)}\nz = {list(z)}\ndx = {dx}\norder = {o}\n"
     if layout is None:
         scene = parse_scene(text + FLUID.replace("0.08", "0.095"))
-        plan, sim = plan_scene(scene, calibrate=False), Simulation(scene)
+        plan, sim = plan_scene(scene, calibrate=False, exact=True), Simulation(scene)
         steppers = [sim.stepper]
     else:
         scene = parse_scene(text)
@@ -213,7 +213,7 @@ def test_plan_of_time_order_4_counts_the_correction_as_the_run(layout):
                            + t("west", (0.0, 0.039), (0.054, 0.108), 3e-3, 4)
                            + t("patch", (0.039, 0.069), (0.054, 0.108), 1e-3, 4)
                            + t("east", (0.069, 0.108), (0.054, 0.108), 3e-3, 4))
-        plan, sim = plan_layout(scene, lay, calibrate=False), Simulation(scene, lay)
+        plan, sim = plan_layout(scene, lay, calibrate=False, exact=True), Simulation(scene, lay)
         steppers = sim.steppers
     try:
         assert plan.device_bytes == (sim.stepper.device_bytes() if layout is None else sim.device_bytes())
@@ -242,3 +242,53 @@ def test_plan_previews_run_quick_and_threads(capsys):
     assert cli.main(["plan", "--threads", "1"]) == 0
     assert "estimated run time" in capsys.readouterr().out
     assert cli.main(["plan", "--threads", "0"]) == 2
+
+
+def test_the_default_plan_builds_nothing_of_the_grid(monkeypatch):
+    """Without --exact: no material, interface or device array is built (the builders raise),
+    a scene of 2.9·10⁷ nodes plans in a few MB of Python memory, and its figures bound
+    the run's: device bytes above the exact count, Δt the run's for a constant-density tile and
+    within 6 % of it otherwise (4–5 % here: the variable-density and coupled limits are below the
+    staggered CFL limit at the fastest sound speed)."""
+    import tracemalloc
+
+    from warpsonar.coupling import tiled
+    from warpsonar.coupling.layout import parse_layout
+    from warpsonar.grid import media
+    from warpsonar.plan import plan_layout
+
+    fluid = scene_text(sources=[(0.05, 0.03, TONE)], receivers=[(0.06, 0.04)], grid="ppw = 12", duration=4e-5,
+                       bottom="absorbing", left="absorbing") + FLUID
+    plain = scene_text(sources=[(0.05, 0.03, TONE)], receivers=[(0.06, 0.04)], grid="ppw = 12", duration=4e-5,
+                       bottom="absorbing")
+    layout = parse_layout("[[tile]]\nx = [0.0, 0.1]\nz = [0.0, 0.05]\ndx = 2e-3\norder = 8\n"
+                          "[[tile]]\nx = [0.0, 0.1]\nz = [0.05, 0.1]\ndx = 1e-3\norder = 4\n")
+    exact = {name: (plan_scene(parse_scene(t), calibrate=False, exact=True),
+                    plan_layout(parse_scene(t), layout, calibrate=False, exact=True))
+             for name, t in (("fluid", fluid), ("plain", plain))}
+
+    def refused(*a, **k):
+        raise AssertionError("the default plan built the grid")
+
+    monkeypatch.setattr(media, "medium_grid", refused)
+    monkeypatch.setattr(tiled, "couple", refused)
+    for name, t in (("fluid", fluid), ("plain", plain)):
+        one, two = plan_scene(parse_scene(t), calibrate=False), plan_layout(parse_scene(t), layout, calibrate=False)
+        for est, ex in zip((one, two), exact[name]):
+            assert not est.exact and ex.exact and "plan --exact" in est.format()
+            assert est.device_bytes >= ex.device_bytes
+            assert [a.tile.name for a in est.tiles] == [b.tile.name for b in ex.tiles]
+            assert est.kernels[0].split(" (")[0] == ex.kernels[0].split(" (")[0]
+            assert abs(est.dt / ex.dt - 1) < 0.06
+        # one tile: the same tile, and each figure bounds the run's own
+        assert one.tiles[0].tile == exact[name][0].tiles[0].tile
+        assert one.tiles[0].device_bytes >= exact[name][0].tiles[0].device_bytes
+        assert one.tiles[0].layer_bytes >= exact[name][0].tiles[0].layer_bytes
+        if name == "plain":
+            assert one.dt == exact[name][0].dt and one.steps == exact[name][0].steps
+    big = parse_scene(plain.replace("ppw = 12", "dx = 2e-5"))          # a run of about 0.6 GB
+    tracemalloc.start()
+    plan = plan_scene(big, calibrate=False)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    assert plan.tiles[0].tile.cells > 2.5e7 and peak < 16 * 2 ** 20

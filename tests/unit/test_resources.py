@@ -92,4 +92,4 @@ def test_the_estimate_bounds_the_runs_own_size(extra, layout, time_order, tmp_pa
 def test_plan_states_the_host_memory_and_the_file(capsys):
     assert cli.main(["plan", "--no-calibrate"]) == 0
     out = capsys.readouterr().out
-    assert "host memory at the run's peak about" in out and "the file up to" in out
+    assert "host memory at the run's peak at most" in out and "the file up to" in out

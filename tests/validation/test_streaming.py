@@ -178,7 +178,7 @@ def test_plan_counts_the_window_the_run_holds():
     sim = Simulation(scene)
     try:
         assert sim.n_samples > 2 * RECORD_WINDOW and sim.window == RECORD_WINDOW
-        assert plan_scene(scene, calibrate=False).device_bytes == sim.device_bytes()
+        assert plan_scene(scene, calibrate=False, exact=True).device_bytes == sim.device_bytes()
     finally:
         sim.close()
     short = box(duration=1e-3, snapshot=None)             # also longer than the window

@@ -31,6 +31,7 @@ from warpsonar.errors import SceneError
 from warpsonar.grid.points import PointStencil, point_stencil
 from warpsonar.grid.stencils import cfl_limit, max_time_step
 from warpsonar.grid.tiles import Tile, join_side_by_side, single_tile
+from warpsonar.coupling.resources import step_count
 from warpsonar.scene import SIDES
 
 
@@ -39,11 +40,6 @@ def needs_density(scene) -> bool:
     or any object: objects of every material are laid on the grid by warpsonar/grid/media.py);
     otherwise the cheaper constant-density update runs."""
     return bool(scene.has_variable_density() or scene.objects)
-
-
-def step_count(duration: float, dt: float) -> int:
-    """The fewest steps of Δt that cover ``duration`` (at least one)."""
-    return max(1, math.ceil(duration / dt * (1 - 1e-12)))
 
 
 def node_sound_speed(scene, tile: Tile):
@@ -217,10 +213,21 @@ def discretise(scene, layout=None, *, tile: Tile | None = None, courant: float |
     return dataclasses.replace(d, resources=est)
 
 
-def _one_tile(scene, t, members, courant, allow_unstable, averaging, time_step, variable_density):
+def checked_courant(tiles, courant: float, allow_unstable: bool = False) -> float:
+    """``courant`` if a run on ``tiles`` may take it (one tile: in (0, 1); several: in (0,
+    ``COUPLING_MARGIN``]; any positive value with ``allow_unstable``), else a SceneError."""
+    if len(tiles) > 1:
+        from warpsonar.coupling.tiled import tiled_courant
+
+        return tiled_courant(courant, allow_unstable)
     if not 0 < courant < (math.inf if allow_unstable else 1):
         raise SceneError(f"courant = {courant} must be in (0, 1): the leapfrog scheme of order "
-                         f"{t.order} is unstable above r = c·Δt/h = {cfl_limit(t.order):.4f}")
+                         f"{tiles[0].order} is unstable above r = c·Δt/h = {cfl_limit(tiles[0].order):.4f}")
+    return courant
+
+
+def _one_tile(scene, t, members, courant, allow_unstable, averaging, time_step, variable_density):
+    checked_courant((t,), courant, allow_unstable)
     if variable_density is False and needs_density(scene):
         raise SceneError("variable_density = False, but the scene needs the variable-density operator "
                          "(a fluid or rigid seabed, objects or losses)")

@@ -56,12 +56,19 @@ class ResourceEstimate:
     snapshot_bytes: int
     file_bytes: int
     snapshots: int
+    tile_device_bytes: tuple[int, ...] = ()        # each tile's own arrays (records and interface apart)
+    tile_layer_bytes: tuple[int, ...] = ()         # of which its absorbing layers
 
     def describe(self) -> str:
         gib = 2 ** 30
         return (f"{self.nodes:.4g} nodes x {self.steps:.4g} steps: about {self.host_bytes / gib:.3g} GiB of host "
                 f"memory, {self.device_bytes / gib:.3g} GiB on the device, {self.snapshot_bytes / gib:.3g} GiB of "
                 f"snapshots and a file of up to {self.file_bytes / gib:.3g} GiB")
+
+
+def step_count(duration: float, dt: float) -> int:
+    """The fewest steps of Δt that cover ``duration`` (at least one)."""
+    return max(1, math.ceil(duration / dt * (1 - 1e-12)))
 
 
 def available_host_bytes() -> int | None:
@@ -89,10 +96,9 @@ def estimate_resources(scene, tiles, courant: float, density: bool,
     c_max = float(scene.max_sound_speed())
     dt = time_step or courant * min(max_time_step(t.order, t.spacing, c_max) for t in tiles)
     steps_float = scene.time.duration / dt
-    steps = int(min(steps_float, 2 ** 62)) if math.isfinite(steps_float) else 2 ** 62
+    steps = step_count(scene.time.duration, dt) if math.isfinite(steps_float) and steps_float < 2 ** 62 else 2 ** 62
     nodes = sum(t.cells for t in tiles)
     padded = sum(t.padded_shape[0] * t.padded_shape[1] for t in tiles)        # with the ghost nodes
-    layer = sum(t.pml_cells for t in tiles)
     item = 4 if scene.grid.dtype == "float32" else 8
     kind = "variable" if density else "constant"
     samples = steps + 1
@@ -110,11 +116,24 @@ def estimate_resources(scene, tiles, courant: float, density: bool,
         host = HOST_PER_NODE[kind] * nodes * (item // 4) + per_sample * samples + snapshot_bytes
     else:
         host = HOST_PER_NODE[kind] * nodes * (item // 4) + per_sample * held + 4 * snap_nodes * min(count, 2)
-    device = (DEVICE_PER_NODE[kind] * item * padded + 2 * item * layer + item * (n_src + n_rec) * held
+    tile_layers = tuple(layer_bytes_bound(t, item) for t in tiles)
+    tile_device = tuple(DEVICE_PER_NODE[kind] * item * t.padded_shape[0] * t.padded_shape[1] + lb
+                        for t, lb in zip(tiles, tile_layers))
+    device = (sum(tile_device) + item * (n_src + n_rec) * held
               + (INTERFACE_PER_NODE * item * padded if len(tiles) > 1 else 0))
     file = 8 * samples * (n_src + n_rec + 2) + snapshot_bytes + 2 ** 20
     return ResourceEstimate(nodes=nodes, dt=dt, steps=steps, host_bytes=int(host), device_bytes=int(device),
-                            snapshot_bytes=int(snapshot_bytes), file_bytes=int(file), snapshots=count)
+                            snapshot_bytes=int(snapshot_bytes), file_bytes=int(file), snapshots=count,
+                            tile_device_bytes=tile_device, tile_layer_bytes=tile_layers)
+
+
+def layer_bytes_bound(tile, item: int) -> int:
+    """An upper bound of the device bytes of a tile's absorbing strips (``item`` bytes per value):
+    per side of n cells along L nodes, its two memories over at most L (2n + 2·halo) values and
+    six profiles of n."""
+    nz1, nx1 = tile.shape
+    along = (nx1, nx1, nz1, nz1)                      # top, bottom, left, right
+    return sum(item * (a * (2 * n + 2 * tile.halo) + 6 * n) for a, n in zip(along, tile.pml) if n)
 
 
 def check_resources(est: ResourceEstimate, scene, available: int | None = None) -> None:

@@ -277,6 +277,23 @@ class _Column:
         return out
 
 
+def scene_materials(scene) -> tuple[tuple, tuple]:
+    """(the seabed's materials from the top down, the objects' materials) as the grid lays them:
+    ``Fluid``s, or "rigid" / "pressure-release" for a seabed of that kind and such objects."""
+    sb = scene.seabed
+    stack = sb.materials() if sb is not None and sb.is_fluid else ()
+    if sb is not None and not sb.is_fluid:
+        stack = (sb.kind,)                            # "rigid" or "pressure-release" below it
+    return stack, tuple(ob.material for ob in getattr(scene, "objects", ()))
+
+
+def is_lossy(scene) -> bool:
+    """Whether any material of the scene attenuates (then every lossy material shares
+    ``MECHANISMS`` relaxation mechanisms)."""
+    stack, objs = scene_materials(scene)
+    return any(getattr(m, "attenuation", 0) > 0 for m in stack + objs)
+
+
 def medium_grid(scene, tile, f_ref: float | None = None, band: tuple[float, float] | None = None,
                 averaging: str = "harmonic", subsamples: int = 8) -> MediumGrid:
     """The material arrays of ``tile`` for ``scene`` (water, seabed stack, objects)."""
@@ -286,11 +303,8 @@ def medium_grid(scene, tile, f_ref: float | None = None, band: tuple[float, floa
     if f_ref is None:
         f_ref = max(s.signal.peak_frequency() for s in scene.sources)
     band = band or (BAND[0] * f_top, BAND[1] * f_top)
-    stack = scene.seabed.materials() if scene.seabed is not None and scene.seabed.is_fluid else ()
-    if scene.seabed is not None and not scene.seabed.is_fluid:
-        stack = (scene.seabed.kind,)                  # "rigid" or "pressure-release" below it
-    objs = tuple(ob.material for ob in getattr(scene, "objects", ()))
-    lossy = any(getattr(m, "attenuation", 0) > 0 for m in stack + objs)
+    stack, objs = scene_materials(scene)
+    lossy = is_lossy(scene)
     relax = None
     if lossy:
         relax = constant_q(0.0, band)             # the shared relaxation times of every lossy material
