@@ -48,8 +48,8 @@ scene, which need not fit the reference scene's domain). A scene that parses wit
 (a seabed wholly below the domain: no effect) fails: it would show nothing. Every scene file
 under ``examples/scenes/`` parses so too, those that an example script also writes
 (sidescan_seabed, line_array, fractal_seabed) are that script's scene at its full size to the
-files' rounding, and every layout under ``tiles/`` parses and fits one of those scenes or the
-built-in one.
+files' rounding (tests/unit/test_layout.py resolves every layout under ``tiles/`` against its
+scene).
 """
 
 from __future__ import annotations
@@ -325,7 +325,6 @@ def _no_warnings(caplog, where):
 
 
 SCENE_FILES = sorted((ROOT / "examples" / "scenes").glob("*.toml"))
-LAYOUT_FILES = sorted((ROOT / "tiles").glob("*.toml"))
 
 
 @pytest.mark.parametrize("path", SCENE_FILES, ids=[p.name for p in SCENE_FILES])
@@ -334,24 +333,6 @@ def test_scene_file_parses(path, caplog):
 
     load_scene(path)
     _no_warnings(caplog, path.name)
-
-
-@pytest.mark.parametrize("path", LAYOUT_FILES, ids=[p.name for p in LAYOUT_FILES])
-def test_layout_file_fits_a_scene(path):
-    from warpsonar.coupling.layout import load_layout, resolve_layout
-    from warpsonar.errors import SceneError
-    from warpsonar.runner import builtin_scene
-    from warpsonar.scene import load_scene
-
-    layout = load_layout(path)
-    refusals = []
-    for scene in [builtin_scene("reference"), *map(load_scene, SCENE_FILES)]:
-        try:
-            resolve_layout(layout, scene)
-            return
-        except SceneError as e:
-            refusals.append(str(e))
-    pytest.fail(f"{path.name} fits none of the scenes: " + " / ".join(refusals))
 
 
 def _close(a, b, where="") -> list[str]:
