@@ -24,13 +24,23 @@ SIDES = ("top", "bottom", "left", "right")
 class AbsorbingLayer:
     """Settings of the absorbing layers (CPML) added outside every ``"absorbing"`` side.
 
-    ``cells``: layer thickness in grid cells (default: one wavelength at the scene's highest
-    frequency, at least 10 cells). ``reflection``: the theoretical normal-incidence reflection
-    R₀ that sets the damping d₀ = −(p + 1) c_max ln R₀ / (2 L). ``kappa_max``: the largest
-    coordinate stretch κ (1 = none; > 1 absorbs evanescent and grazing waves). ``power``: the
-    polynomial grading p of d and κ. ``alpha_frequency``: the frequency shift α_max = 2π f_α at
-    the layer's inner edge, falling linearly to 0 at its outer edge (default: half the scene's
-    highest frequency, α_max = π f_max, after Komatitsch & Martin 2007).
+    Attributes
+    ----------
+    cells
+        Layer thickness in grid cells (default: one wavelength at the scene's highest
+        frequency, at least 10 cells).
+    reflection
+        The theoretical normal-incidence reflection R₀ that sets the damping
+        d₀ = −(p + 1) c_max ln R₀ / (2 L).
+    kappa_max
+        The largest coordinate stretch κ (1 = none; > 1 absorbs evanescent and grazing
+        waves).
+    power
+        The polynomial grading p of d and κ.
+    alpha_frequency
+        The frequency shift α_max = 2π f_α at the layer's inner edge, falling linearly to 0
+        at its outer edge (default: half the scene's highest frequency, α_max = π f_max,
+        after Komatitsch & Martin 2007).
     """
 
     cells: int | None = None
@@ -67,9 +77,25 @@ _ABSORBING_KEYS = ("cells", "reflection", "kappa_max", "power", "alpha_frequency
 
 @dataclass(frozen=True)
 class Boundary:
-    """The kind of each edge: ``"pressure-release"`` (p = 0, the sea surface), ``"rigid"``
-    (∂p/∂n = 0) or ``"absorbing"`` (a CPML layer outside the domain, see
-    ``AbsorbingLayer``; the domain stays the area of interest)."""
+    """The kind of each edge of the domain.
+
+    Each side is ``"pressure-release"`` (p = 0, the sea surface), ``"rigid"`` (∂p/∂n = 0) or
+    ``"absorbing"`` (a CPML layer outside the domain, see ``AbsorbingLayer``; the domain stays
+    the area of interest).
+
+    Attributes
+    ----------
+    top
+        The smaller-z side, default ``"pressure-release"``.
+    bottom
+        The larger-z side, default ``"pressure-release"``.
+    left
+        The smaller-x side, default ``"rigid"``.
+    right
+        The larger-x side, default ``"rigid"``.
+    absorbing
+        The settings of every absorbing side's layer (a table of its keys is accepted).
+    """
 
     top: str = "pressure-release"
     bottom: str = "pressure-release"

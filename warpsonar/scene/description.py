@@ -76,16 +76,46 @@ def _point(field_name: str, i: int, item, what: str = "position") -> str:
 class Scene:
     """A complete physical scene plus the requested grid, time and output settings.
 
-    ``sources`` and ``receivers`` are point sources and receivers (arrays expanded, in file
-    order; a SourceArray/ReceiverArray given here is expanded too). ``text`` is the scene
-    file's TOML (provenance), ``base_dir`` the folder relative file names refer to.
-    ``seabed`` (a ``SeabedSpec``, or None) and ``objects`` (a tuple of ``Circle`` and
-    ``Polygon``; an object without a name is named ``object<k>`` by its position).
-    ``tiles`` (a ``TilesRule``, or None): run on an automatic tile layout by that rule.
-    Validation: at least one source and one receiver, all inside the domain, unique names;
-    sources and receivers above the seabed and outside every object; every object at least
-    partly inside the domain, no two objects overlapping (touching is allowed), unique object
-    names; a ``grid.dx`` that gives fewer than 4 points per wavelength is logged as a warning.
+    A ``grid.dx`` that gives fewer than 4 points per wavelength is logged as a warning.
+
+    Attributes
+    ----------
+    domain
+        The area of interest.
+    water
+        The water column.
+    boundary
+        The kind of each edge of the domain.
+    sources
+        Point sources (arrays expanded, in file order; a ``SourceArray`` given here is
+        expanded too).
+    receivers
+        Point receivers (arrays expanded likewise; a ``ReceiverArray`` too).
+    grid
+        The requested discretisation.
+    time
+        How long to run.
+    output
+        Where results go.
+    text
+        The scene file's TOML (provenance).
+    base_dir
+        The folder relative file names refer to.
+    seabed
+        A ``SeabedSpec``, or None.
+    objects
+        A tuple of ``Circle`` and ``Polygon``; an object without a name is named
+        ``object<k>`` by its position.
+    tiles
+        A ``TilesRule``, or None: run on an automatic tile layout by that rule.
+
+    Raises
+    ------
+    SceneError
+        Unless there is at least one source and one receiver, all inside the domain, with
+        unique names; sources and receivers lie above the seabed and outside every object;
+        every object lies at least partly inside the domain, no two objects overlap (touching
+        is allowed) and object names are unique.
     """
 
     domain: Domain
@@ -239,9 +269,12 @@ class Scene:
         return speeds
 
     def min_sound_speed(self) -> float:
-        """Slowest sound speed (m/s) over the water, the seabed's sediments (those whose top lies
-        above the domain's bottom edge somewhere) and fluid objects; for a FunctionSoundSpeed,
-        over what has been sampled (a 201 × 201 probe of the domain if nothing has been)."""
+        """Slowest sound speed (m/s) over the water, the seabed's sediments and fluid objects.
+
+        The sediments are those whose top lies above the domain's bottom edge somewhere. For a
+        FunctionSoundSpeed, the minimum over what has been sampled (a 201 × 201 probe of the
+        domain if nothing has been).
+        """
         return min([self._speed_bounds()[0], *self._media_speeds()])
 
     def max_sound_speed(self) -> float:
@@ -277,7 +310,13 @@ class Scene:
         return self.min_sound_speed() / (self.max_frequency() * self.grid.dx)
 
     def with_grid(self, **changes: Any) -> "Scene":
-        """A copy with grid settings changed; giving ``dx`` clears ``ppw`` and vice versa."""
+        """A copy with grid settings changed; giving ``dx`` clears ``ppw`` and vice versa.
+
+        Parameters
+        ----------
+        **changes
+            ``GridSpec`` fields and their new values.
+        """
         if "dx" in changes and "ppw" not in changes:
             changes["ppw"] = None
         if "ppw" in changes and "dx" not in changes:

@@ -16,7 +16,15 @@ __all__ = ["Domain"]
 
 @dataclass(frozen=True)
 class Domain:
-    """The rectangle ``x0 <= x <= x1``, ``z0 <= z <= z1`` in metres (z positive down)."""
+    """The rectangle ``x0 <= x <= x1``, ``z0 <= z <= z1`` in metres (z positive down).
+
+    Attributes
+    ----------
+    x
+        ``(x0, x1)``, increasing (m).
+    z
+        ``(z0, z1)``, increasing (m).
+    """
 
     x: tuple[float, float]
     z: tuple[float, float]
@@ -41,7 +49,7 @@ class Domain:
         return self.z[1] - self.z[0]
 
     def contains(self, position: tuple[float, float]) -> bool:
-        """Whether (x, z) lies in the closed rectangle."""
+        """Whether ``position`` (x, z) in m lies in the closed rectangle."""
         x, z = position
         return self.x[0] <= x <= self.x[1] and self.z[0] <= z <= self.z[1]
 

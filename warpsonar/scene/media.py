@@ -29,10 +29,18 @@ MAX_ATTENUATION = 20.0
 class Fluid:
     """A fluid medium (a sediment, or the material of an object).
 
-    ``sound_speed`` in m/s (> 0), ``density`` in kg/m³ (> 0), ``attenuation`` in dB per
-    wavelength (0 = lossless, the default; at most 20: sands and muds absorb about 0.1 to
-    1 dB per wavelength, and a medium that loses more than 20 dB in one wavelength is not a
-    fluid sediment). Data only: the solver decides how the absorption is modelled.
+    Data only: the solver decides how the absorption is modelled.
+
+    Attributes
+    ----------
+    sound_speed
+        m/s, > 0.
+    density
+        kg/m³, > 0.
+    attenuation
+        dB per wavelength (0 = lossless, the default; at most 20: sands and muds absorb about
+        0.1 to 1 dB per wavelength, and a medium that loses more than 20 dB in one wavelength
+        is not a fluid sediment).
     """
 
     sound_speed: float
@@ -65,9 +73,11 @@ def _check_fluid(value: Any, key: str) -> None:
 
 @dataclass(frozen=True)
 class SedimentLayer:
-    """A sediment layer ``thickness`` m thick (> 0) of ``material`` (a ``Fluid``). It
-    follows the seabed's shape: its top is the seabed depth z_b(x) plus the thicknesses of the
-    layers above it (``SeabedSpec.boundaries``)."""
+    """A sediment layer ``thickness`` m thick (> 0) of ``material`` (a ``Fluid``).
+
+    It follows the seabed's shape: its top is the seabed depth z_b(x) plus the thicknesses of
+    the layers above it (``SeabedSpec.boundaries``).
+    """
 
     thickness: float
     material: Fluid
@@ -83,17 +93,23 @@ SEABED_KINDS = ("pressure-release", "rigid", "fluid")
 
 @dataclass(frozen=True)
 class SeabedSpec:
-    """The seabed: its ``shape`` (a ``warpsonar.scene.seabed.Seabed``: flat, profile or fractal,
-    the depth z_b(x) in m) and its ``kind``:
+    """The seabed: its shape and what lies below it.
 
-    * ``"pressure-release"`` (the default, the seed paper's seabed): p = 0 on and below it;
-    * ``"rigid"``: ∂p/∂n = 0 at the seabed (nothing below it);
-    * ``"fluid"``: a fluid–fluid interface. ``sediment`` (a ``Fluid``, required) fills
-      the half-space below the last layer, down to the domain's bottom edge; ``layers`` (a
-      tuple of ``SedimentLayer``, optional) lie in order from the seabed surface down,
-      each following the seabed's shape.
-
-    ``sediment`` and ``layers`` are refused with the other two kinds.
+    Attributes
+    ----------
+    shape
+        A ``warpsonar.scene.seabed.Seabed``: flat, profile or fractal, the depth z_b(x) in m.
+    kind
+        ``"pressure-release"`` (the default, the seed paper's seabed): p = 0 on and below it;
+        ``"rigid"``: ∂p/∂n = 0 at the seabed (nothing below it); ``"fluid"``: a fluid–fluid
+        interface.
+    sediment
+        A ``Fluid``, required with kind ``"fluid"`` (and refused with the other kinds): it
+        fills the half-space below the last layer, down to the domain's bottom edge.
+    layers
+        A tuple of ``SedimentLayer``, optional with kind ``"fluid"`` (and refused with the
+        other kinds): they lie in order from the seabed surface down, each following the
+        seabed's shape.
     """
 
     shape: Any
@@ -141,10 +157,13 @@ class SeabedSpec:
     def boundaries(self, x) -> np.ndarray:
         """Depths (m) of the seabed surface and of the bottom of each layer at ranges ``x`` (m).
 
-        A float64 array of shape ``[len(layers) + 1, len(x)]``: row 0 is ``shape.depth(x)``,
-        row k is ``shape.depth(x) + sum(layers[i].thickness for i < k)``; the last row is the
-        top of the half-space. Material k of ``materials`` lies between rows k and k + 1
-        (the last one below the last row). A non-fluid seabed has the single row 0.
+        Returns
+        -------
+        numpy.ndarray
+            float64, shape ``[len(layers) + 1, len(x)]``: row 0 is ``shape.depth(x)``, row k is
+            ``shape.depth(x) + sum(layers[i].thickness for i < k)``; the last row is the top of
+            the half-space. Material k of ``materials`` lies between rows k and k + 1 (the last
+            one below the last row). A non-fluid seabed has the single row 0.
         """
         x = np.atleast_1d(np.asarray(x, dtype=np.float64))
         if x.ndim != 1:
@@ -153,9 +172,11 @@ class SeabedSpec:
         return np.asarray(self.shape.depth(x), dtype=np.float64)[None, :] + offsets[:, None]
 
     def materials(self) -> tuple[Fluid, ...]:
-        """``(*layer materials, sediment)``: material k lies between rows k and k + 1 of
-        ``boundaries`` (the last one, the half-space, below the last row); ``()`` for a
-        non-fluid seabed."""
+        """``(*layer materials, sediment)``; ``()`` for a non-fluid seabed.
+
+        Material k lies between rows k and k + 1 of ``boundaries`` (the last one, the
+        half-space, below the last row).
+        """
         if not self.is_fluid:
             return ()
         return tuple(layer.material for layer in self.layers) + (self.sediment,)
@@ -219,9 +240,19 @@ def _x_array(x) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Circle(SceneObject):
-    """A disc: ``centre`` (x, z) in m, ``radius`` in m (> 0), ``material`` (a ``Fluid``,
-    ``"pressure-release"`` or ``"rigid"``), ``name`` (empty: the ``Scene`` names it
-    ``object<k>`` by its position in ``Scene.objects``). The outline counts as inside."""
+    """A disc; the outline counts as inside.
+
+    Attributes
+    ----------
+    centre
+        (x, z) in m.
+    radius
+        m, > 0.
+    material
+        A ``Fluid``, ``"pressure-release"`` or ``"rigid"``.
+    name
+        Empty: the ``Scene`` names it ``object<k>`` by its position in ``Scene.objects``.
+    """
 
     centre: tuple[float, float]
     radius: float
@@ -241,10 +272,13 @@ class Circle(SceneObject):
     def z_intervals(self, x) -> np.ndarray:
         """The z-extent of the disc along the vertical line at each range of ``x`` (1-D, m).
 
-        A float64 array of shape ``[1, 2, len(x)]`` (the same layout as
-        ``Polygon.z_intervals``, with one interval): ``out[0, 0]`` = zc − √(r² − (x − xc)²),
-        ``out[0, 1]`` = zc + √(r² − (x − xc)²) where |x − xc| < r, NaN elsewhere (the tangent
-        lines x = xc ± r touch the disc at one point and give no interval).
+        Returns
+        -------
+        numpy.ndarray
+            float64, shape ``[1, 2, len(x)]`` (the same layout as ``Polygon.z_intervals``,
+            with one interval): ``out[0, 0]`` = zc − √(r² − (x − xc)²), ``out[0, 1]`` =
+            zc + √(r² − (x − xc)²) where |x − xc| < r, NaN elsewhere (the tangent lines
+            x = xc ± r touch the disc at one point and give no interval).
         """
         x = _x_array(x)
         out = np.full((1, 2, x.size), np.nan)
@@ -312,9 +346,18 @@ _CHUNK = 2_000_000       # points x edges per numpy block in the polygon tests
 
 @dataclass(frozen=True)
 class Polygon(SceneObject):
-    """A simple polygon: ``vertices`` ((x, z) in m, at least 3, in order around the outline,
-    either sense; a last vertex equal to the first is dropped), not self-intersecting;
-    ``material`` and ``name`` as for ``Circle``. The outline counts as inside."""
+    """A simple (not self-intersecting) polygon; the outline counts as inside.
+
+    Attributes
+    ----------
+    vertices
+        (x, z) in m, at least 3, in order around the outline, either sense; a last vertex
+        equal to the first is dropped.
+    material
+        As for ``Circle``.
+    name
+        As for ``Circle``.
+    """
 
     vertices: tuple[tuple[float, float], ...]
     material: Any
@@ -405,8 +448,18 @@ class Polygon(SceneObject):
         return out.reshape(shape)
 
     def contains(self, x, z) -> np.ndarray:
-        """Whether the points (x, z) (m; arrays broadcast together) lie in the closed polygon:
-        a bool array of the broadcast shape; points on the outline count as inside."""
+        """Whether the points (x, z) lie in the closed polygon.
+
+        Parameters
+        ----------
+        x, z
+            Coordinates (m), arrays broadcast together.
+
+        Returns
+        -------
+        numpy.ndarray
+            bool, of the broadcast shape; points on the outline count as inside.
+        """
         x, z = np.broadcast_arrays(np.asarray(x, dtype=np.float64), np.asarray(z, dtype=np.float64))
         shape = x.shape
         px, pz = x.ravel(), z.ravel()
@@ -449,15 +502,24 @@ class Polygon(SceneObject):
     def z_intervals(self, x) -> np.ndarray:
         """The exact z-extent(s) of the polygon along the vertical line at each range of ``x``.
 
-        ``x`` is a 1-D array of ranges (m). Returns a float64 array ``out`` of shape
-        ``[n_pairs_max, 2, len(x)]``: interval p on the line at ``x[i]`` runs from
-        ``out[p, 0, i]`` to ``out[p, 1, i]`` (z0 < z1, m). The intervals of one line are the
-        crossings of the line with the edges, sorted and paired (even–odd rule), disjoint and
-        in increasing z, packed from p = 0; NaN where a line has fewer than ``n_pairs_max``
-        (all NaN where it misses the polygon). ``n_pairs_max`` is the largest count over the
-        given x, at least 1. On a line through a vertex the slice is that of the closed
-        polygon (a vertical edge there is included); a line that touches the polygon in a
-        single point (a vertex) gives no interval, as a circle's tangent does.
+        The intervals of one line are the crossings of the line with the edges, sorted and
+        paired (even–odd rule), disjoint and in increasing z. On a line through a vertex the
+        slice is that of the closed polygon (a vertical edge there is included); a line that
+        touches the polygon in a single point (a vertex) gives no interval, as a circle's
+        tangent does.
+
+        Parameters
+        ----------
+        x
+            A 1-D array of ranges (m).
+
+        Returns
+        -------
+        out : numpy.ndarray
+            float64, shape ``[n_pairs_max, 2, len(x)]``: interval p on the line at ``x[i]``
+            runs from ``out[p, 0, i]`` to ``out[p, 1, i]`` (z0 < z1, m), packed from p = 0;
+            NaN where a line has fewer than ``n_pairs_max`` (all NaN where it misses the
+            polygon). ``n_pairs_max`` is the largest count over the given x, at least 1.
         """
         x = _x_array(x)
         right = self._crossings(x, True)             # the slice just right of each x

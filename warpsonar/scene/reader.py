@@ -197,9 +197,24 @@ def _check_field_table(speed: dict) -> None:
 def parse_scene(text: str, base_dir: str | pathlib.Path = ".", name: str = "scene") -> Scene:
     """Build a ``Scene`` from TOML text (keys: docs/scene.md).
 
-    ``base_dir`` is the folder that relative file names (signal samples) refer to; ``name``
-    is how messages refer to the text (a file name). Every bad input raises SceneError with
-    one sentence naming the key.
+    Parameters
+    ----------
+    text
+        The scene file's TOML.
+    base_dir
+        The folder that relative file names (signal samples) refer to.
+    name
+        How messages refer to the text (a file name).
+
+    Returns
+    -------
+    Scene
+        The validated scene.
+
+    Raises
+    ------
+    SceneError
+        For every bad input, with one sentence naming the key.
     """
     if not isinstance(text, str):
         raise SceneError(f"{name} must be TOML text (a string), got {describe_value(text)}")
@@ -444,9 +459,14 @@ def _check_unique(built: dict[str, list], single: str, array: str) -> None:
 
 
 def referenced_files(text: str) -> tuple[str, ...]:
-    """The files a scene's TOML text reads, as written (relative to the scene file's folder):
-    a seabed profile ``[seabed] file`` and the ``file`` of every ``samples`` signal. The
-    ``[output] file`` is written, not read, and is not among them."""
+    """The files a scene's TOML text reads, as written (relative to the scene file's folder).
+
+    Returns
+    -------
+    tuple of str
+        A seabed profile ``[seabed] file`` and the ``file`` of every ``samples`` signal, each
+        once. The ``[output] file`` is written, not read, and is not among them.
+    """
     doc = tomllib.loads(text)
     out = []
     seabed = doc.get("seabed")
@@ -464,7 +484,14 @@ def referenced_files(text: str) -> tuple[str, ...]:
 
 
 def load_scene(path: str | pathlib.Path) -> Scene:
-    """Read and parse a scene file; relative file names inside it refer to its folder."""
+    """Read and parse a scene file; relative file names inside it refer to its folder.
+
+    Raises
+    ------
+    SceneError
+        One sentence naming the file when it is missing, unreadable or not UTF-8 text, or
+        naming the key at fault (``parse_scene``).
+    """
     from warpsonar.checks import read_text_file
 
     path = pathlib.Path(path)

@@ -42,7 +42,7 @@ class Seabed:
 
 @dataclass(frozen=True)
 class FlatSeabed(Seabed):
-    """z_b(x) = ``depth`` (m)."""
+    """z_b(x) = ``depth_m`` (m; the scene file's ``depth``)."""
 
     depth_m: float
 
@@ -58,8 +58,17 @@ class FlatSeabed(Seabed):
 
 @dataclass(frozen=True)
 class ProfileSeabed(Seabed):
-    """Piecewise linear through the points (x[k], z[k]), constant beyond the ends; x strictly
-    increasing (m). ``source`` names the file it came from, if any."""
+    """Piecewise linear through the points (x[k], z[k]), constant beyond the ends.
+
+    Attributes
+    ----------
+    x
+        Ranges (m), strictly increasing, at least 2.
+    z
+        Depths (m), one per range.
+    source
+        The file it came from, if any.
+    """
 
     x: tuple[float, ...]
     z: tuple[float, ...]
@@ -83,7 +92,13 @@ class ProfileSeabed(Seabed):
 
     @classmethod
     def from_csv(cls, path) -> "ProfileSeabed":
-        """Two columns x, z in m (a header line is allowed)."""
+        """A profile read from a CSV file of two columns x, z in m (a header line is allowed).
+
+        Raises
+        ------
+        SceneError
+            When the file cannot be read or its columns are not numbers.
+        """
         path = pathlib.Path(path)
         try:
             rows = [r for r in csv.reader(path.read_text().splitlines()) if r and not r[0].startswith("#")]
@@ -116,9 +131,23 @@ def _is_number(s: str) -> bool:
 class FractalSeabed(Seabed):
     """A fractal rough seabed: mean depth plus fractional Brownian motion (module docstring).
 
-    ``dimension`` D in (1, 2); ``rms`` height (m); ``outer_scale`` (m) above which the profile
-    stops growing rougher; ``seed`` (integer); the profile is made on ``points`` nodes over
-    ``x_range`` (m) and interpolated linearly between them.
+    Attributes
+    ----------
+    mean_depth
+        m (the scene file's ``depth``).
+    dimension
+        D, in (1, 2).
+    rms
+        Height (m).
+    outer_scale
+        m, above which the profile stops growing rougher.
+    x_range
+        (x0, x1) in m: the profile is made on ``points`` nodes over it and interpolated
+        linearly between them.
+    seed
+        Of the random generator (≥ 0): the same seed gives the same profile.
+    points
+        Nodes of the profile, at least 16.
     """
 
     mean_depth: float
@@ -178,6 +207,26 @@ def fractal_profile(n: int, dx: float, dimension: float, rms: float, outer_scale
 
     Synthesised on a periodic grid twice as long as the profile (the second half is dropped,
     so the profile does not wrap onto itself), with P(k) ∝ (k² + k₀²)^(−β/2).
+
+    Parameters
+    ----------
+    n
+        Number of heights.
+    dx
+        Their spacing (m).
+    dimension
+        D, in (1, 2).
+    rms
+        Height (m).
+    outer_scale
+        m; k₀ = 2π / outer_scale.
+    seed
+        Of numpy's PCG64 generator.
+
+    Returns
+    -------
+    numpy.ndarray
+        The n heights (m).
     """
     m = 1 << int(math.ceil(math.log2(2 * n)))
     k = 2 * np.pi * np.fft.rfftfreq(m, dx)
@@ -193,8 +242,19 @@ def fractal_profile(n: int, dx: float, dimension: float, rms: float, outer_scale
 
 
 def measured_dimension(profiles: np.ndarray, dx: float, k_band: tuple[float, float]) -> float:
-    """Fractal dimension from the mean periodogram of an ensemble of profiles [n_profiles, n]:
-    a least-squares fit of log P against log k over ``k_band`` (rad/m), D = (5 − β) / 2."""
+    """Fractal dimension from the mean periodogram of an ensemble of profiles.
+
+    A least-squares fit of log P against log k over ``k_band``, D = (5 − β) / 2.
+
+    Parameters
+    ----------
+    profiles
+        Heights, shape [n_profiles, n].
+    dx
+        Their spacing (m).
+    k_band
+        (k_low, k_high) in rad/m.
+    """
     p = np.atleast_2d(profiles)
     n = p.shape[1]
     w = np.hanning(n)

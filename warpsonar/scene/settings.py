@@ -32,17 +32,33 @@ _PPW_WARN = 4.0
 class GridSpec:
     """Requested discretisation.
 
-    Exactly one of ``ppw`` (points per wavelength at the scene's highest frequency,
-    ``Scene.max_frequency``, and slowest sound speed) and ``dx`` (node spacing, m); if
-    neither is given, ``ppw = 20``. ``order`` of the space stencil: 2, 4, 6 or 8. ``courant``:
-    the time step as a fraction of the CFL limit, in (0, 1). ``dtype``: "float32" or
-    "float64". ``time_order``: 2, the leapfrog, or 4, the leapfrog with its modified-equation
-    correction (fourth order in time where the buoyancy is constant, kernels/correction.py;
-    the variable-density operator runs). ``averaging`` of materials where an interface cuts the cells of a
-    variable-density tile: "harmonic" (the interface at its exact position, warpsonar/grid/media.py)
-    or "staircase" (each node and face takes the material at its own point, for comparison).
-    ``interpolation`` of sources/receivers off the nodes: "bilinear", "cubic" or
-    "quintic". A ppw below 4 is logged as a warning.
+    Exactly one of ``ppw`` and ``dx``; if neither is given, ``ppw = 20``. A ppw below 4 is
+    logged as a warning.
+
+    Attributes
+    ----------
+    ppw
+        Points per wavelength at the scene's highest frequency (``Scene.max_frequency``) and
+        slowest sound speed.
+    dx
+        Node spacing (m).
+    order
+        Order of the space stencil: 2, 4, 6 or 8.
+    courant
+        The time step as a fraction of the CFL limit, in (0, 1).
+    dtype
+        "float32" or "float64".
+    interpolation
+        Of sources/receivers off the nodes: "bilinear", "cubic" or "quintic".
+    averaging
+        Of materials where an interface cuts the cells of a variable-density tile:
+        "harmonic" (the interface at its exact position, warpsonar/grid/media.py) or
+        "staircase" (each node and face takes the material at its own point, for
+        comparison).
+    time_order
+        2, the leapfrog, or 4, the leapfrog with its modified-equation correction (fourth
+        order in time where the buoyancy is constant, kernels/correction.py; the
+        variable-density operator runs).
     """
 
     ppw: float | None = None
@@ -104,12 +120,27 @@ class TimeSpec:
 
 @dataclass(frozen=True)
 class TilesRule:
-    """The scene's ``[tiles]`` table: run it on an automatic tile layout
-    (``warpsonar.coupling.layout.auto_layout``, docs/tiles.md) chosen by this rule — coarse water at
-    ``water_ppw`` points per wavelength and ``water_order``, a fine band of ``fine_order`` at
-    ``fine_ppw`` (default: the scene's own points per wavelength) reaching ``band`` m (or
-    ``band_wavelengths`` wavelengths; default one) around the seabed. A key left out takes
-    ``auto_layout``'s default. ``--tiles FILE`` on the command line overrides the rule."""
+    """The scene's ``[tiles]`` table: run it on an automatic tile layout chosen by this rule.
+
+    The layout is ``warpsonar.coupling.layout.auto_layout``'s (docs/tiles.md): coarse water, a
+    fine band around the seabed. A key left out (None) takes ``auto_layout``'s default.
+    ``--tiles FILE`` on the command line overrides the rule.
+
+    Attributes
+    ----------
+    water_ppw
+        Points per wavelength of the coarse water.
+    water_order
+        Stencil order of the coarse water.
+    fine_ppw
+        Points per wavelength of the fine band (default: the scene's own).
+    fine_order
+        Stencil order of the fine band.
+    band
+        The band's reach around the seabed (m); not with ``band_wavelengths``.
+    band_wavelengths
+        The band's reach in wavelengths (default one).
+    """
 
     water_ppw: float | None = None
     water_order: int | None = None
@@ -139,8 +170,15 @@ class TilesRule:
 
 @dataclass(frozen=True)
 class OutputSpec:
-    """Where results go: ``file`` (HDF5), and field snapshots every ``snapshot_interval`` s
-    (None = no snapshots)."""
+    """Where results go.
+
+    Attributes
+    ----------
+    file
+        The HDF5 file.
+    snapshot_interval
+        Field snapshots every this many s (None = no snapshots).
+    """
 
     file: str = "out.h5"
     snapshot_interval: float | None = None

@@ -58,7 +58,7 @@ _CW_PERIODS = 64            # an endless CW is analysed over 64 periods
 
 
 def _logistic(x):
-    """Logistic 1/(1+exp(-x)), overflow-safe (exactly ref_free2d._sig)."""
+    """Logistic 1/(1+exp(-x)), overflow-safe."""
     return 0.5 * (1 + np.tanh(0.5 * x))
 
 
@@ -167,13 +167,27 @@ def _fmt_time(t: float) -> str:
 
 @dataclass(frozen=True)
 class ToneBurst(Signal):
-    """Sinusoid with a logistic envelope (the seed paper's pulse), exactly ref_free2d.tone_burst:
+    """Sinusoid with a logistic envelope (the seed paper's pulse).
 
         s(t) = A sin(2π f (t − t_on) + φ) · L((t − t_on)/rise) · L((t_off − t)/rise) · [t ≥ 0],
 
-    L(x) = 1/(1 + e^{−x}) = ½(1 + tanh(x/2)), rise = 0.25/f by default, t_on = ``delay``
-    (default 20·rise, so that s(0) ≈ 2e-9), t_off = t_on + cycles/f. f in Hz, rise, delay in s,
-    phase φ in radians.
+    L(x) = 1/(1 + e^{−x}) = ½(1 + tanh(x/2)), t_on = ``delay``, t_off = t_on + cycles/f.
+    ``tests/unit/test_signals.py`` checks it against the exact solutions' reference pulse.
+
+    Attributes
+    ----------
+    frequency
+        f (Hz).
+    cycles
+        Cycles between t_on and t_off.
+    rise
+        The logistic width (s), default 0.25/f.
+    phase
+        φ (radians).
+    delay
+        t_on (s), default 20·rise, so that s(0) ≈ 2e-9.
+    amplitude
+        A.
     """
 
     frequency: float
@@ -239,7 +253,14 @@ class ToneBurst(Signal):
 class Ricker(Signal):
     """Ricker wavelet ``A (1 − 2a) e^{−a}``, ``a = (π f (t − t0))²``, peak frequency f (Hz).
 
-    t0 = ``delay`` (s), default 2/f: s(0) ≈ 5e-16, whereas 1.5/f starts with a jump of 1e-8.
+    Attributes
+    ----------
+    frequency
+        The peak frequency f (Hz).
+    delay
+        t0 (s), default 2/f: s(0) ≈ 5e-16, whereas 1.5/f starts with a jump of 1e-8.
+    amplitude
+        A.
     """
 
     frequency: float
@@ -290,9 +311,24 @@ def _raised_cosine(x):
 class CW(Signal):
     """Continuous wave ``A sin(2π f τ + φ) w(τ)``, τ = t − delay, zero before the delay.
 
-    w rises as a raised cosine over ``ramp`` cycles; with a ``length`` (s) the wave stops at
+    w rises as a raised cosine over ``ramp`` cycles; with a ``length`` the wave stops at
     τ = length after a raised-cosine fall of ``ramp`` cycles, without one it lasts until the
-    end of the run. ramp = 0 switches on abruptly.
+    end of the run.
+
+    Attributes
+    ----------
+    frequency
+        f (Hz).
+    ramp
+        Cycles of the raised-cosine rise (and fall); 0 switches on abruptly.
+    length
+        τ at which the wave stops (s), at least two ramps; None: endless.
+    phase
+        φ (radians).
+    delay
+        s.
+    amplitude
+        A.
     """
 
     frequency: float
@@ -375,9 +411,22 @@ def _tukey(x, taper):
 class Chirp(Signal):
     """Linear FM pulse ``A sin(2π(f_start τ + ½ (f_stop − f_start)/length · τ²)) · W(τ/length)``.
 
-    τ = t − delay; W is a Tukey window whose cosine-tapered fraction is ``taper`` (0 =
-    rectangular, 1 = Hann). Frequencies in Hz, length and delay in s. f_stop < f_start gives a
-    down-chirp.
+    τ = t − delay; W is a Tukey window. f_stop < f_start gives a down-chirp.
+
+    Attributes
+    ----------
+    f_start
+        The frequency at τ = 0 (Hz).
+    f_stop
+        The frequency at τ = length (Hz).
+    length
+        s.
+    taper
+        W's cosine-tapered fraction, in [0, 1] (0 = rectangular, 1 = Hann).
+    delay
+        s.
+    amplitude
+        A.
     """
 
     f_start: float
@@ -433,9 +482,21 @@ class Samples(Signal):
     """A user-defined signal from uniform samples ``values[k]`` at ``t = delay + k/sample_rate``.
 
     Evaluated by cubic-spline interpolation (scipy ``CubicSpline``, not-a-knot ends) scaled by
-    ``amplitude``, and zero before the first and after the last sample. ``source`` records
-    where the samples came from (a file name) for provenance. Load files with
+    ``amplitude``, and zero before the first and after the last sample. Load files with
     ``Samples.from_file``. Two ``Samples`` are equal when their values and other fields are.
+
+    Attributes
+    ----------
+    values
+        A 1-D array of at least 2 finite samples.
+    sample_rate
+        Hz.
+    delay
+        Time of the first sample (s).
+    amplitude
+        The scale of the interpolated samples.
+    source
+        Where the samples came from (a file name), for provenance.
     """
 
     values: np.ndarray
@@ -513,12 +574,26 @@ class Samples(Signal):
     @classmethod
     def from_file(cls, path: str | pathlib.Path, sample_rate: float | None = None,
                   delay: float = 0.0, amplitude: float = 1.0) -> "Samples":
-        """Load samples from ``.npy`` (a 1-D array) or ``.csv`` (one column of values, or two
-        columns ``time, value`` in s; a header line is skipped).
+        """Load samples from a ``.npy`` or ``.csv`` file.
 
-        With a time column, ``sample_rate`` may be omitted: it is derived from the (uniform)
-        time step, and the first time is added to ``delay``. A non-uniform time column, or a
-        ``sample_rate`` that disagrees with it, is an error.
+        Parameters
+        ----------
+        path
+            A ``.npy`` file (a 1-D array) or a ``.csv`` file (one column of values, or two
+            columns ``time, value`` in s; a header line is skipped).
+        sample_rate
+            Hz; may be omitted with a time column: it is then derived from the (uniform) time
+            step.
+        delay
+            s; with a time column, the first time is added to it.
+        amplitude
+            As for ``Samples``.
+
+        Raises
+        ------
+        SceneError
+            For a missing or unreadable file, a non-uniform time column, or a
+            ``sample_rate`` that disagrees with it.
         """
         path = pathlib.Path(path)
         fkey = key_name(cls, "file")

@@ -93,13 +93,27 @@ def _check_line(obj: Any) -> None:
 class SourceArray:
     """A line of ``count`` point sources, ``spacing`` m apart, centred on ``centre`` (m).
 
-    ``orientation`` is the line's direction in degrees from +x towards +z (0 = horizontal,
-    90 = vertical; the strings "horizontal"/"vertical" are accepted). Element k sits at
-    ``s_k = (k − (count−1)/2)·spacing`` along that direction and radiates
+    Element k sits at ``s_k = (k − (count−1)/2)·spacing`` along the line and radiates
     ``weights[k] · signal(t − τ_k)``. The delays τ_k (s, ≥ 0) are either given (``delays``) or
-    come from ``steer`` (degrees from broadside, positive towards the +s end):
-    ``τ_k = s_k sin(steer)/c``, shifted so that the smallest is 0, with c = ``sound_speed``
-    (m/s; ``parse_scene`` sets it to the water's sound speed at the centre).
+    come from ``steer``: ``τ_k = s_k sin(steer)/c``, shifted so that the smallest is 0, with
+    c = ``sound_speed``.
+
+    Attributes
+    ----------
+    orientation
+        The line's direction in degrees from +x towards +z (0 = horizontal, 90 = vertical;
+        the strings "horizontal"/"vertical" are accepted).
+    signal
+        The signal every element radiates, weighted and delayed.
+    delays
+        τ_k (s, ≥ 0), one per element; not with ``steer``.
+    weights
+        One per element (default 1).
+    steer
+        Degrees from broadside, in (−90, 90), positive towards the +s end.
+    sound_speed
+        c (m/s), required with ``steer``; ``parse_scene`` sets it to the water's sound speed
+        at the centre.
     """
 
     centre: tuple[float, float]
@@ -178,8 +192,13 @@ class SourceArray:
 
 @dataclass(frozen=True)
 class ReceiverArray:
-    """A line of ``count`` receivers, ``spacing`` m apart, centred on ``centre`` (m), along
-    ``orientation`` (degrees from +x towards +z, or "horizontal"/"vertical")."""
+    """A line of ``count`` receivers, ``spacing`` m apart, centred on ``centre`` (m).
+
+    Attributes
+    ----------
+    orientation
+        Degrees from +x towards +z, or "horizontal"/"vertical".
+    """
 
     centre: tuple[float, float]
     count: int

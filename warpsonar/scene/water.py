@@ -76,8 +76,16 @@ class UniformSoundSpeed(SoundSpeed):
 
 @dataclass(frozen=True)
 class ProfileSoundSpeed(SoundSpeed):
-    """A depth profile c(z): piecewise linear between the points ``(z[k], c[k])``, constant
-    beyond the first and last depth. z in m (strictly increasing), c in m/s (all positive).
+    """A depth profile c(z): piecewise linear between the points ``(z[k], c[k])``.
+
+    Constant beyond the first and last depth.
+
+    Attributes
+    ----------
+    z
+        Depths (m), strictly increasing.
+    c
+        Sound speeds (m/s), all positive, one per depth.
     """
 
     z: tuple[float, ...]
@@ -145,8 +153,19 @@ class MunkSoundSpeed(DepthProfile):
 
         c(z) = c_axis [1 + ε (η + e^(−η) − 1)],   η = 2 (z − axis_depth) / width.
 
-    Defaults are the canonical ocean: axis at 1300 m, c_axis = 1500 m/s, width 1300 m,
-    ε = 0.00737. For a tank-scale scene give a smaller ``axis_depth`` and ``width`` (m).
+    Defaults are the canonical ocean. For a tank-scale scene give a smaller ``axis_depth`` and
+    ``width``.
+
+    Attributes
+    ----------
+    axis_depth
+        Depth of the channel axis (m), default 1300.
+    c_axis
+        Sound speed on the axis (m/s), default 1500.
+    width
+        The profile's width scale (m), default 1300.
+    epsilon
+        ε, default 0.00737.
     """
 
     axis_depth: float = 1300.0
@@ -173,8 +192,18 @@ class MunkSoundSpeed(DepthProfile):
 class ChannelSoundSpeed(DepthProfile):
     """A symmetric convergent sound channel: c(z) = c_axis + gradient · |z − axis_depth|.
 
-    The seed paper's §3.3 example. A ray leaving the axis at θ from the horizontal turns back at
-    |z − axis_depth| = c_axis (1/cos θ − 1) / gradient (Snell: c / cos θ is constant).
+    The seed paper's sound-channel example (docs/examples/sound_channel.md). A ray leaving the
+    axis at θ from the horizontal turns back at |z − axis_depth| = c_axis (1/cos θ − 1) /
+    gradient (Snell: c / cos θ is constant).
+
+    Attributes
+    ----------
+    axis_depth
+        Depth of the channel axis (m).
+    c_axis
+        Sound speed on the axis (m/s).
+    gradient
+        (m/s) per m, i.e. 1/s; 0 gives a uniform sound speed.
     """
 
     axis_depth: float
@@ -191,8 +220,18 @@ class ChannelSoundSpeed(DepthProfile):
         return self.c_axis + self.gradient * np.abs(np.asarray(z, dtype=np.float64) - self.axis_depth)
 
     def turning_offset(self, angle_deg: float) -> float:
-        """Depth offset from the axis at which a ray launched on the axis at ``angle_deg``
-        (from the horizontal) turns back (m); inf without a gradient."""
+        """Depth offset (m) from the axis at which a ray launched on the axis turns back.
+
+        Parameters
+        ----------
+        angle_deg
+            The launch angle from the horizontal (degrees).
+
+        Returns
+        -------
+        float
+            c_axis (1/cos θ − 1) / gradient; inf without a gradient.
+        """
         if self.gradient == 0:
             return math.inf
         return self.c_axis * (1 / math.cos(math.radians(angle_deg)) - 1) / self.gradient
@@ -207,8 +246,16 @@ class FieldSoundSpeed(SoundSpeed):
     """Any c(x, z) given on a grid: ``c[j, i]`` at ``(x[i], z[j])``, shape ``(len(z), len(x))``.
 
     Interpolated bilinearly (scipy ``RegularGridInterpolator``) and clamped to the nearest
-    edge value outside the grid. x and z strictly increasing (m), c positive and finite (m/s).
-    Two fields are equal when their x, z and c are.
+    edge value outside the grid. Two fields are equal when their x, z and c are.
+
+    Attributes
+    ----------
+    x
+        Range coordinates (m), strictly increasing, at least 2.
+    z
+        Depth coordinates (m), strictly increasing, at least 2.
+    c
+        Sound speeds (m/s), positive and finite.
     """
 
     x: np.ndarray
@@ -287,6 +334,11 @@ class FunctionSoundSpeed(SoundSpeed):
     ``sample`` checks that the result is positive and finite. The bounds are known only from
     what has been sampled: ``bounds()`` raises until ``sample`` has been called, then returns
     the extremes over every sample taken so far.
+
+    Attributes
+    ----------
+    func
+        ``func(X, Z) -> c`` in m/s, broadcastable to the shape of X.
     """
 
     func: Callable[[np.ndarray, np.ndarray], Any]
@@ -333,8 +385,15 @@ class FunctionSoundSpeed(SoundSpeed):
 
 @dataclass(frozen=True)
 class Water:
-    """The water column: sound speed (a ``SoundSpeed``, or a number in m/s for a uniform
-    one) and density (kg/m³, default 1000)."""
+    """The water column.
+
+    Attributes
+    ----------
+    sound_speed
+        A ``SoundSpeed``, or a number in m/s for a uniform one.
+    density
+        Density (kg/m³), default 1000.
+    """
 
     sound_speed: SoundSpeed
     density: float = 1000.0

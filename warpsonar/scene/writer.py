@@ -43,8 +43,9 @@ _PER_LINE = 6             # numbers per line of a wrapped array
 
 
 def scene_toml(scene) -> str:
-    """The TOML text of ``scene`` (a ``Scene``): a scene file that ``parse_scene`` reads back to a
-    scene equal to it in every field but ``text`` and ``base_dir``.
+    """The TOML text of ``scene``: a scene file that ``parse_scene`` reads back to an equal scene.
+
+    Equal in every field but ``text`` and ``base_dir``.
 
     Parameters
     ----------
