@@ -55,8 +55,9 @@ class CorrectionRegion:
 
 
 def correction_region(tile, medium, signs, rows=None, owned=None, copies=(False, False)) -> CorrectionRegion:
-    """The ``CorrectionRegion`` of a tile from its physical ``medium`` (without interface
-    weights). Plain nodes: unknowns (node rows ``rows`` = [lo, hi), among ``owned`` where given)
+    """The ``CorrectionRegion`` of a tile from its physical ``medium`` (without interface weights).
+
+    Plain nodes: unknowns (node rows ``rows`` = [lo, hi), among ``owned`` where given)
     off the tile's sides and at least M nodes beyond its absorbing layers (``tile.pml``), with
     one buoyancy on their four faces (a density change: the two node rows beside it are not
     plain), away from rigid walls (M + 1 nodes) and lossless. The rows outside [lo, hi) are a
@@ -68,7 +69,23 @@ def correction_region(tile, medium, signs, rows=None, owned=None, copies=(False,
     χ: those nodes whose neighbours along the axes within the correction Laplacian's reach R are
     readable: plain, copies, held at zero or their odd images (the nodes of a side of sign −1 in
     ``signs``, top, bottom, left, right, and the ghost nodes beyond it); ring: the plain nodes in
-    χ or within R of it along an axis."""
+    χ or within R of it along an axis.
+
+    Parameters
+    ----------
+    tile
+        The ``Tile``.
+    medium
+        Its physical medium (warpsonar/grid/media.py).
+    signs
+        The image sign of each side, (top, bottom, left, right).
+    rows
+        (lo, hi), the node rows that hold unknowns; default all.
+    owned
+        [nz1, nx1] bool: the nodes the tile owns (its band and dead nodes excluded); default all.
+    copies
+        (above, below): whether the neighbour across the copy edge there corrects too.
+    """
     from scipy.ndimage import maximum_filter, minimum_filter
 
     M = tile.halo

@@ -28,7 +28,27 @@ log = logging.getLogger("warpsonar")
 
 @dataclass(frozen=True)
 class Tile:
-    """One rectangular sub-grid: extent in metres, node counts, spacing and FD order."""
+    """One rectangular sub-grid: extent in metres, node counts, spacing and FD order.
+
+    Attributes
+    ----------
+    x
+        (x0, x1) in m, absorbing layers included.
+    z
+        (z0, z1) in m, absorbing layers included.
+    nx
+        Cells along x (nx + 1 nodes).
+    nz
+        Cells along z (nz + 1 nodes).
+    order
+        The FD order of the space stencil.
+    name
+        How messages and layouts refer to the tile.
+    pml
+        Absorbing-layer cells outside the domain on each side: (top, bottom, left, right).
+    time_order
+        2: the leapfrog; 4: with its modified-equation correction (kernels/correction.py).
+    """
 
     x: tuple[float, float]
     z: tuple[float, float]
@@ -125,6 +145,13 @@ def single_tile(scene, order: int | None = None) -> Tile:
     Each axis gets the largest spacing not above the target that divides its extent into an
     integer number of cells, so both edges fall on nodes (dx and dz may differ slightly).
     Absorbing sides add their layer outside the domain, so the domain stays the area of interest.
+
+    Parameters
+    ----------
+    scene
+        A ``Scene``.
+    order
+        The tile's order instead of the scene's ``grid.order``.
     """
     h = scene.spacing()                  # the largest spacing the scene's [grid] allows
     d = scene.domain
@@ -195,8 +222,15 @@ def join_side_by_side(tiles) -> tuple[tuple[Tile, ...], tuple[tuple[str, ...], .
     same nodes, the same stencil, the same materials. So they are joined (left to right, into
     a tile named ``'a+b'``, its absorbing layers those of the outer sides; ``join_runs``)
     before the tiles are coupled, and the interface never sees the edge between them: a
-    T-junction whose lower (or upper) tiles are of one kind is a straight edge. Returns (the
-    tiles, in the order of their first member; the member names of each)."""
+    T-junction whose lower (or upper) tiles are of one kind is a straight edge.
+
+    Returns
+    -------
+    tiles : tuple of Tile
+        The joined tiles, in the order of their first member.
+    members : tuple of tuple of str
+        The member names of each.
+    """
     tiles = list(tiles)
     out, groups = join_runs(tiles, "x")
     order = {t.name: k for k, t in enumerate(tiles)}
