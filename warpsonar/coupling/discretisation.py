@@ -87,13 +87,35 @@ def time_stepping(scene, tile: Tile, courant: float, medium=None):
 
 @dataclass(frozen=True)
 class TilePart:
-    """One array of a discretisation: its tile, the side kinds its ghost nodes mirror
-    ("interface" where a neighbour fills them), its medium (None: the constant-density update
-    with ``sound_speed`` at the nodes), the sources and receivers it holds (scene indices and
-    stencils), its absorbing layers' profiles (``layers`` at nodes, ``face_layers`` at faces),
-    a pressure-release seabed's first row per column (constant density only), the rows that hold
-    unknowns and the time correction's region (several tiles only), and its own stable Δt
-    (``limit``: the run's Δt is ``courant`` times the smallest)."""
+    """One array of a discretisation.
+
+    Attributes
+    ----------
+    tile
+        Its tile.
+    sides
+        The side kinds its ghost nodes mirror ("interface" where a neighbour fills them).
+    medium
+        Its medium (None: the constant-density update with ``sound_speed`` at the nodes).
+    sound_speed
+        The sound speed at the nodes, for the constant-density update.
+    sources
+        The sources it holds: (scene index, stencil) pairs.
+    receivers
+        The receivers it holds: (scene index, stencil) pairs.
+    layers
+        Its absorbing layers' profiles at nodes.
+    face_layers
+        Its absorbing layers' profiles at faces.
+    limit
+        Its own stable Δt (s): the run's Δt is ``courant`` times the smallest.
+    seabed_rows
+        A pressure-release seabed's first row per column (constant density only).
+    rows
+        The rows that hold unknowns (several tiles only).
+    correction
+        The time correction's region (several tiles only).
+    """
 
     tile: Tile
     sides: object
@@ -111,11 +133,32 @@ class TilePart:
 
 @dataclass(frozen=True)
 class Discretisation:
-    """A scene on its arrays (``discretise``): ``parts`` (one per array), the coupling
-    between them (None for one tile), the layout's tile names of each array (``members``), Δt,
-    the step count, the ``courant`` number Δt / ``limit``, the fastest sound speed and the run's
-    size as estimated before any array was built (``resources``, a
-    ``warpsonar.coupling.resources.ResourceEstimate``)."""
+    """A scene on its arrays (``discretise``).
+
+    Attributes
+    ----------
+    scene
+        The ``Scene``.
+    parts
+        One ``TilePart`` per array.
+    members
+        The layout's tile names of each array.
+    coupling
+        The coupling between the arrays (None for one tile).
+    dt
+        Δt (s).
+    steps
+        The step count.
+    courant
+        The courant number Δt / ``limit``.
+    limit
+        The smallest stable Δt of the parts (s).
+    c_max
+        The fastest sound speed (m/s).
+    resources
+        The run's size as estimated before any array was built (a
+        ``warpsonar.coupling.resources.ResourceEstimate``).
+    """
 
     scene: object
     parts: tuple[TilePart, ...]
@@ -150,8 +193,13 @@ class Discretisation:
         return self.dt * np.arange(self.n_samples)
 
     def source_signals(self, start: int = 0, stop: int | None = None) -> np.ndarray:
-        """[n_sources, stop − start] s(tₙ) of the scene's sources at the steps n of [start, stop)
-        (default: the whole run)."""
+        """s(tₙ) of the scene's sources at the steps n of [start, stop) (default: the whole run).
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape [n_sources, stop − start].
+        """
         sc = self.scene
         stop = self.n_samples if stop is None else stop
         t = self.dt * np.arange(start, stop)
@@ -195,10 +243,25 @@ def _checked_time_step(time_step: float, limit: float, allow_unstable: bool, wha
 def discretise(scene, layout=None, *, tile: Tile | None = None, courant: float | None = None,
                allow_unstable: bool = False, averaging: str | None = None, time_step: float | None = None,
                variable_density: bool | None = None, in_memory: bool = True) -> Discretisation:
-    """``scene`` on ``layout`` (``layout_tiles``), on the host: the options as for
-    ``Simulation`` (``in_memory``: whether the run's records are held in memory, for its size
-    estimate). Raises SceneError of one sentence for a layout,
-    an option or a point the discretisation cannot take."""
+    """``scene`` on ``layout``, on the host.
+
+    Parameters
+    ----------
+    scene
+        A ``Scene``.
+    layout, tile
+        As for ``layout_tiles``: None (the scene's ``[grid]`` as one tile, or ``tile``),
+        ``"auto"``, a ``TileLayout``, a ``Tile`` or resolved tiles.
+    courant, allow_unstable, averaging, time_step, variable_density
+        As for ``Simulation``.
+    in_memory
+        Whether the run's records are held in memory, for its size estimate.
+
+    Raises
+    ------
+    SceneError
+        Of one sentence for a layout, an option or a point the discretisation cannot take.
+    """
     from warpsonar.coupling.resources import check_resources, estimate_resources
 
     tiles, members = join_side_by_side(layout_tiles(scene, layout, tile))

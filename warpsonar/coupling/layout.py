@@ -251,9 +251,19 @@ class TileSpec:
 
 @dataclass(frozen=True)
 class TileLayout:
-    """The tiles of a layout (``TileSpec``, at least one, unique names, no two overlapping),
-    the layout's TOML ``text`` (provenance; made from the tiles when empty) and ``source``, the
-    file or rule it came from. The checks that need a scene are ``resolve_layout``'s."""
+    """The tiles of a layout, its TOML text and where it came from.
+
+    The checks that need a scene are ``resolve_layout``'s.
+
+    Attributes
+    ----------
+    tiles
+        ``TileSpec``, at least one, unique names, no two overlapping.
+    text
+        The layout's TOML (provenance; made from the tiles when empty).
+    source
+        The file or rule it came from.
+    """
 
     tiles: tuple[TileSpec, ...]
     text: str = ""
@@ -663,6 +673,17 @@ def resolve_layout(layout: TileLayout, scene) -> tuple[Tile, ...]:
     scene's own layer (``absorbing_cells(scene)`` cells of the scene's spacing) rounded to whole
     cells of the coarsest of those tiles, at least 10 of them. A layout of one tile
     covering the domain at the scene's spacing and order gives ``single_tile(scene)``.
+
+    Returns
+    -------
+    tuple of Tile
+        One per tile of the layout, in layout order.
+
+    Raises
+    ------
+    SceneError
+        One sentence naming what the scene refuses: a tile outside the domain, a gap
+        between the tiles, a spacing that cannot be snapped.
     """
     from warpsonar.scene import Scene
 
@@ -750,9 +771,20 @@ def _add_absorbing(tiles: list[Tile], scene, tol: float) -> list[Tile]:
 def parse_layout(text: str, name: str = "tile layout") -> TileLayout:
     """A ``TileLayout`` from TOML text of ``[[tile]]`` tables (keys: docs/tiles.md).
 
-    ``name`` is how messages refer to the text (a file name). Tiles are named ``tile0``,
-    ``tile1``, ... in file order unless they give a ``name``. Unknown keys, wrong types and bad
-    values raise SceneError with one sentence naming the key, e.g. ``tile[1].dx``.
+    Tiles are named ``tile0``, ``tile1``, ... in file order unless they give a ``name``.
+
+    Parameters
+    ----------
+    text
+        The layout's TOML.
+    name
+        How messages refer to the text (a file name).
+
+    Raises
+    ------
+    SceneError
+        For unknown keys, wrong types and bad values, with one sentence naming the key, e.g.
+        ``tile[1].dx``.
     """
     from warpsonar.scene.reader import _check_keys
 
@@ -788,7 +820,14 @@ def parse_layout(text: str, name: str = "tile layout") -> TileLayout:
 
 
 def load_layout(path: str | pathlib.Path) -> TileLayout:
-    """Read and parse a tile-layout file (``tiles/NAME.toml``)."""
+    """Read and parse a tile-layout file (``tiles/NAME.toml``); its ``source`` is the path.
+
+    Raises
+    ------
+    SceneError
+        One sentence naming the file when it is missing, unreadable or not UTF-8 text, or
+        naming the key at fault (``parse_layout``).
+    """
     from warpsonar.checks import read_text_file
 
     path = pathlib.Path(path)
@@ -876,9 +915,9 @@ def _object_patches(scene, d, nx, nz, hx, hz, reach, band_top, need_coarse, need
 def auto_layout(scene, *, water_ppw: float | None = None, water_order: int | None = None,
                 fine_ppw: float | None = None, fine_order: int | None = None, band: float | None = None,
                 band_wavelengths: float | None = None) -> TileLayout:
-    """A layout chosen from the scene: coarse water, a fine band around the seabed, fine patches
-    around the objects in the water.
+    """A layout chosen from the scene: coarse water, a fine band, fine patches around objects.
 
+    The band lies around the seabed, the patches around the objects in the water.
     Each setting comes from the call, else from the scene's ``[tiles]`` rule
     (``TilesRule``), else from ``AUTO_DEFAULTS`` (water 9 points per
     wavelength at order 8, the band at order 4 and the scene's own points per wavelength,
@@ -897,7 +936,18 @@ def auto_layout(scene, *, water_ppw: float | None = None, water_order: int | Non
     band get fine patches (``_object_patches``; the water then cut into strips "water0",
     "water1", ... around them); one near the band makes the band grow upward instead. Without
     a seabed and objects (or with a seabed below the domain) the layout is one coarse tile.
-    ``fine_ppw`` defaults to the scene's.
+
+    Parameters
+    ----------
+    scene
+        A ``Scene``.
+    water_ppw, water_order
+        Points per wavelength and stencil order of the coarse water.
+    fine_ppw, fine_order
+        Points per wavelength (default: the scene's) and stencil order of the fine band and
+        patches.
+    band, band_wavelengths
+        The band's reach around the seabed, in m or in wavelengths λ (not both).
     """
     from warpsonar.scene import Scene
 

@@ -22,7 +22,7 @@ rectangle with up to four coupled sides:
 * **Node weights** W = −m₁ᶻ, the first moment of the assembled z-faces (a linear flux gives the
   exact force), computed near the patches as in an unbounded domain (W = 1 elsewhere, as on a
   uniform grid); where one or two nodes next to a corner get W below 0.6 of their own cell
-  (the corner's geometry), W = 1 there (a local mass error; the prototype's mass floor).
+  (the corner's geometry), W = 1 there (a local mass error; the benchmark's ``mass_floor``).
 
 A = Σ Gᵀ diag(w) G is symmetric positive semi-definite for any interpolation and any w ≥ 0,
 so the leapfrog with any W > 0 conserves the discrete energy exactly (tests/validation/
@@ -34,7 +34,7 @@ bottom side's straight band is a stack edge's separable row map, the vertical si
 corner blocks gathers (the vertical sides as separable column loops measured no faster).
 
 Not handled (a sentence names the tiles): more than two kinds of tile, a fine region that is
-not a rectangle (a concave corner: the L-corner design of the prototype has a residual
+not a rectangle (a concave corner: the benchmark's L-corner design, ``Corner2D``, has a residual
 conservation defect), a patch side not against the coarse tiles over its whole length, and
 patches whose maps would meet.
 """
