@@ -31,8 +31,13 @@ ROOM_MARGIN = 16 * 2 ** 20
 
 
 class OutputFailed(OSError):
-    """The result could not be written where asked; ``path`` is where it was saved instead
-    (None: nowhere)."""
+    """The result could not be written where asked.
+
+    Attributes
+    ----------
+    path
+        Where it was saved instead (None: nowhere).
+    """
 
     def __init__(self, message: str, path: Path | None):
         super().__init__(message)
@@ -41,9 +46,21 @@ class OutputFailed(OSError):
 
 @dataclass(frozen=True)
 class Destination:
-    """A checked output path: ``requested`` as given, ``target`` the file written (a symlink's
-    target), what is there now (``existing``: "" nothing, "complete" or "incomplete" a warpsonar
-    result) and its permission bits (``mode``, None for a new file)."""
+    """A checked output path (``check_destination``).
+
+    Attributes
+    ----------
+    requested
+        The path as given.
+    target
+        The file written (a symlink's target).
+    existing
+        What is there now: "" nothing, "complete" or "incomplete" a warpsonar result.
+    mode
+        Its permission bits (None for a new file).
+    overwrite
+        Whether a complete result may be replaced.
+    """
 
     requested: Path
     target: Path
@@ -53,7 +70,13 @@ class Destination:
 
     def path_for(self, complete: bool) -> Path:
         """Where a result goes: the target, or beside it for a run that did not complete when a
-        complete result is there."""
+        complete result is there.
+
+        Parameters
+        ----------
+        complete
+            Whether the run completed.
+        """
         if complete or self.existing != "complete":
             return self.target
         return self.target.with_name(f"{self.target.stem}.interrupted{self.target.suffix}")
@@ -73,9 +96,25 @@ def _warpsonar_status(path: Path) -> str | None:
 
 
 def check_destination(path, overwrite: bool = False, key: str = "-o/--output", suffixes=None) -> Destination:
-    """The ``Destination`` of ``path``, or a SceneError of one sentence (module docstring).
-    ``suffixes``: a file that is not HDF5 (a PNG, a CSV): its name must end in one of them, and
-    an existing file of that name is replaced (it is not checked for a warpsonar result)."""
+    """The ``Destination`` of ``path``, checked before any work (module docstring).
+
+    Parameters
+    ----------
+    path
+        The output file.
+    overwrite
+        Whether a complete warpsonar result there may be replaced.
+    key
+        How messages name the path (the option or scene key that gave it).
+    suffixes
+        For a file that is not HDF5 (a PNG, a CSV): its name must end in one of them, and an
+        existing file of that name is replaced (it is not checked for a warpsonar result).
+
+    Raises
+    ------
+    SceneError
+        Of one sentence naming the path it refuses.
+    """
     raw = str(path)
     p = Path(path)
     if raw.endswith(("/", os.sep)) or raw in ("", ".", "..") or p.is_dir():

@@ -124,9 +124,25 @@ class ResultWriter:
     A ``warpsonar.solver.records.Record``: ``receivers``, ``sources`` and ``snapshot`` append
     to the file's datasets (the layout in this module's docstring), so that nothing of a long
     run's records need stay in memory; ``finish`` writes the axes' last samples, the tiles, the
-    scene and the summary, and closes the file; ``abort`` closes and removes it. ``path`` is the
-    file written: ``write_result`` and ``run_scene`` give a temporary name and rename it when
-    it is finished, so that a reader never sees a half-written file.
+    scene and the summary, and closes the file; ``abort`` closes and removes it.
+
+    Parameters
+    ----------
+    path
+        The file written: ``write_result`` and ``run_scene`` give a temporary name and rename
+        it when it is finished, so that a reader never sees a half-written file.
+    dt
+        The time step (s).
+    receiver_names
+        One per receiver.
+    receiver_positions
+        (x, z) in m, one per receiver.
+    source_names
+        One per source.
+    source_positions
+        (x, z) in m, one per source.
+    tiles
+        The ``Tile`` of each array the run steps.
     """
 
     def __init__(self, path, *, dt: float, receiver_names, receiver_positions, source_names, source_positions,
@@ -221,14 +237,25 @@ class ResultWriter:
 
     # ------------------------------------------------------------------ the description
     def finish(self, summary, scene_text: str = "", scene_files=(), extra_attrs: dict | None = None) -> Path:
-        """``describe``, close the file and return its path."""
+        """``describe``, close the file and return its path (arguments as for ``describe``)."""
         self.describe(summary, scene_text, scene_files, extra_attrs)
         self.close()
         return self.path
 
     def describe(self, summary, scene_text: str = "", scene_files=(), extra_attrs: dict | None = None) -> None:
-        """Write the tiles, the scene's files and the root attributes (``summary`` a
-        ``RunSummary``) and flush the file to its disk."""
+        """Write the tiles, the scene's files and the root attributes, and flush the file to its disk.
+
+        Parameters
+        ----------
+        summary
+            The run's ``RunSummary``.
+        scene_text
+            The ``scene_toml`` attribute.
+        scene_files
+            (name, bytes) of each file the scene reads (``/scene_files``).
+        extra_attrs
+            Further root attributes, written last.
+        """
         f, s = self._f, summary
         for k, (name, data) in enumerate(scene_files or ()):
             ds = f.create_dataset(f"scene_files/{k}", data=np.frombuffer(data, dtype=np.uint8))
@@ -293,8 +320,24 @@ class ResultWriter:
 
 
 def write_result(result, path, extra_attrs: dict | None = None) -> Path:
-    """Write a ``SimulationResult`` to ``path`` atomically (a ``ResultWriter`` under a
-    temporary name beside it, renamed when finished)."""
+    """Write a ``SimulationResult`` to ``path`` atomically.
+
+    A ``ResultWriter`` writes it under a temporary name beside ``path``, renamed when finished.
+
+    Parameters
+    ----------
+    result
+        The ``SimulationResult``.
+    path
+        The HDF5 file; its folder is made if need be.
+    extra_attrs
+        Root attributes added to the result's own ``extra_attrs``.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
@@ -327,7 +370,37 @@ def write_result(result, path, extra_attrs: dict | None = None) -> Path:
 
 @dataclass(frozen=True)
 class OutputFile:
-    """The contents of a warpsonar HDF5 file, read back."""
+    """The contents of a warpsonar HDF5 file, read back (the layout in this module's docstring).
+
+    Attributes
+    ----------
+    attrs
+        The root attributes.
+    time
+        The receivers' sample times (s).
+    receiver_pressure
+        [n_receivers, n_samples] in Pa.
+    receiver_positions
+        [n_receivers, 2]: x, z in m.
+    receiver_names
+        One per receiver.
+    source_signal
+        [n_sources, n_samples]: s(tₙ) as injected (Pa m² s⁻²).
+    source_positions
+        [n_sources, 2]: x, z in m.
+    snapshot_time
+        s (None without snapshots).
+    snapshots
+        [n, nz + 1, nx + 1] in Pa (None without snapshots).
+    snapshot_x
+        The snapshots' node ranges (m; None without snapshots).
+    snapshot_z
+        The snapshots' node depths (m; None without snapshots).
+    tiles
+        name -> attributes of each array the run stepped (``/tiles``).
+    scene_files
+        name -> bytes of each file the scene reads (``/scene_files``).
+    """
 
     attrs: dict
     time: np.ndarray
@@ -365,11 +438,29 @@ def read_output(path) -> OutputFile:
 
 @contextlib.contextmanager
 def file_scene(f: OutputFile, name: str = "the file's scene") -> Iterator:
-    """The ``Scene`` a run file holds (``f``, an ``OutputFile``), rebuilt from its text
-    (``scene_toml``) in a temporary folder that holds the files the scene read
-    (``/scene_files``); the folder, the scene's ``base_dir``, lasts while the block runs.
-    ``name`` is how messages refer to the scene. Raises SceneError when the file holds no
-    scene text (a scene built in Python) or its text no longer parses."""
+    """The ``Scene`` a run file holds, rebuilt from its text (``scene_toml``).
+
+    A context manager: the scene is parsed in a temporary folder that holds the files the scene
+    read (``/scene_files``); the folder, the scene's ``base_dir``, lasts while the block runs.
+
+    Parameters
+    ----------
+    f
+        The run file, read back (``read_output``).
+    name
+        How messages refer to the scene.
+
+    Yields
+    ------
+    Scene
+        The scene that ran.
+
+    Raises
+    ------
+    SceneError
+        When the file holds no scene text (its scene had a piece that a scene file cannot
+        hold, or the file was not written by ``run_scene``) or its text no longer parses.
+    """
     from warpsonar.errors import SceneError
     from warpsonar.scene import parse_scene
 

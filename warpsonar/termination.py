@@ -32,8 +32,13 @@ def _handler(signum, frame):
 
 
 def handle_termination():
-    """Install the handlers of ``SIGNALS`` (main thread only; elsewhere nothing is changed)
-    and return a function that puts the previous handlers back."""
+    """Install the handlers of ``SIGNALS`` (main thread only; elsewhere nothing is changed).
+
+    Returns
+    -------
+    callable
+        A function of no arguments that puts the previous handlers back.
+    """
     if threading.current_thread() is not threading.main_thread():
         return lambda: None
     previous = {s: signal.signal(s, _handler) for s in SIGNALS}
