@@ -249,9 +249,11 @@ def discretise(scene, layout=None, *, tile: Tile | None = None, courant: float |
     ----------
     scene
         A ``Scene``.
-    layout, tile
+    layout
         As for ``layout_tiles``: None (the scene's ``[grid]`` as one tile, or ``tile``),
         ``"auto"``, a ``TileLayout``, a ``Tile`` or resolved tiles.
+    tile
+        The one tile to run on, without a layout.
     courant, allow_unstable, averaging, time_step, variable_density
         As for ``Simulation``.
     in_memory

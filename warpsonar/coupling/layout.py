@@ -941,13 +941,18 @@ def auto_layout(scene, *, water_ppw: float | None = None, water_order: int | Non
     ----------
     scene
         A ``Scene``.
-    water_ppw, water_order
-        Points per wavelength and stencil order of the coarse water.
-    fine_ppw, fine_order
-        Points per wavelength (default: the scene's) and stencil order of the fine band and
-        patches.
-    band, band_wavelengths
-        The band's reach around the seabed, in m or in wavelengths λ (not both).
+    water_ppw
+        Points per wavelength of the coarse water.
+    water_order
+        Stencil order of the coarse water.
+    fine_ppw
+        Points per wavelength of the fine band and patches (default: the scene's).
+    fine_order
+        Stencil order of the fine band and patches.
+    band
+        The band's reach around the seabed (m); not with ``band_wavelengths``.
+    band_wavelengths
+        The band's reach in wavelengths λ.
     """
     from warpsonar.scene import Scene
 
