@@ -49,7 +49,36 @@ def absorbing_reflection(geometry: str = "normal", cells: int = 20, order: int =
     (normal incidence); ``"grazing"``: all four sides absorbing, source and receiver 80 cells
     apart along the top layer (the specular path meets it 76° from its normal);
     ``"corner"``: the top side pressure-release (a sea surface), the others absorbing, the
-    source and receiver near the top-left corner, so that the surface meets a layer.
+    source and receiver near the top-left corner, so that the surface meets a layer. The
+    reference run is the same scene with every absorbing side out of reach.
+
+    Parameters
+    ----------
+    geometry
+        ``"normal"``, ``"grazing"`` or ``"corner"``.
+    cells
+        The layers' thickness in cells.
+    order
+        The stencil order.
+    ppw
+        Points per wavelength at the peak frequency: h = λ / ppw.
+    frequency
+        The Ricker's peak frequency (Hz).
+    c
+        Sound speed (m/s).
+    courant
+        As for ``GridSpec``.
+    layer
+        The layers' other settings (default ``AbsorbingLayer()``); its ``cells`` is replaced.
+    dtype
+        The runs' precision.
+    device
+        The Warp device.
+
+    Raises
+    ------
+    ValueError
+        For an unknown geometry.
     """
     from warpsonar.solver.simulation import Simulation
 

@@ -336,9 +336,36 @@ def trace_spline(time: np.ndarray, traces: np.ndarray):
 
 def run_study(scene, configurations, reference: str = "exact", repeat: int = 3, device: str = "cpu",
               threads: int | None = 1) -> StudyResult:
-    """Run every configuration ``repeat`` times and compare it with the reference. On the CPU
-    every configuration, of one tile or several, runs on ``threads`` worker threads (default
-    one, so that the times compare; None: each takes its default, the usable cores that pay)."""
+    """Run every configuration ``repeat`` times and compare it with the reference.
+
+    Parameters
+    ----------
+    scene
+        The ``Scene`` every configuration discretises.
+    configurations
+        ``Configuration`` objects, at least one, unique names.
+    reference
+        ``"exact"``: the scene's exact solution, or a fine reference run (with a warning)
+        where it has none; ``"fine"``: a fine reference run.
+    repeat
+        Runs of each configuration; its time is their median.
+    device
+        The Warp device.
+    threads
+        On the CPU every configuration, of one tile or several, runs on this many worker
+        threads (default one, so that the times compare; None: each takes its default, the
+        usable cores that pay).
+
+    Returns
+    -------
+    StudyResult
+        Every configuration's result and the reference used.
+
+    Raises
+    ------
+    SceneError
+        For an unknown reference, no configurations, repeat < 1 or repeated names.
+    """
     if reference not in ("exact", "fine"):
         raise SceneError(f"reference = {reference!r} must be 'exact' or 'fine'")
     if not configurations:

@@ -369,7 +369,19 @@ def run_case(case: StabilityCase, quick: bool = False, device: str = "cpu") -> S
 
 
 def run_suite(quick: bool = False, names=None, device: str = "cpu", progress=None) -> tuple[StabilityResult, ...]:
-    """Run the cases (all, or those named) and return their results in order."""
+    """Run the cases (all, or those named) and return their results in order.
+
+    Parameters
+    ----------
+    quick
+        Each case built small and run for its ``quick_steps``.
+    names
+        The cases to run (default all).
+    device
+        The Warp device.
+    progress
+        ``progress(done, total, result)`` after each case.
+    """
     cases = CASES if not names else tuple(c for c in CASES if c.name in set(names))
     out = []
     for k, case in enumerate(cases):
