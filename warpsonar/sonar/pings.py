@@ -138,13 +138,29 @@ def _fmt(p) -> str:
 
 
 def ping_scenes(scene, track: Track) -> list:
-    """One ``Scene`` per ping of ``track``: ``scene`` with its moving
-    sources and/or receivers translated by d_k (module docstring), everything else the same.
+    """One ``Scene`` per ping of ``track``.
 
-    Every ping is checked before any is returned: a moved element outside the domain raises a
-    ``SceneError`` naming the ping, the element and its position; so
-    does anything else the scene refuses at the new positions (below the seabed, inside an
-    object), prefixed with the ping.
+    Ping k is ``scene`` with its moving sources and/or receivers translated by d_k (module
+    docstring), everything else the same. Every ping is checked before any is returned.
+
+    Parameters
+    ----------
+    scene
+        The scene whose sources and receivers the track moves.
+    track
+        The ``Track``: how many pings, the step per ping and what moves.
+
+    Returns
+    -------
+    list of Scene
+        One per ping, in order.
+
+    Raises
+    ------
+    SceneError
+        For a moved element outside the domain, naming the ping, the element and its position;
+        and for anything else the scene refuses at the new positions (below the seabed, inside
+        an object), prefixed with the ping.
     """
     if not isinstance(track, Track):
         raise SceneError(f"track must be a Track(pings, step=... or velocity=..., interval=...), got "

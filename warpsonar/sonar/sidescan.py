@@ -480,23 +480,36 @@ def sidescan(scene, lines: int, line_spacing: float = DEFAULT_LINE_SPACING, *, r
     ----------
     scene
         The across-track scene (x range, z depth) of the platform, seabed and objects.
-    lines, line_spacing
-        The number of lines and their along-track spacing (m): y_k = k · spacing.
-    receiver, matched_filter, tvg
-        How the intensity is made from a line's traces.
-    vary_seabed, object_extent, track
-        How the lines differ (``SidescanSpec``).
-    output, png
-        The HDF5 file and the waterfall PNG (None: no PNG; needs matplotlib).
+    lines
+        The number of lines (≥ 1).
+    line_spacing
+        Their along-track spacing (m): y_k = k · spacing.
+    receiver
+        The receiver whose trace makes the intensity (a name; None: the first).
+    matched_filter
+        Pulse compression before the envelope.
+    tvg
+        The spreading exponent n of the time-varying gain (None: no gain).
+    vary_seabed
+        A fractal seabed's seed + k in line k.
+    object_extent
+        {object name: (y0, y1) m}: the object is in line k only when y0 <= y_k <= y1.
+    track
+        A ``Track`` of ``lines`` pings that moves the platform per line, or None.
+    output
+        The HDF5 file.
+    png
+        The waterfall PNG (None: no PNG; needs matplotlib).
     scheduler
         None (a LocalCluster of ``workers`` processes, default the usable cores; serial where
         Dask is not installed), ``"serial"``
         (this process) or a Dask scheduler address.
     workers
         Processes of the LocalCluster.
-    device, threads
-        The Warp device of every line, and CPU threads per line (default: one on Dask
-        workers, Warp's choice when serial).
+    device
+        The Warp device of every line.
+    threads
+        CPU threads per line (default: one on Dask workers, Warp's choice when serial).
     quick
         Every line at half the resolution (``quick_scene``).
     progress
@@ -514,6 +527,8 @@ def sidescan(scene, lines: int, line_spacing: float = DEFAULT_LINE_SPACING, *, r
 
     Raises
     ------
+    SceneError
+        Of one sentence for a bad argument or line scene, before anything runs.
     SidescanFailed
         After writing the file, if a line blew up.
     KeyboardInterrupt
