@@ -45,8 +45,17 @@ _FLOOR_DB = -300.0
 
 @dataclass(frozen=True, eq=False)
 class BeamPattern:
-    """A measured pattern: ``level_db[j]`` at ``angles[j]`` (degrees), dB relative to the
-    largest, by ``measure`` ("energy" or "peak", see ``beam_pattern``)."""
+    """A measured pattern: ``level_db[j]`` at ``angles[j]``.
+
+    Attributes
+    ----------
+    angles
+        Degrees.
+    level_db
+        dB relative to the largest.
+    measure
+        "energy" or "peak" (see ``beam_pattern``).
+    """
 
     angles: np.ndarray
     level_db: np.ndarray
@@ -55,9 +64,22 @@ class BeamPattern:
 
 @dataclass(frozen=True)
 class MainLobe:
-    """The main lobe: its ``direction`` (degrees, parabolic interpolation of the peak), its
-    ``peak_db``, and its ``width`` = ``right − left`` between the angles where the pattern
-    has fallen ``drop_db`` below the peak (linear interpolation in dB)."""
+    """The main lobe; its ``width`` is ``right − left``.
+
+    Attributes
+    ----------
+    direction
+        Degrees, parabolic interpolation of the peak.
+    peak_db
+        The peak level (dB).
+    left
+        The angle (degrees) left of the peak where the pattern has fallen ``drop_db`` below
+        it (linear interpolation in dB).
+    right
+        The same angle right of the peak.
+    drop_db
+        dB.
+    """
 
     direction: float
     peak_db: float
@@ -72,8 +94,19 @@ class MainLobe:
 
 @dataclass(frozen=True)
 class SideLobes:
-    """The first side lobe on each side of the main lobe: angle (degrees) and level (dB
-    relative to the main-lobe peak); ``nan`` on a side where the angles end first."""
+    """The first side lobe on each side of the main lobe; ``nan`` on a side where the angles end first.
+
+    Attributes
+    ----------
+    left_angle
+        The left side lobe's angle (degrees).
+    left_db
+        Its level, dB relative to the main-lobe peak.
+    right_angle
+        The right side lobe's angle (degrees).
+    right_db
+        Its level, dB relative to the main-lobe peak.
+    """
 
     left_angle: float
     left_db: float
@@ -89,9 +122,21 @@ class SideLobes:
 
 @dataclass(frozen=True)
 class PatternFigures:
-    """What ``measure_pattern`` reads off a pattern: main-lobe ``direction`` and −3 dB
-    ``width_3db`` (degrees), ``side_lobe_db`` (the higher first side lobe, dB re the main
-    lobe), and the ``MainLobe`` and ``SideLobes`` they come from."""
+    """What ``measure_pattern`` reads off a pattern.
+
+    Attributes
+    ----------
+    direction
+        The main lobe's direction (degrees).
+    width_3db
+        The main lobe's −3 dB width (degrees).
+    side_lobe_db
+        The higher first side lobe, dB re the main lobe.
+    main
+        The ``MainLobe`` they come from.
+    sides
+        The ``SideLobes`` they come from.
+    """
 
     direction: float
     width_3db: float
@@ -101,8 +146,17 @@ class PatternFigures:
 
 
 def point_angles(points, centre) -> np.ndarray:
-    """Angles θ = atan2(z − z_c, x − x_c) in degrees of ``points`` (M, 2) seen from
-    ``centre`` (x_c, z_c), both in metres: the directions of receivers on an arc."""
+    """Angles θ = atan2(z − z_c, x − x_c) in degrees of ``points`` seen from ``centre``.
+
+    The directions of receivers on an arc.
+
+    Parameters
+    ----------
+    points
+        Shape (M, 2): (x, z) in metres.
+    centre
+        (x_c, z_c) in metres.
+    """
     p = element_positions(points, "points")
     c = real_array(centre, "centre")
     if c.shape != (2,):
@@ -111,8 +165,9 @@ def point_angles(points, centre) -> np.ndarray:
 
 
 def beam_pattern(data, fs, angles, axis: int = -1, *, measure: str = "energy") -> BeamPattern:
-    """The transmit beam pattern from pressure traces recorded at points in the directions
-    ``angles`` (degrees; one trace per angle, time along ``axis``), all at the same range:
+    """The transmit beam pattern from pressure traces recorded at points in the directions ``angles``.
+
+    The points are all at the same range:
 
         measure = "energy":  L(θ_j) = 10 log10( E_j / max E ),   E_j = Σ_n p_j[n]² / fs,
         measure = "peak":    L(θ_j) = 20 log10( A_j / max A ),   A_j = max_n |p_j + i H[p_j]|.
@@ -125,6 +180,19 @@ def beam_pattern(data, fs, angles, axis: int = -1, *, measure: str = "energy") -
     elements' waves overlap. Points at different ranges must be corrected for spreading
     first (e.g. with ``time_varying_gain``); points inside the
     Fraunhofer distance 2L²/λ see a near-field pattern.
+
+    Parameters
+    ----------
+    data
+        2-D: one trace per angle, time along ``axis``.
+    fs
+        Sample rate (Hz).
+    angles
+        The directions of the points (degrees), one per trace.
+    axis
+        The time axis of ``data``.
+    measure
+        "energy" or "peak".
     """
     x = real_array(data, "data", min_ndim=2)
     if x.ndim != 2:
@@ -150,17 +218,34 @@ def beam_pattern(data, fs, angles, axis: int = -1, *, measure: str = "energy") -
 
 def array_factor_db(angles, count, spacing, frequency, c, *, steer: float = 0.0,
                     weights=None) -> np.ndarray:
-    """The analytic far-field pattern 20 log10 |AF(θ)| (dB re Σ|w_k|: 0 dB on the steered
-    main lobe) of a line array of ``count`` point elements at ``spacing`` (m), at
-    ``frequency`` (Hz) in sound speed ``c`` (m/s), steered to ``steer`` (degrees) by the delays τ_k = d_k sin(steer) / c:
+    """The analytic far-field pattern 20 log10 |AF(θ)| of a steered line array of point elements.
+
+    In dB re Σ|w_k| (0 dB on the steered main lobe), steered by the delays
+    τ_k = d_k sin(steer) / c:
 
         AF(θ) = |Σ_k w_k exp(i k0 d_k sin θ − i ω τ_k)| / Σ_k |w_k|,   k0 = ω / c,
 
     d_k = (k − (count−1)/2) · spacing; uniform weights give |sin(N u/2) / (N sin(u/2))|,
-    u = k0 spacing (sin θ − sin θ_s). This is ``warpsonar.studies.exact.line_array_factor``; θ
-    from broadside, positive towards increasing d_k (downwards for a vertical array whose
-    elements are numbered by increasing z). ``weights``: None, a window name such as
-    ``"hann"`` or ``("chebwin", 30)``, or ``count`` real weights.
+    u = k0 spacing (sin θ − sin θ_s). This is ``warpsonar.studies.exact.line_array_factor``.
+
+    Parameters
+    ----------
+    angles
+        θ in degrees from broadside, positive towards increasing d_k (downwards for a
+        vertical array whose elements are numbered by increasing z).
+    count
+        Number of elements.
+    spacing
+        Element spacing (m).
+    frequency
+        Hz.
+    c
+        Sound speed (m/s).
+    steer
+        The steering angle θ_s (degrees).
+    weights
+        None, a window name such as ``"hann"`` or ``("chebwin", 30)``, or ``count`` real
+        weights.
     """
     count = check_integer(count, "count", minimum=1)
     steer = check_number(steer, "steer", "degrees")
@@ -196,10 +281,18 @@ def _parabola_top(th, lv, i):
 
 
 def main_lobe(angles, level_db, drop_db: float = 3.0) -> MainLobe:
-    """The main lobe of a pattern ``level_db`` (dB) sampled at increasing ``angles``
-    (degrees): the peak by a parabola through the largest sample and its neighbours, and the
-    angles on either side where the level first falls ``drop_db`` below the peak sample
-    (linear interpolation in dB between the two samples that straddle it)."""
+    """The main lobe of a pattern ``level_db`` (dB) sampled at increasing ``angles`` (degrees).
+
+    The peak by a parabola through the largest sample and its neighbours, and the angles on
+    either side where the level first falls ``drop_db`` below the peak sample (linear
+    interpolation in dB between the two samples that straddle it).
+
+    Raises
+    ------
+    SceneError
+        When the level does not fall ``drop_db`` below its peak on a side within the angles
+        given.
+    """
     th, lv = _pattern(angles, level_db)
     drop = check_number(drop_db, "drop_db", "dB", positive=True)
     i = int(np.argmax(lv))
@@ -222,9 +315,12 @@ def main_lobe(angles, level_db, drop_db: float = 3.0) -> MainLobe:
 
 
 def first_side_lobes(angles, level_db) -> SideLobes:
-    """The first side lobe on each side of the main lobe: from the largest sample, down to the
-    first minimum, then up to the next maximum, whose angle and level come from a parabola
-    through it and its neighbours; levels relative to the main-lobe peak (parabolic too)."""
+    """The first side lobe on each side of the main lobe of a pattern ``level_db`` at ``angles``.
+
+    From the largest sample, down to the first minimum, then up to the next maximum, whose
+    angle and level come from a parabola through it and its neighbours; levels relative to the
+    main-lobe peak (parabolic too).
+    """
     th, lv = _pattern(angles, level_db)
     i0 = int(np.argmax(lv))
     _, peak = _parabola_top(th, lv, i0)
@@ -245,8 +341,11 @@ def first_side_lobes(angles, level_db) -> SideLobes:
 
 
 def measure_pattern(angles, level_db) -> PatternFigures:
-    """Main-lobe direction and −3 dB width (``main_lobe``) and the higher first side lobe
-    (``first_side_lobes``) of a pattern in dB sampled at increasing ``angles`` (degrees)."""
+    """Main-lobe direction and −3 dB width and the higher first side lobe of a pattern.
+
+    From ``main_lobe`` and ``first_side_lobes``, for a pattern ``level_db`` (dB) sampled at
+    increasing ``angles`` (degrees).
+    """
     main = main_lobe(angles, level_db, 3.0)
     sides = first_side_lobes(angles, level_db)
     return PatternFigures(direction=main.direction, width_3db=main.width,

@@ -32,8 +32,20 @@ __all__ = ["BeamTraces", "FocusedImage", "delay_and_sum", "focus", "plane_wave_d
 
 @dataclass(frozen=True, eq=False)
 class BeamTraces:
-    """Far-field beams: ``beams[a]`` is the beam steered to ``angles[a]`` (degrees), sampled
-    at ``time`` (s), the times at which the steered plane wave passes ``reference`` (m)."""
+    """Far-field beams: ``beams[a]`` is the beam steered to ``angles[a]``.
+
+    Attributes
+    ----------
+    angles
+        Degrees.
+    time
+        The beams' sample times (s): the times at which the steered plane wave passes
+        ``reference``.
+    beams
+        Shape (number of angles, number of samples).
+    reference
+        The beams' phase centre (x, z) in m.
+    """
 
     angles: np.ndarray
     time: np.ndarray
@@ -54,8 +66,18 @@ class BeamTraces:
 
 @dataclass(frozen=True, eq=False)
 class FocusedImage:
-    """Near-field delay-and-sum image: ``image[iz, ix]`` is the complex (analytic) sum focused
-    at the point (``x[ix]``, ``z[iz]``) in metres; rows are depth, as in the snapshots."""
+    """Near-field delay-and-sum image: ``image[iz, ix]`` is focused at (``x[ix]``, ``z[iz]``).
+
+    Attributes
+    ----------
+    x
+        The image's range axis (m).
+    z
+        The image's depth axis (m).
+    image
+        The complex (analytic) focused sums, shape (len(z), len(x)): rows are depth, as in
+        the snapshots.
+    """
 
     x: np.ndarray
     z: np.ndarray
@@ -89,14 +111,27 @@ def _angles(angles) -> np.ndarray:
 
 
 def plane_wave_delays(positions, angles, c, reference=None) -> np.ndarray:
-    """Arrival times, relative to the reference point, of plane waves from ``angles``:
+    """Arrival times, relative to the reference point, of plane waves from ``angles``.
 
-        Δt_k(θ) = −(r_k − r_ref) · u(θ) / c,    u(θ) = (cos θ, sin θ),
+        Δt_k(θ) = −(r_k − r_ref) · u(θ) / c,    u(θ) = (cos θ, sin θ).
 
-    r_k = (x_k, z_k) the element positions (m), ``angles`` θ in degrees (the module's
-    convention), r_ref the ``reference`` point (default: the centroid of the elements), c in
-    m/s. A wave arriving *from* direction u reaches the elements further along u first
-    (Δt < 0). Shape (number of angles, number of elements).
+    A wave arriving *from* direction u reaches the elements further along u first (Δt < 0).
+
+    Parameters
+    ----------
+    positions
+        r_k = (x_k, z_k), the element positions (m), shape (M, 2).
+    angles
+        θ in degrees (the module's convention).
+    c
+        Sound speed (m/s).
+    reference
+        r_ref, default the centroid of the elements.
+
+    Returns
+    -------
+    numpy.ndarray
+        Δt_k(θ) in s, shape (number of angles, number of elements).
     """
     p = element_positions(positions)
     c = check_number(c, "c", "m/s", positive=True)
@@ -119,7 +154,7 @@ def _traces(data, axis, count):
 
 def delay_and_sum(data, fs, positions, angles, c, axis: int = -1, *, weights=None,
                   reference=None, t_start: float = 0.0) -> BeamTraces:
-    """Far-field (plane-wave) delay-and-sum beams of an array's traces:
+    """Far-field (plane-wave) delay-and-sum beams of an array's traces.
 
         b_θ(t) = Σ_k w_k x_k(t + Δt_k(θ)) / Σ_k w_k,
 
@@ -141,6 +176,8 @@ def delay_and_sum(data, fs, positions, angles, c, axis: int = -1, *, weights=Non
         Steering directions θ in degrees (see the module docstring for the convention).
     c : float
         Sound speed at the array (m/s).
+    axis : int
+        The time axis of ``data``.
     weights : None, str, tuple or array_like
         Apodisation: None (uniform), a window for ``scipy.signal.windows.get_window``
         (symmetric), e.g. ``"hann"`` or ``("chebwin", 30)``, applied in the order the elements
@@ -149,6 +186,11 @@ def delay_and_sum(data, fs, positions, angles, c, axis: int = -1, *, weights=Non
         The beams' phase centre; default the centroid of the elements.
     t_start : float
         Time (s) of the traces' first sample.
+
+    Returns
+    -------
+    BeamTraces
+        One beam per angle, as many samples as the traces.
     """
     p = element_positions(positions)
     fs = sample_rate(fs)
@@ -176,7 +218,7 @@ def delay_and_sum(data, fs, positions, angles, c, axis: int = -1, *, weights=Non
 
 def focus(data, fs, positions, x, z, c, axis: int = -1, *, transmitter=None,
           t_emit: float = 0.0, t_start: float = 0.0, weights=None) -> FocusedImage:
-    """Near-field delay-and-sum image on the grid of points (x, z) (metres):
+    """Near-field delay-and-sum image on the grid of points (x, z) (metres).
 
         I(p) = Σ_k w_k a_k(τ_k(p)) / Σ_k w_k,
         τ_k(p) = t_emit + |p − r_T| / c + |p − r_k| / c,
@@ -196,8 +238,21 @@ def focus(data, fs, positions, x, z, c, axis: int = -1, *, transmitter=None,
     of a carrier at f is at most 1 − cos(π f / fs) (0.3 % at 40 samples per period,
     5 % at 10). Times outside the traces contribute zero. |I| is the image.
 
-    ``x`` and ``z`` are 1-D axes (m); the image has shape (len(z), len(x)). ``data``,
-    ``fs``, ``positions``, ``c``, ``weights`` and ``t_start`` as in ``delay_and_sum``.
+    Parameters
+    ----------
+    data, fs, positions, c, axis, weights, t_start
+        As in ``delay_and_sum``.
+    x, z
+        1-D axes of the image (m).
+    transmitter
+        r_T, (x, z) in m; None: passive (one-way) focusing.
+    t_emit
+        The emission time (s).
+
+    Returns
+    -------
+    FocusedImage
+        Shape (len(z), len(x)).
     """
     p = element_positions(positions)
     fs = sample_rate(fs)

@@ -1,4 +1,4 @@
-"""Envelope detection by the Hilbert transform (the seed paper's §2.1.1)."""
+"""Envelope detection by the Hilbert transform, as in the seed paper."""
 
 from __future__ import annotations
 

@@ -21,7 +21,8 @@ _PATHS = ("two-way", "one-way")
 def tvg_gain(count, fs, c, *, exponent: float = 0.5, absorption: float = 0.0,
              path: str = "two-way", t_start: float = 0.0, r_ref: float = 1.0,
              r_min: float | None = None) -> np.ndarray:
-    """The amplitude gain g(t_k) of ``time_varying_gain`` at the sample times
+    """The amplitude gain g(t_k) of ``time_varying_gain`` at the sample times t_k.
+
     t_k = t_start + k / fs, k = 0 … count−1 (transmission at t = 0):
 
         r(t) = c t / 2   (path = "two-way": a monostatic echo from range r)
@@ -40,8 +41,27 @@ def tvg_gain(count, fs, c, *, exponent: float = 0.5, absorption: float = 0.0,
       point target 40 log10 r two way (n = 2) — the classic "40 log r" TVG; "20 log r" (n = 1
       two-way) is the TVG for volume or seabed (area) backscatter.
 
-    ``r_min`` (default: one range sample, c / (2 fs) two-way, c / fs one-way) keeps the gain
-    finite at t → 0; ``r_ref`` (m) is the range of unit gain from spreading.
+    Parameters
+    ----------
+    count
+        Number of samples.
+    fs
+        Sample rate (Hz).
+    c
+        Sound speed (m/s).
+    exponent
+        n.
+    absorption
+        α (dB/m).
+    path
+        "two-way" or "one-way".
+    t_start
+        Time of the first sample (s).
+    r_ref
+        The range of unit gain from spreading (m).
+    r_min
+        Keeps the gain finite at t → 0 (m; default: one range sample, c / (2 fs) two-way,
+        c / fs one-way).
     """
     count = check_integer(count, "count", minimum=1)
     fs = sample_rate(fs)
@@ -63,14 +83,27 @@ def tvg_gain(count, fs, c, *, exponent: float = 0.5, absorption: float = 0.0,
 def time_varying_gain(data, fs, c, axis: int = -1, *, exponent: float = 0.5,
                       absorption: float = 0.0, path: str = "two-way", t_start: float = 0.0,
                       r_ref: float = 1.0, r_min: float | None = None) -> np.ndarray:
-    """``data`` multiplied along ``axis`` by the time-varying gain g(t) of ``tvg_gain``:
+    """``data`` multiplied along ``axis`` by the time-varying gain g(t) of ``tvg_gain``.
 
         y(t) = x(t) · (r / r_ref)^n · 10^(α L / 20),   r = c t / 2 (two-way) or c t (one-way),
 
     which turns an echo amplitude that decays as r^−n · 10^(−α L/20) into a constant. The
     default (n = ½, two-way range, no absorption) restores the 1/√r decay of a 2-D (line-
     source) field; see ``tvg_gain`` for the other conventions. Sample k of the trace is at
-    time ``t_start + k / fs`` after the transmission; c in m/s, α in dB/m.
+    time ``t_start + k / fs`` after the transmission.
+
+    Parameters
+    ----------
+    data
+        Traces, time along ``axis``.
+    fs
+        Sample rate (Hz).
+    c
+        Sound speed (m/s).
+    axis
+        The time axis of ``data``.
+    exponent, absorption, path, t_start, r_ref, r_min
+        As for ``tvg_gain`` (α in dB/m).
     """
     x = real_array(data, "data")
     ax = time_axis(axis, x.ndim)

@@ -1,4 +1,4 @@
-"""Image scalings that reveal low-level structure (the seed paper's figures 1-4)."""
+"""Image scalings that reveal low-level structure, as the seed paper's figures use them."""
 
 from __future__ import annotations
 

@@ -16,10 +16,18 @@ _OUTPUTS = ("real", "analytic", "envelope")
 
 
 def replica_samples(replica, fs) -> np.ndarray:
-    """The replica as samples at ``fs``: an array is returned as it is (its first sample is its
-    start); a signal (a callable ``s(t)`` with a finite ``.support = (t_lo, t_hi)``, such as
-    ``warpsonar.scene.signals.Chirp``) is sampled at ``t_k = k / fs``, k = 0 … ⌈t_hi fs⌉, i.e. on
-    the transmission's own clock, from t = 0."""
+    """The replica as samples at ``fs``.
+
+    Parameters
+    ----------
+    replica
+        An array, returned as it is (its first sample is its start); or a signal (a callable
+        ``s(t)`` with a finite ``.support = (t_lo, t_hi)``, such as
+        ``warpsonar.scene.signals.Chirp``), sampled at ``t_k = k / fs``, k = 0 … ⌈t_hi fs⌉,
+        i.e. on the transmission's own clock, from t = 0.
+    fs
+        Sample rate (Hz).
+    """
     fs = sample_rate(fs)
     if callable(replica):
         support = getattr(replica, "support", None)

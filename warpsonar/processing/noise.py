@@ -26,9 +26,21 @@ _REFERENCES = ("mean", "peak")
 
 @dataclass(frozen=True, eq=False)
 class NoisyData:
-    """What ``add_noise`` returns: ``data`` = signal + ``noise``; ``signal_power`` (the
-    reference, mean or peak of x²), ``noise_power`` (the variance asked of the noise) and
-    ``snr_db`` = 10 log10(signal_power / noise_power) as requested."""
+    """What ``add_noise`` returns.
+
+    Attributes
+    ----------
+    data
+        Signal + ``noise``.
+    noise
+        The noise added.
+    signal_power
+        The reference, mean or peak of x².
+    noise_power
+        The variance asked of the noise.
+    snr_db
+        10 log10(signal_power / noise_power), as requested.
+    """
 
     data: np.ndarray
     noise: np.ndarray
@@ -56,7 +68,7 @@ def _band(band, fs):
 
 def gaussian_noise(shape, fs, power, seed, axis: int = -1, *, band=None,
                    order: int = 4) -> np.ndarray:
-    """Zero-mean Gaussian noise of variance ``power`` (units², e.g. Pa²) and ``shape``:
+    """Zero-mean Gaussian noise of variance ``power`` and ``shape``, white or band-limited.
 
         w = σ · g,   g ~ N(0, 1) i.i.d. from numpy's ``Generator(PCG64(seed))``,  σ² = power;
 
@@ -66,6 +78,23 @@ def gaussian_noise(shape, fs, power, seed, axis: int = -1, *, band=None,
     the filter's white-noise power gain √(2/fs ∫₀^{fs/2} |H(f)|⁴ df), so that its expected
     variance is still ``power``. The same seed gives the same noise bit for bit (on the same
     numpy); different seeds give independent noise.
+
+    Parameters
+    ----------
+    shape
+        The array's dimensions.
+    fs
+        Sample rate (Hz).
+    power
+        The variance (units², e.g. Pa²).
+    seed
+        A non-negative integer, required (reproducible noise).
+    axis
+        The time axis, along which a band-limited noise is filtered.
+    band
+        (f_low, f_high) in Hz, 0 < f_low < f_high < fs/2; None: white noise.
+    order
+        Of the Butterworth band-pass.
     """
     fs = sample_rate(fs)
     power = check_number(power, "power", nonnegative=True)
@@ -93,8 +122,7 @@ def gaussian_noise(shape, fs, power, seed, axis: int = -1, *, band=None,
 
 def add_noise(data, fs, snr_db, seed, axis: int = -1, *, reference: str = "mean", band=None,
               order: int = 4) -> NoisyData:
-    """``data`` plus seeded Gaussian noise (``gaussian_noise``) at a signal-to-noise ratio
-    of ``snr_db``:
+    """``data`` plus seeded Gaussian noise (``gaussian_noise``) at a signal-to-noise ratio of ``snr_db``.
 
         σ² = P_s / 10^(SNR/10),   P_s = mean(x²)   (reference = "mean", over all of data)
                                   P_s = max(x²)    (reference = "peak", the peak power).
@@ -103,7 +131,25 @@ def add_noise(data, fs, snr_db, seed, axis: int = -1, *, reference: str = "mean"
     the record is silent; "peak" is the SNR at the strongest sample (the one a detector
     sees). With ``band`` the noise is band-limited to (f_low, f_high) Hz and still has
     variance σ² (its in-band SNR is then the requested one). The same ``seed`` always gives
-    the same noise. Returns a ``NoisyData``.
+    the same noise.
+
+    Parameters
+    ----------
+    data
+        The signal x, time along ``axis``.
+    fs
+        Sample rate (Hz).
+    snr_db
+        The SNR (dB).
+    seed, axis, band, order
+        As for ``gaussian_noise``.
+    reference
+        "mean" or "peak".
+
+    Returns
+    -------
+    NoisyData
+        The noisy data, the noise and the powers.
     """
     x = real_array(data, "data")
     snr = check_number(snr_db, "snr_db", "dB")
