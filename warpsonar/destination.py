@@ -69,8 +69,9 @@ class Destination:
     overwrite: bool
 
     def path_for(self, complete: bool) -> Path:
-        """Where a result goes: the target, or beside it for a run that did not complete when a
-        complete result is there.
+        """Where a result goes: the target, or beside it (``NAME.interrupted.h5``).
+
+        Beside it for a run that did not complete when a complete result is there.
 
         Parameters
         ----------

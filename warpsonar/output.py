@@ -289,8 +289,11 @@ class ResultWriter:
             self._f.close()
 
     def copy_to(self, path) -> Path:
-        """Copy the open file's bytes to ``path`` (a temporary name beside it, renamed), even when
-        its own name was removed under the run (a folder that went away), then close it."""
+        """Copy the open file's bytes to ``path``, then close it.
+
+        Written under a temporary name beside ``path`` and renamed; it works even when the
+        file's own name was removed under the run (a folder that went away).
+        """
         path = Path(path)
         tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
         self._f.flush()
