@@ -10,7 +10,7 @@ its permission bits. ``check_room`` compares the estimated size of the file with
 space of its folder once the run's size is known (still before the time loop).
 
 ``write_destination`` writes the result. A run that did not complete never replaces a
-complete result: it goes beside it, ``NAME.interrupted.h5`` or ``NAME.blew-up.h5``. If writing
+complete result: it goes beside it, ``NAME.interrupted.h5`` (a blow-up too). If writing
 fails (the disk filled, the folder went away), the result is written to the first of the
 fallback folders that takes it, and ``OutputFailed`` says where.
 """

@@ -207,6 +207,12 @@ def _estimated_plan(scene, layout, device: str, calibrate: bool, courant, thread
         left_out.append("variable-density operator: one density, no losses, no objects")
     joined = tuple(f"tiles {', '.join(repr(n) for n in names)} (one spacing and order, side by side) run as one "
                    f"array '{'+'.join(names)}'" for names in members if len(names) > 1)
+    from warpsonar.coupling.layout import interfaces
+
+    edges = tuple(f"interface: {e.a} ({e.side_a}) with {e.b} ({e.side_b}), x = [{e.start[0]:.6g}, {e.end[0]:.6g}] "
+                  f"m, z = [{e.start[1]:.6g}, {e.end[1]:.6g}] m, " + (f"spacing ratio {e.ratio}" if e.ratio > 1 else
+                  "one spacing (rows copied each way when one order, else a band)")
+                  for e in interfaces(tiles))
     cells = sum(t.cells for t in tiles)
     rate, how, notes = None, "", ()
     if calibrate:
@@ -218,7 +224,7 @@ def _estimated_plan(scene, layout, device: str, calibrate: bool, courant, thread
                 rate, how = _calibrate_layout(scene, tiles, est.dt, device, cells, whole=not stack, threads=threads)
         except SceneError as exc:
             notes = (f"no run-time estimate: the miniature could not be built ({exc})",)
-    notes = joined + notes + (
+    notes = joined + edges + notes + (
         f"estimated without building the grid: Δt from each tile's constant-density CFL limit at c = {c_max:g} "
         f"m/s, memory as upper bounds; plan --exact builds the run's own discretisation and counts its arrays "
         f"to the byte (as much host memory as the run's set-up)",

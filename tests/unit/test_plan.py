@@ -280,6 +280,7 @@ def test_the_default_plan_builds_nothing_of_the_grid(monkeypatch):
             assert [a.tile.name for a in est.tiles] == [b.tile.name for b in ex.tiles]
             assert est.kernels[0].split(" (")[0] == ex.kernels[0].split(" (")[0]
             assert abs(est.dt / ex.dt - 1) < 0.06
+        assert "interface: tile0 (bottom) with tile1 (top)" in two.format() and "spacing ratio 2" in two.format()
         # one tile: the same tile, and each figure bounds the run's own
         assert one.tiles[0].tile == exact[name][0].tiles[0].tile
         assert one.tiles[0].device_bytes >= exact[name][0].tiles[0].device_bytes
