@@ -1,7 +1,7 @@
 """The folded variable-density update against the two passes, side by side in one run.
 
 Where the buoyancy b is constant along a row's reach, the update D⁻(b D⁺ p) is computed in one
-pass with the folded stencil γ = β ∗ β (kernels/density.py) instead of fluxes stored on the
+pass with the folded stencil γ = β ∗ β (kernels/density/interior.py) instead of fluxes stored on the
 faces and their divergence; the operator is the same to round-off (tests/kernels). This
 script times a step of the seabed-column scene (``examples/scenes/seabed_column.toml``: a
 0.6 m water column over a sandy seabed, absorbing sides and bottom) on each shipped layout

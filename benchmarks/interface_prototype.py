@@ -7,7 +7,7 @@
 SETTING
 =======
 Pressure form ``p_tt = c² ∇²p`` (c = 1, ρ = 1 here; a per-node K = ρc² and per-face b = 1/ρ enter
-exactly as in ``warpsonar/kernels/density.py``), leapfrog with one global Δt. Each tile is a grid
+exactly as in ``warpsonar/kernels/density/``), leapfrog with one global Δt. Each tile is a grid
 of square cells of spacing h and order 2M ∈ {2, 4, 6, 8} in the flux form ``p_tt = K D⁻(B D⁺ p)``
 with the staggered coefficients β_m (``warpsonar.grid.stencils.staggered_coefficients``):
 ``D⁺u(z_f) = Σ_m β_m (u(z_f + (m−½)h) − u(z_f − (m−½)h)) / h``. Nodes lie on tile edges, so on an

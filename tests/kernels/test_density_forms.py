@@ -1,4 +1,4 @@
-"""The variable-density update (kernels/density.py): both forms against each other and against
+"""The variable-density update (kernels/density/): both forms against each other and against
 a numpy transcription of the discrete operator, its symmetry, and the discrete energy it
 conserves in a closed box with stiff contrasts."""
 
@@ -22,7 +22,7 @@ SIGMA = {"pressure-release": -1.0, "rigid": 1.0}
 
 def divergence(p, bx, bz, order, sides):
     """Numpy D⁻(B D⁺ p): p mirrored with σ per side (top, bottom, left, right), the fluxes'
-    ghost faces with −σ (the module docstring of kernels/density.py)."""
+    ghost faces with −σ (the module docstring of kernels/density/faces.py)."""
     M = order // 2
     beta = staggered_coefficients(order)
     nz1, nx1 = p.shape
@@ -281,7 +281,7 @@ def test_time_step_bound_is_the_staggered_cfl_limit_in_a_uniform_medium():
 @pytest.mark.parametrize("form", ["cell", "rows"])
 def test_energy_is_conserved_around_a_rigid_body(order, form):
     """A rigid blob inside the box: faces whose stencils would reach into it use narrower
-    stencils and the nodes reading them are corrected (kernels/density.py); the operator stays
+    stencils and the nodes reading them are corrected (kernels/density/walls.py); the operator stays
     symmetric, so the discrete energy over the open nodes is conserved, and nothing inside the
     body moves."""
     from warpsonar.grid.media import _face_reach

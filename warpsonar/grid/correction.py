@@ -24,7 +24,7 @@ def correction_order(order: int) -> int:
 
 def wall_nodes(medium, M: int) -> np.ndarray:
     """[nz1, nx1] bool: the live nodes whose divergence reads a face narrowed next to a rigid
-    body (kernels/density.py; none without rigid bodies)."""
+    body (kernels/density/walls.py; none without rigid bodies)."""
     nz1, nx1 = medium.k_unrelaxed.shape
     node = np.zeros((nz1, nx1), dtype=bool)
     if medium.x_reach is None:

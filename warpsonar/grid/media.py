@@ -1,6 +1,6 @@
 """Materials on a tile's grid: bulk modulus at the nodes, buoyancy on the faces, losses (numpy only).
 
-The variable-density operator (kernels/density.py) needs, for a tile,
+The variable-density operator (kernels/density/) needs, for a tile,
 
 * ``K`` at the nodes: the bulk modulus ρc² (Pa), the unrelaxed one K_U in a lossy medium;
 * ``b = 1/ρ`` on the x-faces (j, i+½) and the z-faces (j+½, i) (m³/kg);

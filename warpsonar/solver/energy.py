@@ -9,7 +9,7 @@ is exactly constant (it is positive below the CFL limit). warpsonar's two operat
 
 * constant density, A = c² L with L the central Laplacian of order 2M: κ = c²;
 * variable density, A = K D⁻(B D⁺): κ = K, and ⟨pⁿ⁺¹, A pⁿ⟩ = −Σ_faces B (G pⁿ⁺¹)(G pⁿ) with G
-  the staggered gradient (narrowed next to rigid bodies, kernels/density.py).
+  the staggered gradient (narrowed next to rigid bodies, kernels/density/walls.py).
 
 A tile of time order 4 adds the modified-equation correction C pⁿ (kernels/correction.py) to the
 update; C/κ is symmetric, so the same E with ⟨pⁿ⁺¹, (A + C/Δt²) pⁿ⟩ is conserved (the term

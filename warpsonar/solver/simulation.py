@@ -188,7 +188,7 @@ class Simulation:
         default: as the scene needs.
     fold
         The variable-density update folds its two passes into one stencil on the rows where the
-        buoyancy is constant (kernels/density.py; the same operator, to round-off). None: for the
+        buoyancy is constant (kernels/density/interior.py; the same operator, to round-off). None: for the
         orders in ``stepper.FOLD_ORDERS``; True: any order; False: the two passes everywhere.
     record_window
         Steps of receiver samples and source signals the device holds between two transfers

@@ -277,7 +277,7 @@ class TileStepper:
 
     def _density_arrays(self, medium, T, npt):
         """Fluxes (with M ghost faces), face buoyancies B = b/h², Kt = Δt² K_U and the relaxation
-        memories of a variable-density tile (kernels/density.py)."""
+        memories of a variable-density tile (kernels/density/)."""
         t, dt = self.tile, self.dt
         nz1, nx1 = t.shape
         m = t.halo
@@ -304,7 +304,7 @@ class TileStepper:
 
     def _wall_lists(self, medium, T, npt) -> dict:
         """Faces with a reduced stencil next to rigid bodies, the nodes whose divergence reads
-        them, and the reach of every face in the fluxes' index space (kernels/density.py)."""
+        them, and the reach of every face in the fluxes' index space (kernels/density/walls.py)."""
         t = self.tile
         M = t.halo
         # ghost faces mirror the inner ones (face −1−k ↔ k), their reach with them
