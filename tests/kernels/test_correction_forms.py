@@ -39,8 +39,8 @@ def test_both_forms_are_the_docstrings_pass(dtype, name, order):
             dims = (rows[1] - rows[0], cols[1] - cols[0])
             wp.launch(kern, dim=dims, inputs=[s, d, c, cx, cz, rows[0], cols[0], nz1, nx1, *odd], device="cpu")
         else:
-            bands = -(-(rows[1] - rows[0]) // K.band)
-            wp.launch(kern, dim=bands, inputs=[s, d, c, cx, cz, *rows, *cols, nz1, nx1, *odd], device="cpu")
+            blocks = -(-(rows[1] - rows[0]) // K.block)
+            wp.launch(kern, dim=blocks, inputs=[s, d, c, cx, cz, *rows, *cols, nz1, nx1, *odd], device="cpu")
         out[form] = d.numpy()
     a = d2_coefficients(order)
     R = len(a) - 1

@@ -80,9 +80,9 @@ def test_cell_and_row_forms_are_bit_identical(order, dtype, mechanisms, rows):
             wp.launch(K.flux_cell, (r1 - r0, nx1), [a["p"], fx, fz, a["bx"], a["bz"], r0, 0, nz1, nx1], device="cpu")
             wp.launch(K.update_cell, (r1 - r0, nx1), upd + [r0, 0, nz1, nx1], device="cpu")
         else:
-            bands = -(-(r1 - r0) // K.band)
-            wp.launch(K.flux_rows, bands, [a["p"], fx, fz, a["bx"], a["bz"], r0, r1, 0, 0, nz1, nx1], device="cpu")
-            wp.launch(K.update_rows, bands, upd + [r0, r1, 0, 0, nz1, nx1], device="cpu")
+            blocks = -(-(r1 - r0) // K.block)
+            wp.launch(K.flux_rows, blocks, [a["p"], fx, fz, a["bx"], a["bz"], r0, r1, 0, 0, nz1, nx1], device="cpu")
+            wp.launch(K.update_rows, blocks, upd + [r0, r1, 0, 0, nz1, nx1], device="cpu")
         out[form] = [fx.numpy(), fz.numpy(), a["q"].numpy(), a["xi"].numpy()]
     for c, r in zip(out["cell"], out["rows"]):
         assert np.array_equal(c, r)
@@ -118,17 +118,17 @@ def test_the_folded_update_is_the_flux_form_where_b_is_constant(order, dtype, me
         upd = [a["p"], a["q"], fx, fz, a["kt"], a["xi"], a["w"], a["decay"]]
         fold = upd + [wp.array(np.full(nz1, b0, npt), device="cpu"), wp.array(np.full(nz1, 1.3 * b0, npt), device="cpu")]
         flux = [a["p"], fx, fz, a["bx"], a["bz"]]
-        bands, flux_bands = -(-(r1 - r0) // K.band), -(-(r1 - r0 + 2 * M) // K.band)
+        blocks, flux_blocks = -(-(r1 - r0) // K.block), -(-(r1 - r0 + 2 * M) // K.block)
         if form == "two passes":
-            wp.launch(K.flux_rows, flux_bands, flux + [r0 - M, r1 + M, 0, 0, nz1, nx1], device="cpu")
-            wp.launch(K.update_rows, bands, upd + [r0, r1, 0, 0, nz1, nx1], device="cpu")
+            wp.launch(K.flux_rows, flux_blocks, flux + [r0 - M, r1 + M, 0, 0, nz1, nx1], device="cpu")
+            wp.launch(K.update_rows, blocks, upd + [r0, r1, 0, 0, nz1, nx1], device="cpu")
         elif form == "cell":
             for lo, hi in ((0, c0 + M), (c1 - M, nx1)):
                 wp.launch(K.flux_cell, (r1 - r0 + 2 * M, hi - lo), flux + [r0 - M, lo, nz1, nx1], device="cpu")
             wp.launch(K.fold_cell, (r1 - r0, nx1), fold + [r0, c0, c1, nz1, nx1], device="cpu")
         else:
-            wp.launch(K.flux_rows, flux_bands, flux + [r0 - M, r1 + M, c0 + M, c1 - M, nz1, nx1], device="cpu")
-            wp.launch(K.fold_rows, bands, fold + [r0, r1, c0, c1, nz1, nx1], device="cpu")
+            wp.launch(K.flux_rows, flux_blocks, flux + [r0 - M, r1 + M, c0 + M, c1 - M, nz1, nx1], device="cpu")
+            wp.launch(K.fold_rows, blocks, fold + [r0, r1, c0, c1, nz1, nx1], device="cpu")
         out[form] = [a["q"].numpy(), a["xi"].numpy()]
     for c, r in zip(out["cell"], out["rows"]):
         assert np.array_equal(c, r)

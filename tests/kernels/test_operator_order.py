@@ -7,7 +7,7 @@ import pytest
 import warp as wp
 
 from warpsonar.solver.device import init
-from warpsonar.kernels.update import ROW_BAND, update_kernels
+from warpsonar.kernels.update import ROW_BLOCK, update_kernels
 
 init()
 
@@ -32,7 +32,7 @@ def laplacian_error(order: int, ppw: float, form: str) -> float:
     if form == "cell":
         wp.launch(kern.cell, dim=(nz1, nx1), inputs=args, device="cpu")
     else:
-        wp.launch(kern.rows, dim=-(-nz1 // ROW_BAND), inputs=args + [0, nz1, nx1], device="cpu")
+        wp.launch(kern.rows, dim=-(-nz1 // ROW_BLOCK), inputs=args + [0, nz1, nx1], device="cpu")
     lap = q.numpy()[m:-m, m:-m]
     return float(np.max(np.abs(lap - exact)) / np.max(np.abs(exact)))
 

@@ -70,7 +70,7 @@ def test_absorbing_layers_row_form_equals_cell_form():
 def test_absorbing_layers_two_threads_are_bit_identical_to_one():
     sc = absorbing_scene("float32")
     sim = Simulation(sc, threads=2)
-    assert sim.stepper.threads_used == 2                  # the strips are shared by row bands
+    assert sim.stepper.threads_used == 2                  # the strips are shared by row blocks
     sim.close()
     assert np.array_equal(traces(sc, threads=1), traces(sc, threads=2))
 

@@ -7,7 +7,7 @@ import warp as wp
 
 from warpsonar.solver.device import init
 from warpsonar.kernels.boundary import mirror_kernels
-from warpsonar.kernels.update import ROW_BAND, update_kernels
+from warpsonar.kernels.update import ROW_BLOCK, update_kernels
 
 init()
 
@@ -20,7 +20,7 @@ def _launch(kernels, form, P, Q, K2, k2, inv, nz1, nx1, T):
     if form == "cell":
         wp.launch(kernels.cell, dim=(nz1, nx1), inputs=args, device="cpu")
     else:
-        wp.launch(kernels.rows, dim=-(-nz1 // ROW_BAND), inputs=args + [0, nz1, nx1], device="cpu")
+        wp.launch(kernels.rows, dim=-(-nz1 // ROW_BLOCK), inputs=args + [0, nz1, nx1], device="cpu")
     return q.numpy().astype(np.float64)
 
 
@@ -41,7 +41,7 @@ def _numpy_update(order, P, Q, k2, inv):
 def test_row_form_equals_cell_form_and_the_update_formula(order, dtype, uniform):
     rng = np.random.default_rng(order)
     m = order // 2
-    nz1, nx1 = 70, 45                    # 70 rows: three bands, the last one partial
+    nz1, nx1 = 70, 45                    # 70 rows: three blocks, the last one partial
     P = rng.standard_normal((nz1 + 2 * m, nx1 + 2 * m))
     Q = rng.standard_normal(P.shape)
     K2 = 0.05 + 0.05 * rng.random((nz1, nx1)) if not uniform else np.zeros((1, 1))

@@ -2,7 +2,7 @@
 
 Each factory takes one coefficient table and emits both of a device's fast forms: a per-cell
 Warp-language kernel (CUDA) and, where it pays, a row-loop kernel whose thread runs a native
-C++ loop over a band of rows that the CPU compiler vectorises. Tests run both forms
+C++ loop over a block of rows that the CPU compiler vectorises. Tests run both forms
 on the CPU and compare them, so the CUDA path is exercised without a GPU.
 """
 
@@ -14,9 +14,9 @@ import warp as wp
 wp.config.quiet = True
 wp.config.log_level = max(wp.config.log_level, wp.LOG_WARNING)
 
-#: Rows per CPU work item of every row form: a band is one thread of the row kernel's 1-D launch,
-#: and the workers share a tile's rows in whole bands.
-ROW_BAND = 32
+#: Rows per CPU work item of every row form: a block is one thread of the row kernel's 1-D launch,
+#: and the workers share a tile's rows in whole blocks.
+ROW_BLOCK = 32
 
 _DTYPES = {"float32": wp.float32, "float64": wp.float64}
 _CTYPES = {"float32": "float", "float64": "double"}

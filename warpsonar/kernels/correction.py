@@ -32,7 +32,7 @@ error (λ, λ_c: the mode's eigenvalues of the stencil and of Δ): with an order
 at 9.3 points per wavelength and 2.1 % at 6.2 (the order-2 Δ would leave 7.4 % and 16 %).
 
 Forms: ``*_cell`` over ``(rows, columns)`` from (row0, col0), one thread per node (CUDA);
-``*_rows`` over bands of ROW_BAND rows, each a native loop over its rows' columns [c0, c1)
+``*_rows`` over blocks of ROW_BLOCK rows, each a native loop over its rows' columns [c0, c1)
 (CPU). Both evaluate the same expression in the same order. Arrays ``src``/``dst`` carry the
 tile's M ghost nodes (its padded shape); ``coef`` has the tile's node shape.
 """
@@ -43,7 +43,7 @@ from functools import lru_cache
 import warp as wp
 
 from warpsonar.grid.stencils import CORRECTION_ORDER, d2_coefficients
-from warpsonar.kernels import FTZ_OFF, FTZ_ON, ROW_BAND, c_type, warp_dtype
+from warpsonar.kernels import FTZ_OFF, FTZ_ON, ROW_BLOCK, c_type, warp_dtype
 
 
 
@@ -65,7 +65,7 @@ class CorrectionKernels:
     laplace_rows: wp.Kernel
     apply_cell: wp.Kernel
     apply_rows: wp.Kernel
-    band: int = ROW_BAND
+    block: int = ROW_BLOCK
 
     def all(self) -> tuple:
         return (self.laplace_cell, self.laplace_rows, self.apply_cell, self.apply_rows)
@@ -144,8 +144,8 @@ def _pass(T, M: int, coef: tuple, accumulate: bool, name: str, tag: str, ctype: 
 
     def rows(src: wp.array2d(dtype=T), dst: wp.array2d(dtype=T), coef: wp.array2d(dtype=T), cx: T, cz: T,
              row0: int, row1: int, c0: int, c1: int, nz1: int, nx1: int, ot: int, ob: int, ol: int, orr: int):
-        r0 = row0 + wp.tid() * wp.static(ROW_BAND)
-        r1 = wp.min(r0 + wp.static(ROW_BAND), row1)
+        r0 = row0 + wp.tid() * wp.static(ROW_BLOCK)
+        r1 = wp.min(r0 + wp.static(ROW_BLOCK), row1)
         loop(src, dst, coef, cx, cz, r0, r1, c0, c1, nz1, nx1, ot, ob, ol, orr)
 
     out = {}

@@ -19,7 +19,7 @@ from functools import lru_cache
 import warp as wp
 
 from warpsonar.grid.stencils import d2_coefficients
-from warpsonar.kernels import FTZ_OFF, FTZ_ON, ROW_BAND, c_type, warp_dtype
+from warpsonar.kernels import FTZ_OFF, FTZ_ON, ROW_BLOCK, c_type, warp_dtype
 
 
 @dataclass(frozen=True)
@@ -27,9 +27,9 @@ class UpdateKernels:
     """Both forms of one specialisation of the interior update.
 
     ``cell``: launched over ``(nz + 1, nx + 1)`` nodes, one thread per node (CUDA form).
-    ``rows``: launched over bands of ``band`` rows; each thread runs a native C++ loop over its
+    ``rows``: launched over blocks of ``block`` rows; each thread runs a native C++ loop over its
     rows that the compiler vectorises (CPU form). Arguments of both, in order:
-    ``p, q, k2_field, k2, inv_dx2, inv_dz2`` and for ``rows`` also ``first_band, nz1, nx1``.
+    ``p, q, k2_field, k2, inv_dx2, inv_dz2`` and for ``rows`` also ``first_block, nz1, nx1``.
     """
 
     order: int
@@ -37,7 +37,7 @@ class UpdateKernels:
     uniform: bool
     cell: wp.Kernel
     rows: wp.Kernel
-    band: int = ROW_BAND
+    block: int = ROW_BLOCK
 
 
 def _row_snippet(order: int, ctype: str, uniform: bool) -> str:
@@ -96,10 +96,10 @@ def update_kernels(order: int, dtype: str = "float32", uniform: bool = True) -> 
     native = wp.func_native(_row_snippet(order, c_type(dtype), uniform))(native_rows)
 
     def rows(p: wp.array2d(dtype=T), q: wp.array2d(dtype=T), k2_field: wp.array2d(dtype=T),
-             k2: T, inv_dx2: T, inv_dz2: T, first_band: int, nz1: int, nx1: int):
-        b = wp.tid() + first_band
-        r0 = b * wp.static(ROW_BAND)
-        r1 = wp.min(r0 + wp.static(ROW_BAND), nz1)
+             k2: T, inv_dx2: T, inv_dz2: T, first_block: int, nz1: int, nx1: int):
+        b = wp.tid() + first_block
+        r0 = b * wp.static(ROW_BLOCK)
+        r1 = wp.min(r0 + wp.static(ROW_BLOCK), nz1)
         native(p, q, k2_field, k2, inv_dx2, inv_dz2, r0, r1, nx1)
 
     cell.__name__ = cell.__qualname__ = f"update_cell_{tag}"

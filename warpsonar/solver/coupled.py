@@ -200,7 +200,7 @@ class CoupledTiles:
         """Each worker's phases of one step (``StepPool``). With one
         worker, one phase: the fills, each tile's step, the scatters. With W workers (the CPU
         row form, one fill and one scatter launch per edge) each tile has a head worker
-        (``balance``), and its row bands, when tiles are split, are dealt out from there:
+        (``balance``), and its row blocks, when tiles are split, are dealt out from there:
 
             1. each head: the fills of its tiles' bands, then their receivers and ghost nodes
             2. every worker: its rows of the tiles' fluxes;  3. of their nodes

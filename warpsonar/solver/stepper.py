@@ -17,7 +17,7 @@ All launches are prepared once (``record_cmd``) for both parities of the swap; n
 changes its arguments or needs a host synchronisation, so a step is cheap to replay: each
 worker's share of a step is captured as a graph (Warp's CPU graph, or a CUDA graph) and
 replayed by a ``StepPool``. On the CPU the interior update runs as the
-vectorised row form, each worker thread on its own band of rows (Warp's CPU launches are
+vectorised row form, each worker thread on its own block of rows (Warp's CPU launches are
 serial; the workers meet between the phases of a step at native barriers).
 """
 
@@ -384,7 +384,7 @@ class TileStepper:
             self._mem.load(kern)
         rec = self._mem.launch
         self._sample, self._fill, self._inject, self._mask = [], [], [], []
-        split = self._row_split(nz1, K.band) if self.form == "rows" else [0, nz1]
+        split = self._row_split(nz1, K.block) if self.form == "rows" else [0, nz1]
         nthreads = len(split) - 1
         per_worker = [[None, None] for _ in range(nthreads)]
         for parity, (cur, prev) in enumerate(((self.p, self.q), (self.q, self.p))):
@@ -399,7 +399,7 @@ class TileStepper:
                 self._fill.append(rec(self._mirror.sides, 4, [cur, self._signs, nz1, nx1]))
                 for w in range(nthreads):
                     r0, r1 = split[w], split[w + 1]
-                    b0, b1 = r0 // K.band, -(-r1 // K.band)
+                    b0, b1 = r0 // K.block, -(-r1 // K.block)
                     per_worker[w][parity] = [[rec(K.rows, b1 - b0, args + [b0, nz1, nx1])]
                                              + self._pml_launches(rec, cur, prev, r0, r1)]
             if self._seabed is not None:           # after the whole update: p = 0 on and mirrored below
@@ -428,7 +428,7 @@ class TileStepper:
         self._fold = self._fold_plan()
         self._corr = self._correction_plan()
         roles = self._row_roles()
-        split = self._row_split(nz1, D.band, margin=1) if not cell else [lo, hi]
+        split = self._row_split(nz1, D.block, margin=1) if not cell else [lo, hi]
         nthreads = len(split) - 1
         # the fluxes' rows: the faces of the unknowns' divergences, j − M + ½ … j + M − ½
         fsplit = [max(0, lo - M)] + split[1:-1] + [min(nz1, hi + M - 1)]
@@ -578,7 +578,7 @@ class TileStepper:
             elif cell:
                 out.append([rec(getattr(K, f"{name}_cell"), (b - a, c1 - c0), [src, dst, coef, *cp.inv, a, c0, *tail])])
             else:
-                out.append([rec(getattr(K, f"{name}_rows"), -(-(b - a) // K.band),
+                out.append([rec(getattr(K, f"{name}_rows"), -(-(b - a) // K.block),
                                 [src, dst, coef, *cp.inv, a, b, c0, c1, *tail])])
         return out[0], out[1]
 
@@ -605,7 +605,7 @@ class TileStepper:
         fp = self._fold
         (r0, r1), (f0, f1) = nodes, faces
         folded, whole = roles
-        bands = lambda a, b: -(-(b - a) // D.band)
+        blocks = lambda a, b: -(-(b - a) // D.block)
         A = [cur, self.fx, self.fz, self.bx, self.bz]
         U = [cur, prev, self.fx, self.fz, self.kt, self.xi, self.w_relax, self.decay]
         F = U + ([fp.bx0, fp.bz0] if fp is not None else [])
@@ -613,17 +613,17 @@ class TileStepper:
         for a, b, full in _runs(whole, f0, f1):
             s0, s1 = (0, 0) if full else (fp.c0 + M, fp.c1 - M)
             if not cell:
-                flux.append(rec(D.flux_rows, bands(a, b), A + [a, b, s0, s1, nz1, nx1]))
+                flux.append(rec(D.flux_rows, blocks(a, b), A + [a, b, s0, s1, nz1, nx1]))
                 continue
             for c_a, c_b in ([(0, nx1)] if full else [(0, s0), (s1, nx1)]):
                 flux.append(rec(D.flux_cell, (b - a, c_b - c_a), A + [a, c_a, nz1, nx1]))
         for a, b, fold in _runs(folded, r0, r1):    # folded rows: one pass, the side columns' divergence in it
             if fold and not cell:
-                upd.append(rec(D.fold_rows, bands(a, b), F + [a, b, fp.c0, fp.c1, nz1, nx1]))
+                upd.append(rec(D.fold_rows, blocks(a, b), F + [a, b, fp.c0, fp.c1, nz1, nx1]))
             elif fold:
                 upd.append(rec(D.fold_cell, (b - a, nx1), F + [a, fp.c0, fp.c1, nz1, nx1]))
             elif not cell:
-                upd.append(rec(D.update_rows, bands(a, b), U + [a, b, 0, 0, nz1, nx1]))
+                upd.append(rec(D.update_rows, blocks(a, b), U + [a, b, 0, 0, nz1, nx1]))
             else:
                 upd.append(rec(D.update_cell, (b - a, nx1), U + [a, 0, nz1, nx1]))
         return flux, upd
@@ -664,16 +664,16 @@ class TileStepper:
             raise RuntimeError("a step of several workers is not one sequence")
         return [launch for phase in self.programs[0][par] for launch in phase]
 
-    def _row_split(self, nz1: int, band: int, margin: int = 0) -> list[int]:
-        """Rows [split[w], split[w+1]) of each CPU worker: whole bands, and never a boundary
+    def _row_split(self, nz1: int, block: int, margin: int = 0) -> list[int]:
+        """Rows [split[w], split[w+1]) of each CPU worker: whole blocks, and never a boundary
         inside a top or bottom absorbing strip (a strip's memory couples its rows; ``margin``
         more rows for the variable-density strips, whose first face lies outside them)."""
         lo, hi = self.rows
-        bands = -(-(hi - lo) // band)
+        blocks = -(-(hi - lo) // block)
         top = max((s.n + margin for s in self.strips if s.side == "top"), default=0)
         bottom = max((s.n + margin for s in self.strips if s.side == "bottom"), default=0)
-        for n in range(max(1, min(self._threads, bands)), 1, -1):
-            split = [min(lo + int(round(k * bands / n)) * band, hi) for k in range(n + 1)]
+        for n in range(max(1, min(self._threads, blocks)), 1, -1):
+            split = [min(lo + int(round(k * blocks / n)) * block, hi) for k in range(n + 1)]
             inner = split[1:-1]
             if all(top <= r <= nz1 - bottom for r in inner) and len(set(split)) == n + 1:
                 return split

@@ -30,7 +30,7 @@ from functools import lru_cache
 
 import warp as wp
 
-from warpsonar.kernels import ROW_BAND
+from warpsonar.kernels import ROW_BLOCK
 from warpsonar.kernels.density.faces import ghost_face_kernels
 from warpsonar.kernels.density.interior import flux_kernels, fold_kernels, folded_coefficients, update_kernels
 from warpsonar.kernels.density.strips import psi_kernels, zeta_kernels
@@ -44,12 +44,12 @@ class DensityKernels:
     Interior passes over the node rows [row0, row1) they are given. Cell forms, over
     ``(rows, columns)`` from (row0, col0): ``flux_cell`` (args ``p, fx, fz, bx, bz, row0, col0,
     nz1, nx1``), ``update_cell`` (``p, q, fx, fz, kt, xi, w, decay, row0, col0, nz1, nx1``).
-    Row forms, over the bands of ROW_BAND rows from row0, every column outside [s0, s1):
+    Row forms, over the blocks of ROW_BLOCK rows from row0, every column outside [s0, s1):
     ``flux_rows`` (``p, fx, fz, bx, bz, row0, row1, s0, s1, nz1, nx1``), ``update_rows``
     (``p, q, fx, fz, kt, xi, w, decay, row0, row1, s0, s1, nz1, nx1``). The folded pass, the
     columns [c0, c1) folded and the others from the fluxes: ``fold_cell`` over ``(rows, nx1)``
     (``p, q, fx, fz, kt, xi, w, decay, bxr, bzr, row0, c0, c1, nz1, nx1``), ``fold_rows`` over
-    bands (``…, bzr, row0, row1, c0, c1, nz1, nx1``); bxr, bzr: B_x, B_z per node row.
+    blocks (``…, bzr, row0, row1, c0, c1, nz1, nx1``); bxr, bzr: B_x, B_z per node row.
     ``ghost_faces`` over ``(M, o1 - o0)`` for one side (args ``fx, fz, side, sign, nz1, nx1, o0``).
     Strips: ``psi_x``/``psi_z`` over the strip's faces, ``zeta_x``/``zeta_z`` over its nodes
     (CUDA form); ``*_rows``: the same as one native loop over the strip's rows [o0, o1) (x) or
@@ -77,7 +77,7 @@ class DensityKernels:
     psi_z_rows: wp.Kernel
     zeta_x_rows: wp.Kernel
     zeta_z_rows: wp.Kernel
-    band: int = ROW_BAND
+    block: int = ROW_BLOCK
 
     def all(self) -> tuple:
         return (self.flux_cell, self.flux_rows, self.update_cell, self.update_rows, self.fold_cell, self.fold_rows,

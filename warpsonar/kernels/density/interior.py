@@ -23,8 +23,8 @@ rest of the row (next to absorbing strips, whose faces are corrected) from the s
 in one loop; those rows' flux pass computes only the columns outside [c0 + M, c1 − M)
 (``s0, s1``). The stepper chooses the rows (``TileStepper._fold_plan``).
 
-Each pass has a per-cell Warp kernel (CUDA) and a kernel running a native C++ loop over bands
-of ROW_BAND rows (CPU).
+Each pass has a per-cell Warp kernel (CUDA) and a kernel running a native C++ loop over blocks
+of ROW_BLOCK rows (CPU).
 """
 
 from functools import lru_cache
@@ -33,7 +33,7 @@ import numpy as np
 import warp as wp
 
 from warpsonar.grid.stencils import staggered_coefficients
-from warpsonar.kernels import FTZ_OFF, FTZ_ON, ROW_BAND, c_type, warp_dtype
+from warpsonar.kernels import FTZ_OFF, FTZ_ON, ROW_BLOCK, c_type, warp_dtype
 from warpsonar.kernels.density.common import OPTS, advance_func, divergence_func, literal, namer, tag
 
 
@@ -143,7 +143,7 @@ def flux_kernels(order: int, dtype: str) -> dict[str, wp.Kernel]:
         Fz[j+½, i] = Bz[j+½, i] Σ_m β_m (p[j+m, i] − p[j−m+1, i])     (j < nz1 − 1)
 
     ``flux_cell`` over ``(rows, columns)`` from (row0, col0) (args ``p, fx, fz, bx, bz, row0,
-    col0, nz1, nx1``); ``flux_rows`` over the bands from row0, every column outside [s0, s1)
+    col0, nz1, nx1``); ``flux_rows`` over the blocks from row0, every column outside [s0, s1)
     (``p, fx, fz, bx, bz, row0, row1, s0, s1, nz1, nx1``)."""
     beta = [float(b) for b in staggered_coefficients(order)]
     M = order // 2
@@ -178,8 +178,8 @@ def flux_kernels(order: int, dtype: str) -> dict[str, wp.Kernel]:
     def flux_rows(p: wp.array2d(dtype=T), fx: wp.array2d(dtype=T), fz: wp.array2d(dtype=T),
                   bx: wp.array2d(dtype=T), bz: wp.array2d(dtype=T), row0: int, row1: int, s0: int, s1: int,
                   nz1: int, nx1: int):
-        r0 = row0 + wp.tid() * wp.static(ROW_BAND)
-        r1 = wp.min(r0 + wp.static(ROW_BAND), row1)
+        r0 = row0 + wp.tid() * wp.static(ROW_BLOCK)
+        r1 = wp.min(r0 + wp.static(ROW_BLOCK), row1)
         fnative(p, fx, fz, bx, bz, r0, r1, s0, s1, nz1, nx1)
 
     return {name: wp.kernel(named(fn, f"density_{name}"), **OPTS)
@@ -196,7 +196,7 @@ def update_kernels(order: int, dtype: str, mechanisms: int) -> dict[str, wp.Kern
         q[j, i] ← 2 p[j, i] − q[j, i] + Kt[j, i] δ − Σ_l ξ_l
 
     ``update_cell`` over ``(rows, columns)`` from (row0, col0) (args ``p, q, fx, fz, kt, xi, w,
-    decay, row0, col0, nz1, nx1``); ``update_rows`` over the bands from row0, every column
+    decay, row0, col0, nz1, nx1``); ``update_rows`` over the blocks from row0, every column
     outside [s0, s1) (``p, q, fx, fz, kt, xi, w, decay, row0, row1, s0, s1, nz1, nx1``)."""
     L = int(mechanisms)
     T = warp_dtype(dtype)
@@ -224,8 +224,8 @@ def update_kernels(order: int, dtype: str, mechanisms: int) -> dict[str, wp.Kern
                     fz: wp.array2d(dtype=T), kt: wp.array2d(dtype=T), xi: wp.array3d(dtype=T),
                     w: wp.array3d(dtype=T), decay: wp.array(dtype=T), row0: int, row1: int, s0: int, s1: int,
                     nz1: int, nx1: int):
-        r0 = row0 + wp.tid() * wp.static(ROW_BAND)
-        r1 = wp.min(r0 + wp.static(ROW_BAND), row1)
+        r0 = row0 + wp.tid() * wp.static(ROW_BLOCK)
+        r1 = wp.min(r0 + wp.static(ROW_BLOCK), row1)
         unative(p, q, fx, fz, kt, xi, w, decay, r0, r1, s0, s1, nz1, nx1)
 
     return {name: wp.kernel(named(fn, f"density_{name}"), **OPTS)
@@ -242,7 +242,7 @@ def fold_kernels(order: int, dtype: str, mechanisms: int) -> dict[str, wp.Kernel
 
     the other columns from the stored fluxes as in pass 2; then the same advance (memories and
     leapfrog). ``fold_cell`` over ``(rows, nx1)`` from row0 (args ``p, q, fx, fz, kt, xi, w,
-    decay, bxr, bzr, row0, c0, c1, nz1, nx1``); ``fold_rows`` over the bands from row0
+    decay, bxr, bzr, row0, c0, c1, nz1, nx1``); ``fold_rows`` over the blocks from row0
     (``…, bzr, row0, row1, c0, c1, nz1, nx1``)."""
     M = order // 2
     L = int(mechanisms)
@@ -285,8 +285,8 @@ def fold_kernels(order: int, dtype: str, mechanisms: int) -> dict[str, wp.Kernel
                   fz: wp.array2d(dtype=T), kt: wp.array2d(dtype=T), xi: wp.array3d(dtype=T),
                   w: wp.array3d(dtype=T), decay: wp.array(dtype=T), bxr: wp.array(dtype=T),
                   bzr: wp.array(dtype=T), row0: int, row1: int, c0: int, c1: int, nz1: int, nx1: int):
-        r0 = row0 + wp.tid() * wp.static(ROW_BAND)
-        r1 = wp.min(r0 + wp.static(ROW_BAND), row1)
+        r0 = row0 + wp.tid() * wp.static(ROW_BLOCK)
+        r1 = wp.min(r0 + wp.static(ROW_BLOCK), row1)
         knative(p, q, fx, fz, kt, xi, w, decay, bxr, bzr, r0, r1, c0, c1, nz1, nx1)
 
     return {name: wp.kernel(named(fn, f"density_{name}"), **OPTS)
