@@ -683,8 +683,24 @@ def _read_csv(path: pathlib.Path, key: str) -> np.ndarray:
 
 # --------------------------------------------------------------------------- scaled
 
+class _Wrapping(Signal):
+    """A signal made from another one (``signal``), whose spectrum's frequencies it keeps."""
+
+    def max_frequency(self) -> float:
+        return self.signal.max_frequency()
+
+    def peak_frequency(self) -> float:
+        return self.signal.peak_frequency()
+
+    def centre_frequency(self) -> float:
+        return self.signal.centre_frequency()
+
+    def _nominal_top(self) -> float:
+        return self.signal._nominal_top()
+
+
 @dataclass(frozen=True)
-class Scaled(Signal):
+class Scaled(_Wrapping):
     """``weight · signal(t − delay)``: an array element's shaded, delayed copy of a signal."""
 
     signal: Signal
@@ -710,18 +726,6 @@ class Scaled(Signal):
     def _analysis_window(self) -> tuple[float, float]:
         a, b = self.signal._analysis_window()
         return (a + self.delay, b + self.delay)
-
-    def max_frequency(self) -> float:
-        return self.signal.max_frequency()
-
-    def peak_frequency(self) -> float:
-        return self.signal.peak_frequency()
-
-    def centre_frequency(self) -> float:
-        return self.signal.centre_frequency()
-
-    def _nominal_top(self) -> float:
-        return self.signal._nominal_top()
 
     def describe(self) -> str:
         return (f"{self.signal.describe()}, weighted {self.weight:g} and delayed "
@@ -752,7 +756,7 @@ def free_field_rms(peak: float, frequency: float, sound_speed: float, r: float =
 
 
 @dataclass(frozen=True)
-class LevelScaled(Signal):
+class LevelScaled(_Wrapping):
     """``signal`` scaled to a source level: ``weight · signal(t)``, the weight chosen so that
     ``level`` (dB re 1 µPa at 1 m) is 20 log₁₀(p_rms / 1 µPa), p_rms the RMS pressure at 1 m of
     the exact 2-D free field (``free_field_rms``) of a CW at the signal's
@@ -797,18 +801,6 @@ class LevelScaled(Signal):
 
     def _analysis_window(self) -> tuple[float, float]:
         return self.signal._analysis_window()
-
-    def max_frequency(self) -> float:
-        return self.signal.max_frequency()
-
-    def peak_frequency(self) -> float:
-        return self.signal.peak_frequency()
-
-    def centre_frequency(self) -> float:
-        return self.signal.centre_frequency()
-
-    def _nominal_top(self) -> float:
-        return self.signal._nominal_top()
 
     def describe(self) -> str:
         return (f"{self.signal.describe()}, scaled to a source level of {self.level:g} dB re 1 µPa at 1 m "
