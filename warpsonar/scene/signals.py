@@ -37,8 +37,7 @@ from typing import Any
 
 import numpy as np
 
-from warpsonar.checks import (check_integer, check_number, check_optional_number, check_string,  # noqa: F401
-                              describe_value, key_context, key_name)
+from warpsonar.checks import check_number, check_optional_number, describe_value, key_context, key_name
 from warpsonar.checks import set_field as _set
 from warpsonar.errors import SceneError, suggest
 
