@@ -25,7 +25,22 @@ log = logging.getLogger("warpsonar")
 
 @dataclass(frozen=True)
 class TilePlan:
-    """One tile of a plan."""
+    """One tile of a plan.
+
+    Attributes
+    ----------
+    tile : Tile
+        The tile (an exact plan of a layout: with the band rows it carries).
+    ppw : float
+        Nodes per wavelength at the highest frequency and the slowest sound speed.
+    courant : float
+        r = c_max Δt / h as a fraction of the order's CFL limit.
+    device_bytes, layer_bytes : int
+        Its device memory, and of that its absorbing layers' (an estimated plan: upper bounds).
+    sound_speed_array : bool
+        Whether the update takes a sound-speed array (else a scalar, or the variable-density
+        operator's materials).
+    """
 
     tile: Tile
     ppw: float                    # nodes per wavelength at the highest frequency, slowest sound
@@ -37,7 +52,29 @@ class TilePlan:
 
 @dataclass(frozen=True)
 class Plan:
-    """What a run of a scene will do and cost."""
+    """What a run of a scene will do and cost (``plan_run``).
+
+    Attributes
+    ----------
+    tiles : tuple of TilePlan
+        Every array the run steps.
+    dt, steps : float, int
+        The time step (s) and the steps (an estimated plan: "about").
+    dtype : str
+        The precision.
+    kernels, left_out : tuple of str
+        The kernel variants the run compiles, and what it leaves out and why.
+    device_bytes : int
+        The device memory: the run's to the byte (``exact``), else an upper bound.
+    cell_updates, cell_updates_per_simulated_second
+        The work.
+    calibrated_mcells_per_second, calibration
+        The calibrated rate (None without calibration) and how it was measured.
+    notes : tuple of str
+        The interfaces, joined tiles, host memory and file size, and how the plan was made.
+    exact : bool
+        Whether the plan is the run's own discretisation (``plan_run(exact=True)``).
+    """
 
     tiles: tuple[TilePlan, ...]
     dt: float
@@ -106,24 +143,49 @@ def _correction_kernel(n: int, cells: int, m: int, dtype: str) -> str:
 
 def plan_run(scene, layout=None, device: str = "cpu", calibrate: bool = True, courant: float | None = None,
              threads: int | None = None, in_memory: bool = False, exact: bool = False) -> Plan:
-    """The ``Plan`` of a run of ``scene`` on ``layout`` (as for
-    ``Simulation``: None, ``"auto"``, a
-    ``TileLayout`` or resolved tiles) on ``device``.
+    """What a run of ``scene`` will do and cost, worked out before it runs.
 
-    By default (``exact=False``) nothing of the grid is built: the tiles, an estimated Δt and
-    step count (each tile's constant-density CFL limit at the scene's fastest sound speed:
-    exact for a constant-density tile, within a few per cent of the variable-density
-    operator's), upper bounds of the device memory per tile and of the host memory and file
-    (``warpsonar.coupling.resources``), and the kernels the scene's features need; this costs
-    milliseconds at any size. ``exact=True`` is the run's own ``Simulation``
-    built with ``allocate=False``: the discretisation (tiles, Δt, steps, media, where each
-    source and receiver lies) and the device state of every tile and interface, whose arrays are
-    planned by the code that makes them in a run, so the device bytes are the run's; nothing is
-    allocated on the device and no kernel is compiled (the materials and the interface's maps
-    are built on the host: the time step depends on them). A calibration, if asked for, runs a
-    small copy of the same kernels, on ``threads`` CPU threads as the run would take them.
-    ``in_memory``: the host memory of a run that keeps its records in memory (``run_scene``'s
-    default); False, that of ``warpsonar run``, whose records stream to the file."""
+    Parameters
+    ----------
+    scene
+        The physical description.
+    layout
+        As for ``Simulation``: None (the scene's ``[grid]`` on one tile), ``"auto"``, a
+        ``TileLayout`` or resolved tiles.
+    device
+        The Warp device the run would take, and the calibration's.
+    calibrate
+        Time a small copy of the run's kernels (``threads`` CPU threads, as the run would take
+        them) for a run-time estimate.
+    courant
+        Overrides ``scene.grid.courant``.
+    in_memory
+        The host memory of a run that keeps its records in memory (``run_scene``'s default);
+        False: that of ``warpsonar run``, whose records stream to the file.
+    exact
+        False (default): nothing of the grid is built — the tiles, an estimated Δt and step
+        count (each tile's constant-density CFL limit at the scene's fastest sound speed: exact
+        for a constant-density tile, within a few per cent of the variable-density and coupled
+        operators'), upper bounds of the device memory per tile and of the host memory and file
+        (``warpsonar.coupling.resources``), the kernels the scene's features need and a
+        layout's edges; milliseconds at any size. True: the run's own ``Simulation`` built with
+        ``allocate=False`` — its discretisation (tiles with their band rows, Δt, steps, media,
+        where each source and receiver lies) and the device state of every tile and interface,
+        whose arrays are planned by the code that makes them in a run (so the device bytes are
+        the run's); nothing is allocated on the device and no kernel is compiled, but the
+        materials and the interface's maps are built on the host, as the run builds them.
+
+    Returns
+    -------
+    Plan
+        ``format()`` gives the text ``warpsonar plan`` prints.
+
+    Raises
+    ------
+    SceneError
+        A run the host cannot hold, a device that is not here, or a layout, option or point the
+        discretisation cannot take (one sentence).
+    """
     if not exact:
         return _estimated_plan(scene, layout, device, calibrate, courant, threads, in_memory)
     from warpsonar.solver.simulation import Simulation

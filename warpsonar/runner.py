@@ -23,13 +23,21 @@ BUILTIN_SCENES = ("reference",)
 
 @dataclasses.dataclass(frozen=True)
 class StoredRun:
-    """A run whose records went to its file alone (``run_scene(..., keep=False)``): the file's
-    ``path`` and the run's ``summary``; ``read()`` reads the file back (``OutputFile``)."""
+    """A run whose records went to its file alone (``run_scene(..., keep=False)``).
+
+    Attributes
+    ----------
+    path : Path
+        The file written.
+    summary : RunSummary
+        What the run cost and how it ended.
+    """
 
     path: Path
     summary: object
 
     def read(self):
+        """The file's contents (an ``OutputFile``)."""
         from warpsonar.output import read_output
 
         return read_output(self.path)
@@ -247,9 +255,19 @@ def scene_files(scene) -> tuple[tuple[str, bytes], ...]:
 
 @dataclasses.dataclass(frozen=True)
 class RerunResult:
-    """A run reproduced from its file: ``result`` (the new run), whether its traces equal the
-    file's bit for bit (``identical``), the largest difference relative to each trace's peak,
-    and the file's status."""
+    """A run reproduced from its file (``rerun``).
+
+    Attributes
+    ----------
+    result : SimulationResult
+        The new run.
+    identical : bool
+        Whether its traces equal the file's bit for bit.
+    max_difference : float
+        The largest difference relative to each trace's peak (``trace_difference``).
+    original_status : str
+        The file's ``status``.
+    """
 
     result: SimulationResult
     identical: bool
@@ -259,12 +277,32 @@ class RerunResult:
 
 def rerun(path, output=None, device: str = "cpu", progress: bool | None = None,
           overwrite: bool = False) -> RerunResult:
-    """Run again the scene a warpsonar output file holds (its text, the files it read, its tile
-    layout, ``--quick``), on ``device``, and compare the new traces with the file's. ``output``:
-    write the new run too (None: no file). A scene built in Python reruns from the TOML text
-    ``run_scene`` wrote for it (``scene_toml``), bit for bit. Raises SceneError for a file without
-    a scene's text (its scene had a piece with no TOML form, such as a ``FunctionSoundSpeed``, or
-    the file was not written by ``run_scene``) or whose scene no longer parses."""
+    """Run again the scene a warpsonar output file holds and compare the traces with the file's.
+
+    The file holds the scene's text (for a scene built in Python, the TOML ``scene_toml`` wrote),
+    the files it read, its tile layout and whether it ran ``--quick``: the rerun is bit for bit
+    on the same machine and Warp version.
+
+    Parameters
+    ----------
+    path
+        The warpsonar output file.
+    output
+        Write the new run too (None: no file).
+    device, progress, overwrite
+        As for ``run_scene``.
+
+    Returns
+    -------
+    RerunResult
+
+    Raises
+    ------
+    SceneError
+        A file without a scene's text (its scene had a piece with no TOML form, such as a
+        ``FunctionSoundSpeed``, or the file was not written by ``run_scene``), or whose scene no
+        longer parses.
+    """
     import numpy as np
 
     from warpsonar.output import file_scene, read_output

@@ -42,7 +42,17 @@ log = logging.getLogger("warpsonar")
 
 @dataclass(frozen=True)
 class Snapshots:
-    """Pressure fields at regular times: ``pressure[k]`` is p(z, x) at ``time[k]``."""
+    """Pressure fields at regular times: ``pressure[k]`` is p(z, x) at ``time[k]``.
+
+    Attributes
+    ----------
+    time : ndarray
+        [n] the snapshots' times (s).
+    pressure : ndarray
+        [n, nz + 1, nx + 1] p at the output nodes (Pa, float32).
+    x, z : ndarray
+        The output nodes' coordinates (m).
+    """
 
     time: np.ndarray
     pressure: np.ndarray          # [n, nz + 1, nx + 1] Pa
@@ -62,7 +72,32 @@ def chunk(n: int, steps: int, *every: int) -> int:
 
 @dataclass(frozen=True)
 class RunSummary:
-    """What a run cost and how it ended."""
+    """What a run cost and how it ended.
+
+    Attributes
+    ----------
+    cells : int
+        Nodes updated each step (every array, absorbing layers included).
+    steps, steps_done : int
+        The steps the scene's duration takes, and those computed.
+    dt : float
+        The time step (s).
+    courant : float
+        Δt over the stable limit of the run's operator.
+    cell_updates, wall_seconds, mcells_per_second
+        The work, the time loop's wall time (s) and its rate.
+    threads : int
+        CPU workers (1 on a GPU).
+    device, dtype : str
+        The Warp device and the precision.
+    layer_cells : tuple
+        Absorbing-layer cells outside the domain (top, bottom, left, right); several tiles: the
+        most of any tile on that side.
+    layer_bytes : int
+        Device memory of the absorbing layers' variables.
+    status : str
+        "complete", "blew-up" or "interrupted"; ``message`` says why a run stopped.
+    """
 
     cells: int
     steps: int
@@ -88,10 +123,33 @@ class RunSummary:
 
 @dataclass(frozen=True)
 class SimulationResult:
-    """Receiver and source time series, snapshots and the run summary. ``tile`` is the first
-    array, ``tiles`` all of them. ``snapshots`` is, for several tiles, the composite on the
-    finest grid (``warpsonar.coupling.mosaic``) and ``tile_snapshots`` each tile's own nodes at the same
-    times (empty for one tile)."""
+    """Receiver and source time series, snapshots and the run summary.
+
+    Attributes
+    ----------
+    time : ndarray
+        [n_samples] tₙ = n Δt (s).
+    receiver_pressure : ndarray
+        [n_receivers, n_samples] p at each receiver (Pa), in the scene's order.
+    receiver_positions, receiver_names
+        [n_receivers, 2] (x, z) in m, and the names.
+    source_signal : ndarray
+        [n_sources, n_samples] s(tₙ) as injected.
+    source_positions, source_names
+        [n_sources, 2] (x, z) in m, and the names.
+    snapshots : Snapshots or None
+        One tile: its nodes; several tiles: the composite on the finest grid
+        (``warpsonar.coupling.mosaic``). None without ``[output] snapshot_interval``.
+    summary : RunSummary
+        What the run cost and how it ended.
+    tile, tiles
+        The first array, and all of them.
+    tile_snapshots : tuple of Snapshots
+        Several tiles: each tile's own nodes at the same times (empty for one tile).
+    scene_text, scene_files, extra_attrs
+        What the HDF5 file records besides: the scene's TOML, the files it reads ((name,
+        bytes) pairs) and more root attributes.
+    """
 
     time: np.ndarray                      # [n_samples] s
     receiver_pressure: np.ndarray         # [n_receivers, n_samples] Pa
@@ -427,8 +485,19 @@ class Simulation:
     def run(self, progress: bool | None = None, callback=None) -> SimulationResult:
         """Run to the end (or to a blow-up or Ctrl-C) and return what was computed.
 
-        ``progress``: show a bar (default: only on a terminal). ``callback(sim, n)`` is called
-        after every snapshot interval (or every ``check_interval`` steps without snapshots).
+        Parameters
+        ----------
+        progress
+            Show a bar (default: only on a terminal).
+        callback
+            ``callback(sim, n)``, called after every snapshot interval (or every
+            ``check_interval`` steps without snapshots).
+
+        Returns
+        -------
+        SimulationResult
+            Complete or not: ``summary.status`` says how the run ended, and what was computed
+            before a stop is kept.
         """
         if not self.in_memory:
             raise ValueError("this simulation was built with in_memory=False: hand its records to a writer "
@@ -438,9 +507,22 @@ class Simulation:
         return self.result(summary, record)
 
     def run_into(self, record, progress: bool | None = None, callback=None) -> RunSummary:
-        """Run as ``run`` does, handing the receiver samples, source signals and snapshots to
-        ``record`` (a ``warpsonar.solver.records.Record``) as each window of steps fills;
-        return the run's summary."""
+        """Run as ``run`` does, handing the records to ``record`` as the run goes.
+
+        Parameters
+        ----------
+        record
+            A ``warpsonar.solver.records.Record``: it receives the receiver samples and source
+            signals of each window of steps as the window fills, and each snapshot as it is
+            taken.
+        progress, callback
+            As for ``run``.
+
+        Returns
+        -------
+        RunSummary
+            What the run cost and how it ended.
+        """
         if not self.allocate:
             raise ValueError("this simulation was only planned (allocate=False): build it with allocate=True to run")
         if self.snapshot_every and self._coupled is not None:
