@@ -65,12 +65,18 @@ def _attach(ds, *scales):
         ds.dims[k].attach_scale(scale)
 
 
+def temporary_path(path) -> Path:
+    """The hidden name beside ``path`` under which a file is written before it is renamed."""
+    path = Path(path)
+    return path.with_name(f".{path.name}.tmp-{os.getpid()}")
+
+
 def write_atomic(path, write) -> Path:
     """Call ``write(h5file)`` on a temporary file beside ``path``, then rename it to ``path``:
     a reader never sees a half-written file, and a failed write leaves nothing behind."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    tmp = temporary_path(path)
     try:
         with h5py.File(tmp, "w") as f:
             write(f)
@@ -295,7 +301,7 @@ class ResultWriter:
         file's own name was removed under the run (a folder that went away).
         """
         path = Path(path)
-        tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+        tmp = temporary_path(path)
         self._f.flush()
         fd = self._f.id.get_vfd_handle()
         try:
@@ -343,7 +349,7 @@ def write_result(result, path, extra_attrs: dict | None = None) -> Path:
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    tmp = temporary_path(path)
     try:
         w = ResultWriter(tmp, dt=result.summary.dt, receiver_names=result.receiver_names,
                          receiver_positions=result.receiver_positions, source_names=result.source_names,

@@ -135,6 +135,15 @@ def _folds(order: int) -> str:
     return "; folded where the buoyancy is constant" if order in FOLD_ORDERS else ""
 
 
+def _update_kernel(order: int, dtype: str, kind: str, mechanisms: int | None = None) -> str:
+    """The update a plan names: ``kind`` "uniform" or "field" (constant density), or "density"
+    (the variable-density update; with ``mechanisms``, its relaxation mechanisms)."""
+    if kind != "density":
+        return f"update o{order} {dtype} {kind} (cell and row forms)"
+    losses = "" if mechanisms is None else f", {mechanisms} relaxation mechanisms"
+    return f"variable-density update o{order} {dtype}{losses} (cell and row forms{_folds(order)})"
+
+
 def _correction_kernel(n: int, cells: int, m: int, dtype: str) -> str:
     return (f"time correction h{m} {dtype} (cell and row forms): the modified-equation leapfrog on {n} of "
             f"{cells} nodes (not on absorbing layers, a band's interpolated rows, density changes, rigid walls "
@@ -244,14 +253,9 @@ def _estimated_plan(scene, layout, device: str, calibrate: bool, courant, thread
     lossy = is_lossy(scene)
     rigid = "rigid" in sum(scene_materials(scene), ())
     kernels, left_out = [], []
-    for o in sorted({t.order for t in tiles}):
-        if density and len(tiles) > 1:
-            kernels.append(f"variable-density update o{o} {g.dtype} (cell and row forms{_folds(o)})")
-        elif density:
-            kernels.append(f"variable-density update o{o} {g.dtype}, {MECHANISMS if lossy else 0} relaxation "
-                           f"mechanisms (cell and row forms{_folds(o)})")
-        else:
-            kernels.append(f"update o{o} {g.dtype} {'field' if field else 'uniform'} (cell and row forms)")
+    kind = "density" if density else "field" if field else "uniform"
+    mechanisms = (MECHANISMS if lossy else 0) if len(tiles) == 1 else None
+    kernels += [_update_kernel(o, g.dtype, kind, mechanisms) for o in sorted({t.order for t in tiles})]
     kernels += [f"ghost fill h{m}" for m in sorted({t.halo for t in tiles})] + [f"sources and receivers {g.dtype}"]
     if any(any(t.pml) for t in tiles):
         kernels.append(f"absorbing layers ({', '.join(scene.boundary.sides('absorbing'))})")
@@ -328,8 +332,8 @@ def _plan_one(sim, device: str, calibrate: bool, threads: int | None = None) -> 
     left_out = []
     if medium is not None:
         L = medium.mechanisms
-        kernels = [f"variable-density update o{tile.order} {g.dtype}, {L} relaxation mechanisms (cell and row "
-                   f"forms{_folds(tile.order)})", f"ghost fill h{m}", f"sources and receivers {g.dtype}"]
+        kernels = [_update_kernel(tile.order, g.dtype, "density", L), f"ghost fill h{m}",
+                   f"sources and receivers {g.dtype}"]
         if not L:
             left_out.append("relaxation memories: no material has attenuation > 0")
         if medium.x_reach is not None:
@@ -340,8 +344,7 @@ def _plan_one(sim, device: str, calibrate: bool, threads: int | None = None) -> 
         if n_corr:
             kernels.append(_correction_kernel(n_corr, tile.cells, m, g.dtype))
     else:
-        kernels = [f"update o{tile.order} {g.dtype} {kind} (cell and row forms)", f"ghost fill h{m}",
-                   f"sources and receivers {g.dtype}"]
+        kernels = [_update_kernel(tile.order, g.dtype, kind), f"ghost fill h{m}", f"sources and receivers {g.dtype}"]
         left_out.append("variable-density operator: one density, no losses, no objects")
         if not field:
             left_out.append("sound-speed array: the water's sound speed is uniform (a scalar in the kernel)")
@@ -420,8 +423,7 @@ def _plan_coupled(sim, device: str, calibrate: bool, threads: int | None = None)
     total += maps
     cells = d.cells
     edges = tuple(_edge_note(cp, e) for e in cp.edges) + tuple(_patch_note(cp, p) for p in cp.patches)
-    kernels = tuple(f"variable-density update o{o} {g.dtype} (cell and row forms{_folds(o)})"
-                    for o in sorted({t.order for t in cp.tiles}))
+    kernels = tuple(_update_kernel(o, g.dtype, "density") for o in sorted({t.order for t in cp.tiles}))
     kernels += ("interface: band fill and scatter (separable row loops)" if separable else
                 "interface: band fill and scatter (separable row loops along top and bottom edges; gathers, one "
                 "loop each, for vertical edges and corners)" if cpu else

@@ -11,7 +11,7 @@ from importlib import resources
 from pathlib import Path
 
 from warpsonar.errors import SceneError, Terminated
-from warpsonar.output import ResultWriter, write_result
+from warpsonar.output import ResultWriter, temporary_path, write_result
 from warpsonar.scene.writer import scene_file_text
 from warpsonar.solver.records import MemoryRecord, Records
 from warpsonar.solver.simulation import Simulation, SimulationResult
@@ -171,7 +171,7 @@ def run_scene(scene, output=None, device: str = "cpu", progress: bool | None = N
             memory = MemoryRecord(len(scene.receivers), len(scene.sources), sim.n_samples)
             records.append(memory)
         if dest is not None:
-            writer = ResultWriter.for_simulation(sim, _spool_path(dest.target))
+            writer = ResultWriter.for_simulation(sim, temporary_path(dest.target))
             records.append(writer)
         summary = sim.run_into(records[0] if len(records) == 1 else Records(*records), progress=progress,
                                callback=callback)
@@ -230,11 +230,6 @@ def run_scene(scene, output=None, device: str = "cpu", progress: bool | None = N
     if not summary.complete:
         raise RunFailed(summary.message, result, path)
     return result
-
-
-def _spool_path(target: Path) -> Path:
-    """The temporary name, beside ``target``, of a file written while a run goes."""
-    return target.with_name(f".{target.name}.tmp-{os.getpid()}")
 
 
 def scene_files(scene) -> tuple[tuple[str, bytes], ...]:

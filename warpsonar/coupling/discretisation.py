@@ -184,10 +184,6 @@ class Discretisation:
     def n_samples(self) -> int:
         return self.steps + 1
 
-    @property
-    def times(self) -> np.ndarray:
-        return self.dt * np.arange(self.n_samples)
-
     def source_signals(self, start: int = 0, stop: int | None = None) -> np.ndarray:
         """s(tₙ) of the scene's sources at the steps n of [start, stop) (default: the whole run).
 
@@ -329,13 +325,13 @@ def _one_tile(scene, t, members, courant, allow_unstable, averaging, time_step, 
 
 def _coupled(scene, tiles, members, courant, allow_unstable, averaging, time_step, variable_density):
     from warpsonar.coupling.tiled import (COUPLING_MARGIN, correction_regions, couple, physical_media, place,
-                                          tiled_courant, tile_sides, weighted_media)
+                                          tile_sides, weighted_media)
 
     if variable_density is False:
         raise SceneError("variable_density = False, but a layout of several tiles runs the variable-density "
                          "operator on every tile: leave variable_density out")
     cp = couple(scene, tiles)
-    tiled_courant(courant, allow_unstable)
+    checked_courant(tiles, courant, allow_unstable)
     physical = physical_media(scene, cp, averaging)
     media, limits = weighted_media(scene, cp, physical)
     limit = min(limits)
