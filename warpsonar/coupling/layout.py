@@ -33,14 +33,8 @@ from typing import Any
 
 import numpy as np
 
-from warpsonar.checks import (
-                              check_number,
-                              check_optional_number,
-                              check_order,
-                              describe_value,
-                              key_context,
-                              key_name,
-                              )
+from warpsonar.checks import (check_number, check_optional_number, check_order, describe_value, key_context,
+                              key_name)
 from warpsonar.checks import set_field as _set
 from warpsonar.errors import SceneError
 from warpsonar.grid.tiles import Tile, absorbing_cells, cells_along

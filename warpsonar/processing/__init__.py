@@ -12,18 +12,9 @@ Bad arguments raise ``warpsonar.errors.SceneError``, a ``ValueError``, naming th
 See ``docs/processing.md`` for the formulas and conventions.
 """
 
-from warpsonar.processing.beam_pattern import (
-                                               BeamPattern,
-                                               MainLobe,
-                                               PatternFigures,
-                                               SideLobes,
-                                               array_factor_db,
-                                               beam_pattern,
-                                               first_side_lobes,
-                                               main_lobe,
-                                               measure_pattern,
-                                               point_angles,
-                                               )
+from warpsonar.processing.beam_pattern import (BeamPattern, MainLobe, PatternFigures, SideLobes, array_factor_db,
+                                               beam_pattern, first_side_lobes, main_lobe, measure_pattern,
+                                               point_angles)
 from warpsonar.processing.beamform import BeamTraces, FocusedImage, delay_and_sum, focus, plane_wave_delays
 from warpsonar.processing.envelope import envelope
 from warpsonar.processing.gain import time_varying_gain, tvg_gain

@@ -14,16 +14,8 @@ import numpy as np
 
 from warpsonar.studies import exact
 from warpsonar.errors import SceneError
-from warpsonar.processing._arguments import (
-                                             check_integer,
-                                             check_number,
-                                             check_string,
-                                             element_positions,
-                                             element_weights,
-                                             real_array,
-                                             sample_rate,
-                                             time_axis,
-                                             )
+from warpsonar.processing._arguments import (check_integer, check_number, check_string, element_positions,
+                                             element_weights, real_array, sample_rate, time_axis)
 from warpsonar.processing.envelope import envelope
 
 __all__ = [

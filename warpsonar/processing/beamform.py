@@ -18,14 +18,8 @@ from scipy import fft as sfft
 from scipy.signal import hilbert
 
 from warpsonar.errors import SceneError
-from warpsonar.processing._arguments import (
-                                             check_number,
-                                             element_positions,
-                                             element_weights,
-                                             real_array,
-                                             sample_rate,
-                                             time_axis,
-                                             )
+from warpsonar.processing._arguments import (check_number, element_positions, element_weights, real_array,
+                                             sample_rate, time_axis)
 
 __all__ = ["BeamTraces", "FocusedImage", "delay_and_sum", "focus", "plane_wave_delays"]
 

@@ -4,14 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from warpsonar.processing._arguments import (
-                                             check_integer,
-                                             check_number,
-                                             check_string,
-                                             real_array,
-                                             sample_rate,
-                                             time_axis,
-                                             )
+from warpsonar.processing._arguments import (check_integer, check_number, check_string, real_array, sample_rate,
+                                             time_axis)
 
 __all__ = ["time_varying_gain", "tvg_gain"]
 

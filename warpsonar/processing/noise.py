@@ -10,14 +10,8 @@ from scipy.signal import butter, sosfiltfilt, sosfreqz
 
 from warpsonar.checks import describe_value
 from warpsonar.errors import SceneError
-from warpsonar.processing._arguments import (
-                                             check_integer,
-                                             check_number,
-                                             check_string,
-                                             real_array,
-                                             sample_rate,
-                                             time_axis,
-                                             )
+from warpsonar.processing._arguments import (check_integer, check_number, check_string, real_array, sample_rate,
+                                             time_axis)
 
 __all__ = ["NoisyData", "add_noise", "gaussian_noise"]
 
