@@ -3,7 +3,9 @@
 For each tile: extent, node shape, spacing, order, points per wavelength at the scene's highest
 frequency, Courant number, device bytes; the kernel variants the run compiles; what was left
 out and why; total memory, cell updates per simulated second and in all; and an estimated run
-time from a rate calibrated on this device with a small tile of the same kernels.
+time from a rate calibrated on this device with a small tile of the same kernels. By default
+estimated from the tiles alone (nothing of the grid built); ``exact=True`` is the run's own
+discretisation, its device arrays counted by the code that makes them (``plan_run``).
 """
 
 from __future__ import annotations
