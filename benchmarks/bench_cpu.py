@@ -187,14 +187,14 @@ class WarpsonarCase:
         self.wp, self.np, self.common = wp, np, common
         n, dx = common.N, common.DX
         ext = (n - 1) * dx
-        self.tile = Tile(x=(0.0, ext), z=(0.0, ext), nx=n - 1, nz=n - 1, order=order)
+        self.tile = Tile(extent=((0.0, ext), (0.0, ext)), divisions=(n - 1, n - 1), order=order)
         boundary = SimpleNamespace(top="pressure-release", bottom="pressure-release",
                                    left="pressure-release", right="pressure-release")
         self.steps = common.NT
         # common.SRC / REC are (row, col) = (z index, x index) of nodes
         (sz, sx), (rz, rx) = common.SRC, common.REC
-        src = point_stencil(self.tile, boundary, sx * dx, sz * dx, "bilinear", "source")
-        rec = point_stencil(self.tile, boundary, rx * dx, rz * dx, "bilinear", "receiver")
+        src = point_stencil(self.tile, boundary, (sx * dx, sz * dx), "bilinear", "source")
+        rec = point_stencil(self.tile, boundary, (rx * dx, rz * dx), "bilinear", "receiver")
         n_samples = self.steps + 1
         # the peers add ricker[n] · Δt² c² / dx² after update n; the stepper adds Δt² s(tₙ) w / (dx dz)
         signal = (common.ricker(n_samples).astype(np.float64) * common.C0 ** 2)[None, :]

@@ -377,8 +377,8 @@ def _calibrate(scene, tile: Tile, dt: float, device: str, nodes: int = 384, step
     from warpsonar.scene import Domain, OutputSpec, PointSource, Receiver, Scene, TimeSpec
     from warpsonar.solver.simulation import Simulation
 
-    nx = min(nodes, tile.nx + 1 - sum(tile.pml[2:]))
-    nz = min(nodes, tile.nz + 1 - sum(tile.pml[:2]))
+    nx = min(nodes, tile.nx + 1 - tile.layers("left") - tile.layers("right"))
+    nz = min(nodes, tile.nz + 1 - tile.layers("top") - tile.layers("bottom"))
     x0, z0 = scene.domain.x[0], scene.domain.z[0]
     dom = Domain(x=(x0, x0 + (nx - 1) * tile.dx), z=(z0, z0 + (nz - 1) * tile.dz))
     centre = (0.5 * (dom.x[0] + dom.x[1]), 0.5 * (dom.z[0] + dom.z[1]))
@@ -491,8 +491,9 @@ def _calibrate_layout(scene, tiles, dt: float, device: str, cells: int, columns:
     width = min(columns, int(round((x1 - x0) / coarse))) * coarse
     if whole:
         width, steps = x1 - x0, 50
-    cols = lambda t: t.pml[2] + round(width / t.dx) + t.pml[3]
-    mini = tiles if whole else tuple(dataclasses.replace(t, x=(t.x[0], t.x[0] + cols(t) * t.dx), nx=cols(t))
+    cols = lambda t: t.layers("left") + round(width / t.dx) + t.layers("right")
+    mini = tiles if whole else tuple(dataclasses.replace(t, extent=((t.x[0], t.x[0] + cols(t) * t.dx), t.z),
+                                                         divisions=(cols(t), t.nz))
                                      for t in tiles)
     z0, z1 = scene.domain.z
     centre = (x0 + 0.5 * width, 0.5 * (z0 + z1))

@@ -151,7 +151,7 @@ def _random_medium(tile, rng, contrast):
 
 def _box(order, sides, form="rows", contrast=((1500.0, 1000.0), (5000.0, 2700.0)), n=(30, 24), courant=0.9, seed=0):
     rng = np.random.default_rng(seed)
-    tile = Tile(x=(0.0, n[0] * 1e-3), z=(0.0, n[1] * 1e-3), nx=n[0], nz=n[1], order=order)
+    tile = Tile(extent=((0.0, n[0] * 1e-3), (0.0, n[1] * 1e-3)), divisions=(n[0], n[1]), order=order)
     med = _random_medium(tile, rng, contrast)
     bnd = SimpleNamespace(**sides)
     dt = courant * med.max_time_step(order, tile.spacing)
@@ -268,7 +268,7 @@ def test_discrete_energy_is_conserved_with_stiff_contrasts(order, contrast):
 
 
 def test_time_step_bound_is_the_staggered_cfl_limit_in_a_uniform_medium():
-    tile = Tile(x=(0.0, 0.02), z=(0.0, 0.01), nx=20, nz=10, order=4)
+    tile = Tile(extent=((0.0, 0.02), (0.0, 0.01)), divisions=(20, 10), order=4)
     nz1, nx1 = tile.shape
     med = MediumGrid(k_unrelaxed=np.full((nz1, nx1), 1000.0 * 1500.0 ** 2), bx=np.full((nz1, nx1 - 1), 1e-3),
                      bz=np.full((nz1 - 1, nx1), 1e-3), weights=None, taus=np.zeros(0), averaging="harmonic")
@@ -287,7 +287,7 @@ def test_energy_is_conserved_around_a_rigid_body(order, form):
     from warpsonar.grid.media import _face_reach
 
     rng = np.random.default_rng(order)
-    tile = Tile(x=(0.0, 0.03), z=(0.0, 0.024), nx=30, nz=24, order=order)
+    tile = Tile(extent=((0.0, 0.03), (0.0, 0.024)), divisions=(30, 24), order=order)
     nz1, nx1 = tile.shape
     Z, X = np.mgrid[0:nz1, 0:nx1]
     rigid = (X - 14.3) ** 2 + (Z - 11.6) ** 2 <= 5.2 ** 2

@@ -83,7 +83,7 @@ def test_example_parses_and_resolves():
     (face,) = interfaces((water, band))
     assert face == Interface(a="water", side_a="bottom", b="tile1", side_b="top", start=(0.0, 0.15),
                              end=(1.2, 0.15), ratio=3, coarse="water")
-    assert face.fine == "tile1" and face.axis == "x" and math.isclose(face.length, 1.2)
+    assert face.fine == "tile1" and face.normal == "z" and math.isclose(face.size, 1.2)
 
 
 def test_shipped_reference_layout_matches_the_reference_scene():

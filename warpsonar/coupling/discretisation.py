@@ -307,9 +307,9 @@ def _one_tile(scene, t, members, courant, allow_unstable, averaging, time_step, 
         dt = _checked_time_step(time_step, limit, allow_unstable, f"the stable limit of this tile (order {t.order})")
         steps = step_count(scene.time.duration, dt)
     b, kind = scene.boundary, scene.grid.interpolation
-    sources = tuple((i, point_stencil(t, b, *s.position, kind, f"source '{s.name}'", source=True))
+    sources = tuple((i, point_stencil(t, b, s.position, kind, f"source '{s.name}'", source=True))
                     for i, s in enumerate(scene.sources))
-    receivers = tuple((i, point_stencil(t, b, *r.position, kind, f"receiver '{r.name}'"))
+    receivers = tuple((i, point_stencil(t, b, r.position, kind, f"receiver '{r.name}'"))
                       for i, r in enumerate(scene.receivers))
     seabed_rows = None
     if medium is None and getattr(scene, "seabed", None) is not None:

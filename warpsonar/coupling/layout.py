@@ -39,6 +39,7 @@ from warpsonar.checks import set_field as _set
 from warpsonar.errors import SceneError
 from warpsonar.grid.tiles import Tile, absorbing_cells, cells_along
 from warpsonar.scene import SIDES
+from warpsonar.scene.axes import AXES, SIDE_ENDS, opposite, side_of
 
 log = logging.getLogger("warpsonar")
 
@@ -48,7 +49,6 @@ __all__ = ["MAX_RATIO", "SIDES", "Interface", "TileLayout", "TileSpec", "auto_la
 #: Largest spacing ratio between two tiles that share an edge.
 MAX_RATIO = 8
 #: Tile sides; z is positive down, so "top" is the side at the smaller z.
-_OPPOSITE = {"top": "bottom", "bottom": "top", "left": "right", "right": "left"}
 #: Relative tolerance of "a whole number": |n − round(n)| ≤ 1e-6 · round(n).
 _WHOLE = 1e-6
 #: ... of a spacing ratio (each spacing may be 1e-6 off a whole number of cells).
@@ -94,11 +94,10 @@ def _names(tiles: Sequence[Any]) -> str:
 
 
 def _tol(boxes: Sequence[Any]) -> float:
-    x0 = min(b.x[0] for b in boxes)
-    x1 = max(b.x[1] for b in boxes)
-    z0 = min(b.z[0] for b in boxes)
-    z1 = max(b.z[1] for b in boxes)
-    return _GEOM * max(x1 - x0, z1 - z0, abs(x0), abs(x1), abs(z0), abs(z1))
+    axes = boxes[0].axes
+    lo = {a: min(b.bounds(a)[0] for b in boxes) for a in axes}
+    hi = {a: max(b.bounds(a)[1] for b in boxes) for a in axes}
+    return _GEOM * max(max(hi[a] - lo[a], abs(lo[a]), abs(hi[a])) for a in axes)
 
 
 def _pair(value: Any, key: str) -> tuple[float, float]:
@@ -200,6 +199,20 @@ class TileSpec:
     def _key(self, field: str) -> str:
         key = key_name(self, field)
         return f"TileSpec('{self.name}').{field}" if key.startswith("TileSpec.") else key
+
+    @property
+    def axes(self) -> tuple[str, ...]:
+        """The tile's axes, in the order of ``extent`` (``warpsonar.scene.axes``)."""
+        return AXES[2]
+
+    @property
+    def extent(self) -> tuple[tuple[float, float], ...]:
+        """``(lo, hi)`` along each axis (m)."""
+        return tuple(getattr(self, a) for a in self.axes)
+
+    def bounds(self, axis: str) -> tuple[float, float]:
+        """``(lo, hi)`` along ``axis`` (m)."""
+        return getattr(self, axis)
 
     @property
     def width(self) -> float:
@@ -332,11 +345,19 @@ class TileLayout:
 class Interface:
     """An edge shared by two resolved tiles.
 
-    ``a`` and ``b`` are the tile names, ``side_a`` / ``side_b`` the side of each that lies on
-    the edge (one of ``SIDES``; "top" is the smaller z), ``start`` and ``end`` the ends of
-    the shared segment as (x, z) in m (increasing along the edge), ``ratio`` the coarser
-    spacing over the finer one (1 to 8) and ``coarse`` the coarser tile's name (``a`` when the
-    ratio is 1).
+    Attributes
+    ----------
+    a, b
+        The tile names.
+    side_a, side_b
+        The side of each that lies on the edge (one of ``SIDES``; "top" is the smaller z).
+    start, end
+        The shared edge's lower and upper corners, one coordinate per axis (m): the ends of
+        a segment in 2-D.
+    ratio
+        The coarser spacing over the finer one (1 to 8).
+    coarse
+        The coarser tile's name (``a`` when the ratio is 1).
     """
 
     a: str
@@ -354,35 +375,37 @@ class Interface:
         return self.b if self.coarse == self.a else self.a
 
     @property
-    def axis(self) -> str:
-        """The axis the edge runs along: "x" for a top/bottom edge, "z" for a left/right one."""
-        return "x" if self.side_a in ("top", "bottom") else "z"
+    def normal(self) -> str:
+        """The axis across the edge: "z" for a top/bottom edge, "x" for a left/right one."""
+        return SIDE_ENDS[self.side_a][0]
 
     @property
-    def length(self) -> float:
-        """Length of the shared segment (m)."""
-        return math.hypot(self.end[0] - self.start[0], self.end[1] - self.start[1])
+    def size(self) -> float:
+        """The shared edge's length (m; its area in m² in 3-D)."""
+        return math.prod(e - s for s, e in zip(self.start, self.end) if e != s)
 
 
 # --------------------------------------------------------------------------- geometry
 
 def _contacts(boxes: Sequence[Any], tol: float) -> list[tuple[int, int, str, str, tuple, tuple]]:
-    """Pairs of boxes (anything with ``.x`` and ``.z``) that share an edge segment of positive
-    length: ``(i, j, side_i, side_j, start, end)`` with i < j."""
+    """Pairs of boxes (anything with ``axes`` and ``bounds``) that share an edge of positive
+    size: ``(i, j, side_i, side_j, start, end)`` with i < j, ``start`` and ``end`` the shared
+    edge's corners (one coordinate per axis)."""
     out = []
     for i, a in enumerate(boxes):
         for j in range(i + 1, len(boxes)):
             b = boxes[j]
-            for side, line_a, line_b in (("right", a.x[1], b.x[0]), ("left", a.x[0], b.x[1])):
-                if abs(line_a - line_b) <= tol:
-                    lo, hi = max(a.z[0], b.z[0]), min(a.z[1], b.z[1])
-                    if hi - lo > tol:
-                        out.append((i, j, side, _OPPOSITE[side], (line_a, lo), (line_a, hi)))
-            for side, line_a, line_b in (("bottom", a.z[1], b.z[0]), ("top", a.z[0], b.z[1])):
-                if abs(line_a - line_b) <= tol:
-                    lo, hi = max(a.x[0], b.x[0]), min(a.x[1], b.x[1])
-                    if hi - lo > tol:
-                        out.append((i, j, side, _OPPOSITE[side], (lo, line_a), (hi, line_a)))
+            for axis in a.axes:
+                for end in (1, 0):
+                    line = a.bounds(axis)[end]
+                    if abs(line - b.bounds(axis)[1 - end]) > tol:
+                        continue
+                    shared = {e: (max(a.bounds(e)[0], b.bounds(e)[0]), min(a.bounds(e)[1], b.bounds(e)[1]))
+                              for e in a.axes if e != axis}
+                    if all(hi - lo > tol for lo, hi in shared.values()):
+                        side = side_of(axis, end)
+                        corner = lambda k: tuple(line if e == axis else shared[e][k] for e in a.axes)
+                        out.append((i, j, side, opposite(side), corner(0), corner(1)))
     return out
 
 
@@ -390,10 +413,10 @@ def _check_overlaps(specs: Sequence[Any]) -> None:
     tol = _tol(specs)
     for i, a in enumerate(specs):
         for b in specs[i + 1:]:
-            x = (max(a.x[0], b.x[0]), min(a.x[1], b.x[1]))
-            z = (max(a.z[0], b.z[0]), min(a.z[1], b.z[1]))
-            if x[1] - x[0] > tol and z[1] - z[0] > tol:
-                raise SceneError(f"tiles '{a.name}' and '{b.name}' overlap in x = {_iv(x)}, z = {_iv(z)} m: "
+            common = {e: (max(a.bounds(e)[0], b.bounds(e)[0]), min(a.bounds(e)[1], b.bounds(e)[1])) for e in a.axes}
+            if all(hi - lo > tol for lo, hi in common.values()):
+                where = ", ".join(f"{e} = {_iv(v)}" for e, v in common.items())
+                raise SceneError(f"tiles '{a.name}' and '{b.name}' overlap in {where} m: "
                                  f"tiles must meet edge to edge, without overlapping")
 
 
@@ -524,24 +547,12 @@ def _snap_spacings(specs: Sequence[TileSpec], domain, wavelength: float) -> list
 
 # --------------------------------------------------------------------------- neighbours
 
-def _normal(side: str) -> str:
-    return "x" if side in ("left", "right") else "z"
-
-
-def _spacing(t: Tile, axis: str) -> float:
-    return t.dx if axis == "x" else t.dz
-
-
-def _extent(t: Any, axis: str) -> tuple[float, float]:
-    return t.x if axis == "x" else t.z
-
-
 def _pair_ratio(a: Tile, b: Tile, start, end) -> int:
     """The integer spacing ratio of two tiles that share an edge, or a SceneError."""
     where = _edge_words(start, end)
     ratios = []
-    for axis in ("x", "z"):
-        ha, hb = _spacing(a, axis), _spacing(b, axis)
+    for axis in a.axes:
+        ha, hb = a.step(axis), b.step(axis)
         f = b if ha >= hb else a
         hc, hf = max(ha, hb), min(ha, hb)
         r = hc / hf
@@ -559,9 +570,10 @@ def _pair_ratio(a: Tile, b: Tile, start, end) -> int:
                              f"{MAX_RATIO}: add a tile of intermediate spacing between them, or bring their "
                              f"spacings closer")
         ratios.append(n)
-    if ratios[0] != ratios[1]:
-        raise SceneError(f"tiles '{a.name}' and '{b.name}' meet {where} with a spacing ratio of {ratios[0]} "
-                         f"along x but {ratios[1]} along z: the ratio must be the same on both axes")
+    if len(set(ratios)) > 1:
+        along = " but ".join(f"{n} along {axis}" for n, axis in zip(ratios, a.axes))
+        raise SceneError(f"tiles '{a.name}' and '{b.name}' meet {where} with a spacing ratio of {along}: the "
+                         f"ratio must be the same on every axis")
     return ratios[0]
 
 
@@ -573,15 +585,15 @@ def _edge_words(start, end) -> str:
 
 def _coarse_fine(a: Tile, b: Tile, side_a: str) -> tuple[str, Tile, Tile, float, float, float]:
     along = "z" if side_a in ("left", "right") else "x"
-    ha, hb = _spacing(a, along), _spacing(b, along)
+    ha, hb = a.step(along), b.step(along)
     c, f = (a, b) if ha >= hb else (b, a)
-    return along, c, f, _spacing(c, along), _spacing(f, along), _extent(c, along)[0]
+    return along, c, f, c.step(along), f.step(along), c.bounds(along)[0]
 
 
 def _check_lattice(a: Tile, b: Tile, side_a: str, start, end) -> None:
     """The coarser tile's nodes on the shared edge are nodes of the finer one."""
     along, c, f, hc, hf, c0 = _coarse_fine(a, b, side_a)
-    f0 = _extent(f, along)[0]
+    f0 = f.bounds(along)[0]
     offset = (c0 - f0) / hf
     if not _integral(offset):
         raise SceneError(f"the nodes of tile '{c.name}' (d{along} = {_h(hc)} m) on its edge with '{f.name}' "
@@ -604,36 +616,36 @@ def _check_ends(a: Tile, b: Tile, side_a: str, start, end) -> None:
 
 def _check_thickness(tiles: Sequence[Tile], contacts) -> None:
     for t in tiles:
-        for axis, cells in (("x", t.nx), ("z", t.nz)):
+        for axis, cells in zip(t.axes, t.divisions):
             if cells < t.halo:
-                h = _spacing(t, axis)
+                h = t.step(axis)
                 raise SceneError(f"tile '{t.name}' is {cells} cell{'s' if cells != 1 else ''} thick along {axis} "
-                                 f"({axis} = {_iv(_extent(t, axis))} m at d{axis} = {_h(h)} m), fewer than the "
+                                 f"({axis} = {_iv(t.bounds(axis))} m at d{axis} = {_h(h)} m), fewer than the "
                                  f"{t.halo} cells of its order-{t.order} stencil's halo: make it at least "
                                  f"{_h(t.halo * h)} m thick or lower its order")
     for i, j, side_i, _side_j, start, end in contacts:
         a, b = tiles[i], tiles[j]
-        axis = _normal(side_i)
+        axis = SIDE_ENDS[side_i][0]
         for p, q in ((a, b), (b, a)):
-            reach = p.halo * _spacing(p, axis)
-            lo, hi = _extent(q, axis)
+            reach = p.halo * p.step(axis)
+            lo, hi = q.bounds(axis)
             if hi - lo < reach * (1 - 1e-9):
                 raise SceneError(f"tile '{q.name}' is {_h(hi - lo)} m thick across its edge with '{p.name}' "
                                  f"({_edge_words(start, end)}), less than the {_h(reach)} m that the halo of "
-                                 f"'{p.name}' ({p.halo} cells of {_h(_spacing(p, axis))} m, order {p.order}) "
+                                 f"'{p.name}' ({p.halo} cells of {_h(p.step(axis))} m, order {p.order}) "
                                  f"reaches into it: make '{q.name}' at least {_h(reach)} m thick, or give "
                                  f"'{p.name}' a finer spacing or a lower order")
-        ha, hb = _spacing(a, axis), _spacing(b, axis)
+        ha, hb = a.step(axis), b.step(axis)
         if _whole(max(ha, hb) / min(ha, hb), _RATIO) == 1:
             continue
         c, f = (a, b) if ha > hb else (b, a)
         need = max(a.halo, b.halo)
-        cells = c.nx if axis == "x" else c.nz
+        cells = c.count(axis)
         if cells < need:
             raise SceneError(f"tile '{c.name}' is {cells} cells thick across its edge with the finer tile "
                              f"'{f.name}' ({_edge_words(start, end)}), fewer than the {need} coarse cells that "
                              f"the interpolation of an order-{2 * need} halo needs: make '{c.name}' at least "
-                             f"{_h(need * _spacing(c, axis))} m thick")
+                             f"{_h(need * c.step(axis))} m thick")
 
 
 def interfaces(tiles: Sequence[Tile]) -> tuple[Interface, ...]:
@@ -693,7 +705,7 @@ def resolve_layout(layout: TileLayout, scene) -> tuple[Tile, ...]:
     spacings = _snap_spacings(specs, d, wavelength)
     tiles = []
     for t, (dx, dz) in zip(specs, spacings):
-        tiles.append(Tile(x=t.x, z=t.z, nx=_cells(t.width, dx), nz=_cells(t.depth, dz), order=t.order,
+        tiles.append(Tile(extent=(t.x, t.z), divisions=(_cells(t.width, dx), _cells(t.depth, dz)), order=t.order,
                           name=t.name, time_order=scene.grid.time_order if t.time_order is None else t.time_order))
     tol = _tol(tiles)
     contacts = _contacts(tiles, tol)
@@ -730,15 +742,15 @@ def _add_absorbing(tiles: list[Tile], scene, tol: float) -> list[Tile]:
     new_edge: dict[str, float] = {}
     cells: dict[tuple[int, str], int] = {}
     for side in sides:
-        axis = _normal(side)
-        k = 0 if side in ("left", "top") else 1
-        touching = [i for i, t in enumerate(tiles) if abs(_extent(t, axis)[k] - edge[side]) <= tol]
-        h_max = max(_spacing(tiles[i], axis) for i in touching)
+        axis = SIDE_ENDS[side][0]
+        k = SIDE_ENDS[side][1]
+        touching = [i for i, t in enumerate(tiles) if abs(t.bounds(axis)[k] - edge[side]) <= tol]
+        h_max = max(tiles[i].step(axis) for i in touching)
         n = max(_MIN_LAYER_CELLS, int(round(metres / h_max)))
         thick = n * h_max
         new_edge[side] = edge[side] - thick if k == 0 else edge[side] + thick
         for i in touching:
-            h = _spacing(tiles[i], axis)
+            h = tiles[i].step(axis)
             m = _whole(thick / h)
             if m is None:
                 raise SceneError(f"the absorbing layer on the {side} side ({n} cells of {_h(h_max)} m) is not a "
@@ -752,11 +764,8 @@ def _add_absorbing(tiles: list[Tile], scene, tol: float) -> list[Tile]:
         if not any(pml):
             out.append(t)
             continue
-        top, bottom, left, right = pml
-        x = (new_edge["left"] if left else t.x[0], new_edge["right"] if right else t.x[1])
-        z = (new_edge["top"] if top else t.z[0], new_edge["bottom"] if bottom else t.z[1])
-        out.append(Tile(x=x, z=z, nx=t.nx + left + right, nz=t.nz + top + bottom, order=t.order,
-                        name=t.name, pml=pml, time_order=t.time_order))
+        grow = {s: n for s, n in zip(SIDES, pml) if n}
+        out.append(t.grown(grow, edges={s: new_edge[s] for s in grow}, pml=pml))
     return out
 
 

@@ -140,7 +140,7 @@ def patch_coupling(tiles, boundary, nb: int = 4, q: int = 5, qt: int = 5) -> Cou
     on = {"left": lambda a: _close(a, x0, tol), "right": lambda a: _close(a, x1, tol),
           "top": lambda a: _close(a, z0, tol), "bottom": lambda a: _close(a, z1, tol)}
     cpml = tuple(max((t.pml[k] for t in coarse_t), default=0) for k in range(4))
-    C = Tile(x=(cx0, cx1), z=(cz0, cz1), nx=int(round((cx1 - cx0) / H)), nz=int(round((cz1 - cz0) / H)),
+    C = Tile(extent=((cx0, cx1), (cz0, cz1)), divisions=(int(round((cx1 - cx0) / H)), int(round((cz1 - cz0) / H))),
              order=Oc, name="+".join(t.name for t in coarse_t), pml=cpml, time_order=coarse_t[0].time_order)
     nc = closure(r, Oc, Of, nb, q)
     nbr = len(nc.band)
@@ -178,11 +178,7 @@ def patch_coupling(tiles, boundary, nb: int = 4, q: int = 5, qt: int = 5) -> Cou
                                  f"needs at least {n_need} of its cells ({n_need * h:.4g} m)")
         I = (int(round((f.x[0] - cx0) / H)), int(round((f.x[1] - cx0) / H)))
         J = (int(round((f.z[0] - cz0) / H)), int(round((f.z[1] - cz0) / H)))
-        tile = Tile(x=(f.x[0] - ext.get("left", 0) * h, f.x[1] + ext.get("right", 0) * h),
-                    z=(f.z[0] - ext.get("top", 0) * h, f.z[1] + ext.get("bottom", 0) * h),
-                    nx=f.nx + ext.get("left", 0) + ext.get("right", 0),
-                    nz=f.nz + ext.get("top", 0) + ext.get("bottom", 0), order=Of, name=f.name, pml=f.pml,
-                    time_order=f.time_order)
+        tile = f.grown(ext, step=h)
         patches.append(Patch(len(patches) + 1, tile, f, I, J, tuple(coupled), ext))
     # the coarse tiles around each patch: its blend must end inside them, and no two patches' maps meet
     reach = need_c         # each patch's blend, weights and maps end within this many coarse cells of it

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 from warpsonar.errors import SceneError
 from warpsonar.grid.stencils import max_time_step
+from warpsonar.scene.axes import SIDE_ENDS
 
 log = logging.getLogger("warpsonar")
 
@@ -131,9 +132,13 @@ def layer_bytes_bound(tile, item: int) -> int:
     """An upper bound of the device bytes of a tile's absorbing strips (``item`` bytes per value):
     per side of n cells along L nodes, its two memories over at most L (2n + 2·halo) values and
     six profiles of n."""
-    nz1, nx1 = tile.shape
-    along = (nx1, nx1, nz1, nz1)                      # top, bottom, left, right
-    return sum(item * (a * (2 * n + 2 * tile.halo) + 6 * n) for a, n in zip(along, tile.pml) if n)
+    total = 0
+    for side, n in zip(tile.sides, tile.pml):
+        if n:
+            normal = SIDE_ENDS[side][0]
+            along = math.prod(tile.count(a) + 1 for a in tile.axes if a != normal)
+            total += item * (along * (2 * n + 2 * tile.halo) + 6 * n)
+    return total
 
 
 def check_resources(est: ResourceEstimate, scene, available: int | None = None) -> None:

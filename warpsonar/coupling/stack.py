@@ -212,7 +212,6 @@ def stack_coupling(tiles, side_kinds, nb: int = 4, q: int = 5, qt: int = 5,
     outer edge of an absorbing layer is p = 0): the interpolation mirrors at them as the p
     ghosts do, and nodes held at p = 0 never enter a map."""
     from warpsonar.grid.sides import MIRROR_SIGN, trapezoid_weights
-    from warpsonar.grid.tiles import Tile
 
     tiles = sorted(tiles, key=lambda t: t.z[0])
     if not is_stack(tiles):
@@ -283,8 +282,7 @@ def stack_coupling(tiles, side_kinds, nb: int = 4, q: int = 5, qt: int = 5,
             ext_bot[e.upper] = n
     new = []
     for t, et, eb in zip(tiles, ext_top, ext_bot):
-        new.append(Tile(x=t.x, z=(t.z[0] - et * t.dz, t.z[1] + eb * t.dz), nx=t.nx, nz=t.nz + et + eb,
-                        order=t.order, name=t.name, pml=t.pml, time_order=t.time_order))
+        new.append(t.grown({"top": et, "bottom": eb}))
     factors = []
     for k, t in enumerate(new):
         nz1 = t.nz + 1

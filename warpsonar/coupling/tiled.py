@@ -151,7 +151,7 @@ def place(coupling, sides, position, kind: str, what: str, source: bool = False)
     for interp in (kind, "bilinear"):
         for k in cands:
             own = coupling.owned(k)
-            st = point_stencil(coupling.tiles[k], sides[k], x, z, interp, what, source=source)
+            st = point_stencil(coupling.tiles[k], sides[k], (x, z), interp, what, source=source)
             if own[st.rows, st.cols].all():
                 if source:
                     node = np.broadcast_to(per_node(coupling.factors[k].node), own.shape)

@@ -2,7 +2,8 @@
 
 A point (x, z) at fractional node coordinates ξ = (x − x0)/Δx, ζ = (z − z0)/Δz is represented
 by the K × K nodes around it (K = 2 bilinear, 4 cubic, 6 quintic) with weights
-w_{ab} = ℓ_a(ξ) ℓ_b(ζ), the 1-D Lagrange basis polynomials on those nodes. A receiver samples
+w_{ab} = ℓ_a(ξ) ℓ_b(ζ), the 1-D Lagrange basis polynomials on those nodes (one factor per
+axis: K³ nodes in 3-D). A receiver samples
 Σ w_{ab} p_{ab}; a source spreads its delta with the same weights (the adjoint), so a source and
 a receiver at the same point see each other symmetrically.
 
@@ -13,22 +14,42 @@ ghost nodes are filled. Nodes on a pressure-release side carry p = 0 and are dro
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 
 import numpy as np
 
 from warpsonar.errors import SceneError
 from warpsonar.grid.sides import MIRROR_SIGN, held_at_zero, trapezoid_weights
+from warpsonar.scene.axes import array_axes, side_of
 
 POINTS_PER_AXIS = {"bilinear": 2, "cubic": 4, "quintic": 6}
 
 @dataclass(frozen=True)
 class PointStencil:
-    """Nodes (row = z index, column = x index, no halo) and weights representing one point."""
+    """The nodes and weights that represent one point on a tile.
 
-    rows: np.ndarray
-    cols: np.ndarray
+    Attributes
+    ----------
+    index
+        The nodes' indices along each array axis (z first, x last; no halo), one array per
+        axis, so that ``field[stencil.index]`` gathers them from a tile's field.
+    weights
+        One weight per node.
+    """
+
+    index: tuple[np.ndarray, ...]
     weights: np.ndarray
+
+    @property
+    def rows(self) -> np.ndarray:
+        """The nodes' indices along z (the first array axis)."""
+        return self.index[0]
+
+    @property
+    def cols(self) -> np.ndarray:
+        """The nodes' indices along x (the last array axis)."""
+        return self.index[-1]
 
 
 def lagrange_1d(xi: float, npts: int) -> tuple[np.ndarray, np.ndarray]:
@@ -56,47 +77,63 @@ def _fold(nodes: np.ndarray, n: int, sign_lo: float, sign_hi: float, what: str):
     return idx, sgn
 
 
-def point_stencil(tile, boundary, x: float, z: float, kind: str = "bilinear", what: str = "point",
+def point_stencil(tile, boundary, position, kind: str = "bilinear", what: str = "point",
                   source: bool = False) -> PointStencil:
-    """Interpolation stencil of the point (x, z) in ``tile`` for a scene's ``boundary``.
+    """Interpolation stencil of a point in ``tile`` for a scene's ``boundary``.
 
-    ``source``: the stencil injects a source (the interpolation's adjoint) rather than reads
-    the field, so each weight is divided by its node's mass: the trapezoid's (a node on a rigid
-    side stands for half a cell, ``trapezoid_weights``: the image source beyond the wall
-    adds its share to that node, as the mirror folds it onto the nodes inside; ×4 at a rigid
-    corner). Without that a source on a rigid wall radiates half its field. (A tiled run also
-    divides by its interface weights W: ``tiled.place``.)"""
+    Parameters
+    ----------
+    tile
+        The ``Tile`` that holds the point.
+    boundary
+        The kinds of the tile's sides (a ``Boundary``, or any object with one attribute per side).
+    position
+        The point's coordinates along the tile's axes (m).
+    kind
+        The interpolation: ``"bilinear"``, ``"cubic"`` or ``"quintic"``.
+    what
+        How a message names the point.
+    source
+        The stencil injects a source (the interpolation's adjoint) rather than reads the field,
+        so each weight is divided by its node's mass: the trapezoid's (a node on a rigid side
+        stands for half a cell, ``trapezoid_weights``: the image source beyond the wall adds
+        its share to that node, as the mirror folds it onto the nodes inside; ×4 at a rigid
+        corner). Without that a source on a rigid wall radiates half its field. (A tiled run
+        also divides by its interface weights W: ``coupling.tiled.place``.)
+    """
     npts = POINTS_PER_AXIS[kind]
-    xi = (x - tile.x[0]) / tile.dx
-    zeta = (z - tile.z[0]) / tile.dz
-    # snap to a node when the point is within rounding of it (a point on a node is exact)
-    xi = float(np.round(xi)) if abs(xi - np.round(xi)) < 1e-9 else xi
-    zeta = float(np.round(zeta)) if abs(zeta - np.round(zeta)) < 1e-9 else zeta
-    cx, wx = lagrange_1d(xi, npts)
-    cz, wz = lagrange_1d(zeta, npts)
-    cx, sx = _fold(cx, tile.nx, MIRROR_SIGN[boundary.left], MIRROR_SIGN[boundary.right], what)
-    cz, sz = _fold(cz, tile.nz, MIRROR_SIGN[boundary.top], MIRROR_SIGN[boundary.bottom], what)
-    acc: dict[tuple[int, int], float] = {}
-    for b in range(npts):
-        for a in range(npts):
-            w = wz[b] * sz[b] * wx[a] * sx[a]
-            if w != 0.0:
-                key = (int(cz[b]), int(cx[a]))
-                acc[key] = acc.get(key, 0.0) + w
-    dead_rows = {0} if held_at_zero(boundary.top) else set()
-    if held_at_zero(boundary.bottom):
-        dead_rows.add(tile.nz)
-    dead_cols = {0} if held_at_zero(boundary.left) else set()
-    if held_at_zero(boundary.right):
-        dead_cols.add(tile.nx)
-    keep = [(k, w) for k, w in acc.items() if k[0] not in dead_rows and k[1] not in dead_cols and w != 0.0]
+    axes = array_axes(tile.axes)
+    coordinate = dict(zip(tile.axes, position))
+    frac, nodes, weights, signs = [], [], [], []
+    for axis in axes:
+        f = (coordinate[axis] - tile.bounds(axis)[0]) / tile.step(axis)
+        f = float(np.round(f)) if abs(f - np.round(f)) < 1e-9 else f   # a point on a node is exact
+        c, w = lagrange_1d(f, npts)
+        sign = tuple(MIRROR_SIGN[getattr(boundary, side_of(axis, end))] for end in (0, 1))
+        c, sg = _fold(c, tile.count(axis), *sign, what)
+        frac.append(f)
+        nodes.append(c)
+        weights.append(w)
+        signs.append(sg)
+    acc: dict[tuple[int, ...], float] = {}
+    for ks in itertools.product(range(npts), repeat=len(axes)):
+        w = 1.0
+        for k, wk, sk in zip(ks, weights, signs):
+            w = w * wk[k] * sk[k]
+        if w != 0.0:
+            key = tuple(int(c[k]) for k, c in zip(ks, nodes))
+            acc[key] = acc.get(key, 0.0) + w
+    dead = [{e for end, e in ((0, 0), (1, tile.count(axis))) if held_at_zero(getattr(boundary, side_of(axis, end)))}
+            for axis in axes]
+    keep = [(k, w) for k, w in acc.items() if w != 0.0 and not any(i in d for i, d in zip(k, dead))]
     if not keep:          # the point lies on a pressure-release side: p = 0 there
-        keep = [((int(np.clip(round(zeta), 0, tile.nz)), int(np.clip(round(xi), 0, tile.nx))), 0.0)]
-    rows = np.array([k[0] for k, _ in keep], dtype=np.int32)
-    cols = np.array([k[1] for k, _ in keep], dtype=np.int32)
-    weights = np.array([w for _, w in keep])
+        keep = [(tuple(int(np.clip(round(f), 0, tile.count(axis))) for f, axis in zip(frac, axes)), 0.0)]
+    index = tuple(np.array([k[i] for k, _ in keep], dtype=np.int32) for i in range(len(axes)))
+    w = np.array([w for _, w in keep])
     if source:
-        sg = lambda side: MIRROR_SIGN[getattr(boundary, side)]
-        weights = weights / (trapezoid_weights(tile.nz + 1, sg("top"), sg("bottom"))[rows]
-                             * trapezoid_weights(tile.nx + 1, sg("left"), sg("right"))[cols])
-    return PointStencil(rows=rows, cols=cols, weights=weights)
+        mass = 1.0
+        for axis, idx in zip(axes, index):
+            sg = [MIRROR_SIGN[getattr(boundary, side_of(axis, end))] for end in (0, 1)]
+            mass = mass * trapezoid_weights(tile.count(axis) + 1, *sg)[idx]
+        w = w / mass
+    return PointStencil(index=index, weights=w)

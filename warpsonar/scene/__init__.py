@@ -1,4 +1,4 @@
-"""The physical description of a scene: its domain (``domain``), water and sound speed
+"""The physical description of a scene: its axes and sides (``axes``), its domain (``domain``), water and sound speed
 (``water``), the kinds of its sides (``boundary``), sources and receivers (``sources``), seabed
 and objects (``media``), the run's requested settings (``settings``), the whole scene
 (``description``), its TOML reader (``reader``) and writer (``writer``), the source signals

@@ -9,15 +9,16 @@ from warpsonar.errors import SceneError, suggest
 from warpsonar.checks import (check_integer, check_number, check_string, describe_value, key_context,
                               key_name)
 from warpsonar.checks import set_field as _set
+from warpsonar.scene.axes import AXES, sides_of
 
 
 __all__ = ["BOUNDARY_KINDS", "SIDES", "AbsorbingLayer", "Boundary"]
 
 
 BOUNDARY_KINDS = ("pressure-release", "rigid", "absorbing")
-#: The sides of the domain (and of every tile) in the order every per-side tuple follows:
-#: top (the smaller z), bottom, left (the smaller x), right.
-SIDES = ("top", "bottom", "left", "right")
+#: The sides of a 2-D domain (and of every tile) in the order every per-side tuple follows:
+#: top (the smaller z), bottom, left (the smaller x), right (``warpsonar.scene.axes``).
+SIDES = sides_of(AXES[2])
 
 
 @dataclass(frozen=True)

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 from warpsonar.errors import SceneError
 from warpsonar.checks import key_name
 from warpsonar.checks import set_field as _set
+from warpsonar.scene.axes import AXES
 from warpsonar.scene.fields import _fmt_interval, _fmt_pos, _pair
 
 
@@ -39,6 +40,20 @@ class Domain:
             _set(self, name, (lo, hi))
 
     @property
+    def axes(self) -> tuple[str, ...]:
+        """The axes, in the order of a position's coordinates (``warpsonar.scene.axes``)."""
+        return AXES[2]
+
+    @property
+    def extent(self) -> tuple[tuple[float, float], ...]:
+        """``(lo, hi)`` along each axis, in the order of ``axes`` (m)."""
+        return tuple(getattr(self, a) for a in self.axes)
+
+    def bounds(self, axis: str) -> tuple[float, float]:
+        """``(lo, hi)`` along ``axis`` (m)."""
+        return self.extent[self.axes.index(axis)]
+
+    @property
     def width(self) -> float:
         """Extent along x (m)."""
         return self.x[1] - self.x[0]
@@ -48,13 +63,13 @@ class Domain:
         """Extent along z (m)."""
         return self.z[1] - self.z[0]
 
-    def contains(self, position: tuple[float, float]) -> bool:
-        """Whether ``position`` (x, z) in m lies in the closed rectangle."""
-        x, z = position
-        return self.x[0] <= x <= self.x[1] and self.z[0] <= z <= self.z[1]
+    def contains(self, position: tuple[float, ...]) -> bool:
+        """Whether ``position`` (one coordinate per axis, m) lies in the closed domain."""
+        return len(position) == len(self.axes) and all(lo <= v <= hi for v, (lo, hi) in zip(position, self.extent))
 
     def describe(self) -> str:
-        return f"x = {_fmt_interval(self.x)}, z = {_fmt_interval(self.z)}"
+        """The extent as messages print it: ``x = [x0, x1] m, z = [z0, z1] m``."""
+        return ", ".join(f"{a} = {_fmt_interval(e)}" for a, e in zip(self.axes, self.extent))
 
 
 def _outside(domain: Domain, label: str, position: tuple[float, float], fix: str) -> None:

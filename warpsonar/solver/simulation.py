@@ -576,7 +576,7 @@ class Simulation:
         tiles = self.tiles
         cells = self.cells
         updates = cells * n
-        layer_cells = tuple(max(t.pml[s] for t in tiles) for s in range(4))
+        layer_cells = tuple(max(t.layers(s) for t in tiles) for s in tiles[0].sides)
         summary = RunSummary(cells=cells, steps=self.steps, steps_done=n, dt=self.dt, courant=self.courant,
                              cell_updates=updates, wall_seconds=wall,
                              mcells_per_second=updates / wall / 1e6 if wall > 0 else 0.0,
