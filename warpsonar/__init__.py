@@ -26,7 +26,7 @@ def __getattr__(name):
         "read_output": ("output", "read_output"), "write_result": ("output", "write_result"),
         "single_tile": ("grid.tiles", "single_tile"), "Tile": ("grid.tiles", "Tile"),
         "load_layout": ("coupling.layout", "load_layout"), "parse_layout": ("coupling.layout", "parse_layout"),
-        "auto_layout": ("coupling.layout", "auto_layout"), "TiledSimulation": ("solver.coupled", "TiledSimulation"),
+        "auto_layout": ("coupling.automatic", "auto_layout"), "TiledSimulation": ("solver.coupled", "TiledSimulation"),
         "discretise": ("coupling.discretisation", "discretise"),
         "run_study": ("studies.accuracy", "run_study"), "run_suite": ("studies.stability", "run_suite"),
         "sidescan": ("sonar.sidescan", "sidescan"), "ping_scenes": ("sonar.pings", "ping_scenes"),

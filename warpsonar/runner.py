@@ -154,7 +154,7 @@ def run_scene(scene, output=None, device: str = "cpu", progress: bool | None = N
         scene = quick_scene(scene)
     extra = {"quick": bool(quick), **(extra_attrs or {})}
     if isinstance(layout, str) and layout == "auto":
-        from warpsonar.coupling.layout import auto_layout
+        from warpsonar.coupling.automatic import auto_layout
 
         layout = auto_layout(scene)
     if dest is None and not keep:

@@ -12,12 +12,12 @@ import pytest
 
 from tests.conftest import make_scene
 from warpsonar.errors import SceneError
+from warpsonar.coupling.automatic import auto_layout
 from warpsonar.coupling.layout import (
                                        MAX_RATIO,
                                        Interface,
                                        TileLayout,
                                        TileSpec,
-                                       auto_layout,
                                        interfaces,
                                        load_layout,
                                        parse_layout,

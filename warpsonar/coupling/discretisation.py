@@ -209,7 +209,8 @@ def layout_tiles(scene, layout=None, tile: Tile | None = None) -> tuple[Tile, ..
     """The resolved tiles of ``layout``: None (the scene's ``[grid]`` as one tile, or ``tile``),
     ``"auto"`` (``auto_layout``), a
     ``TileLayout``, a ``Tile`` or resolved tiles."""
-    from warpsonar.coupling.layout import TileLayout, auto_layout, resolve_layout
+    from warpsonar.coupling.automatic import auto_layout
+    from warpsonar.coupling.layout import TileLayout, resolve_layout
 
     if layout is not None and tile is not None:
         raise SceneError("give a layout or a tile, not both")

@@ -122,7 +122,7 @@ class TimeSpec:
 class TilesRule:
     """The scene's ``[tiles]`` table: run it on an automatic tile layout chosen by this rule.
 
-    The layout is ``warpsonar.coupling.layout.auto_layout``'s (docs/tiles.md): coarse water, a
+    The layout is ``warpsonar.coupling.automatic.auto_layout``'s (docs/tiles.md): coarse water, a
     fine band around the seabed. A key left out (None) takes ``auto_layout``'s default.
     ``--tiles FILE`` on the command line overrides the rule.
 
