@@ -420,7 +420,7 @@ def _plan_coupled(sim, device: str, calibrate: bool, threads: int | None = None)
         tplans.append(TilePlan(tile=t, ppw=ppw, courant=d.dt / part.limit, device_bytes=nbytes,
                                layer_bytes=st.pml_bytes, sound_speed_array=True))
     cpu = sim.device.is_cpu
-    separable = cpu and cp.separable                      # the interface's CPU form (kernels/halo.py)
+    separable = cpu and cp.separable                      # the interface's CPU form (kernels/exchange.py)
     maps = sim._coupled.interface_bytes
     total += maps
     cells = d.cells

@@ -8,7 +8,7 @@ import warp as wp
 from warpsonar.solver.simulation import Simulation
 from warpsonar.solver.workers import StepPool
 
-from test_halo_forms import LAYOUT, scene
+from test_exchange_forms import LAYOUT, scene
 
 
 @wp.kernel(enable_backward=False, module="unique")

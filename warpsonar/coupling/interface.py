@@ -21,7 +21,7 @@ measured in 1-D and in the solver, are in docs/tiles.md with the commands that g
 On the grid everything but two gathers is static data folded into the tiles' own arrays:
 B ← B·(θ or τ) on the faces, Kt ← Δt² K / W on the unknowns, Kt = 1 on the band (so the
 update leaves the band's divergence there) and 0 on a coarse edge row that is not an unknown.
-Per step: fill the band from the neighbour (kernels/halo.py), the tiles' flux and update
+Per step: fill the band from the neighbour (kernels/exchange.py), the tiles' flux and update
 passes as always, then scatter the band's divergences back through the transpose of the
 interpolation, scaled by the mass ratio (h/H)².
 

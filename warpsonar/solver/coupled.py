@@ -1,7 +1,7 @@
 """The device state of several coupled tiles and one step of them.
 
 ``CoupledTiles`` holds each tile's ``TileStepper`` (built
-without a pool of its own), the interface's fill, copy and scatter launches (kernels/halo.py)
+without a pool of its own), the interface's fill, copy and scatter launches (kernels/exchange.py)
 and one ``StepPool`` that runs a whole step:
 
     1. fill the fine tiles' bands from their coarse neighbours, copy the ghost rows
@@ -83,7 +83,7 @@ def coupled_time_step_limit(ts, iterations: int = 400, seed: int = 0) -> float:
 class CoupledTiles:
     """The device state of several coupled tiles: each tile's ``TileStepper``
     (built without a pool of its own), the interface's fill, copy and scatter launches
-    (kernels/halo.py) and one ``StepPool`` that runs a whole step, for both
+    (kernels/exchange.py) and one ``StepPool`` that runs a whole step, for both
     parities prepared once and captured as one graph per worker (no per-tile Python work per
     step). ``threads``: CPU workers (default ``default_threads`` of all
     the cells). Built by ``Simulation`` from a
@@ -105,10 +105,10 @@ class CoupledTiles:
         self._prepare()
 
     def _prepare(self):
-        from warpsonar.kernels.halo import edge_kernels, halo_kernels
+        from warpsonar.kernels.exchange import edge_kernels, gather_kernels
 
         dev = self.device
-        hk = halo_kernels(self.scene.grid.dtype)
+        hk = gather_kernels(self.scene.grid.dtype)
         cpu = self.steppers[0].form != "cell"
         npt = np.float32 if self.scene.grid.dtype == "float32" else np.float64
         T = self.steppers[0].p.dtype

@@ -1,4 +1,4 @@
-"""The interface's two device forms (kernels/halo.py): the separable row loops of the CPU
+"""The interface's two device forms (kernels/exchange.py): the separable row loops of the CPU
 against the gathers of one thread per node (the CUDA form), on the same random fields — the
 fill to round-off (the same sums in the same order), the scatter to round-off (Kt applied after
 the sum) — and whole tiled runs of both forms against each other."""
@@ -85,9 +85,9 @@ def test_the_gathers_row_form_is_the_cell_form(dtype):
     fields, a set2 fill and an add scatter: bit-identical (the same sums in the same order)."""
     import warp as wp
 
-    from warpsonar.kernels.halo import halo_kernels
+    from warpsonar.kernels.exchange import gather_kernels
 
-    hk = halo_kernels(dtype)
+    hk = gather_kernels(dtype)
     npt = np.float32 if dtype == "float32" else np.float64
     rng = np.random.default_rng(4)
     nt, shape = 300, (40, 50)

@@ -1,8 +1,11 @@
-"""Halo exchange between tiles: sparse gathers, the only kernels that read another tile's arrays.
+"""The interface exchange between tiles: the fills, row copies and scatters that couple them,
+the only kernels that read another tile's arrays (a side's mirror ghost nodes are
+kernels/boundary.py's).
 
-Both kernels work on a precomputed sparse matrix in compressed-row form (one row per target
-node, in the arrays' padded index space), so each thread writes one node and reads only —
-no atomics, the same result on every device, and every launch can be recorded and captured:
+The gathers (``gather_kernels``) work on a precomputed sparse matrix in compressed-row form
+(one row per target node, in the arrays' padded index space), so each thread writes one node
+and reads only — no atomics, the same result on every device, and every launch can be
+recorded and captured:
 
     fill:    p_t[r, c] ← a·p_t[r, c] + Σ_k w_k · p_s[r_k, c_k];   q_t[r, c] ← 2 p_t[r, c]
              (a = 0 or 1; the second write only with ``twice``)                  (``fill``)
@@ -16,10 +19,10 @@ interpolated from, through the transpose of the interpolation (interface.py): th
 operator is the symmetric one of an energy, so the scheme conserves it. These two are the
 CUDA form (one thread per target node; on the CPU, ``form="cell"``).
 
-The CPU form of one edge is separable (``edge_fill_rows`` / ``edge_scatter_rows``, the maps of
-``EdgeMap``): along the edge a short row operator P (the 6-point
-Lagrange, mirrored at the sides) shared by every lattice row, across it a dense ν of the band
-rows by the lattice rows, applied to whole rows so that the compiler vectorises it:
+The CPU form of one edge is separable (``edge_kernels``, the maps of ``EdgeMap``): along the
+edge a short row operator P (the 6-point Lagrange, mirrored at the sides) shared by every
+lattice row, across it a dense ν of the band rows by the lattice rows, applied to whole rows
+so that the compiler vectorises it:
 
     fill:    R[J, :] = s_J P C[row_J, :],  R[k_m, :] = m ∘ F[fine_m, :]  (the fine lattice rows:
                                                 the edge row, k_0 = 0, and the rows read below it),
@@ -28,7 +31,12 @@ rows by the lattice rows, applied to whole rows so that the compiler vectorises 
              C'[row_J, :] += Kt ∘ s_J (h/H)² Pᵀ S[J, :],  F'[fine_m, :] += Kt ∘ m ∘ S[k_m, :]
 
 The same sums as the gathers, in the same order for the fill (bit-identical) and to round-off
-for the scatter (Kt is applied after the sum; tests/kernels/test_halo_forms.py).
+for the scatter (Kt is applied after the sum; tests/kernels/test_exchange_forms.py).
+
+A copy edge (two tiles of one spacing and one order) needs no map: ``copy_rows`` copies a
+neighbour's rows into a tile's ghost rows, interior columns only,
+
+    dst[dst_row + r, M:−M] = src[src_row + r, M:−M]   for r < rows   (M = ``halo``).
 """
 
 from dataclasses import dataclass
@@ -40,7 +48,7 @@ from warpsonar.kernels import c_type, warp_dtype
 
 
 @dataclass(frozen=True)
-class HaloKernels:
+class GatherKernels:
     """``fill``/``scatter``: one thread per target node (the CUDA form); ``fill_rows``/
     ``scatter_rows``: the same sums in the same order, every target in one loop (launched over
     1: the CPU form of the gathers that have no separable form, warpsonar/coupling/patches.py)."""
@@ -237,7 +245,7 @@ def edge_kernels(dtype: str = "float32") -> EdgeKernels:
 
 
 @lru_cache(maxsize=None)
-def halo_kernels(dtype: str = "float32") -> HaloKernels:
+def gather_kernels(dtype: str = "float32") -> GatherKernels:
     T = warp_dtype(dtype)
 
     def fill(p_t: wp.array2d(dtype=T), q_t: wp.array2d(dtype=T), rows: wp.array(dtype=int),
@@ -263,8 +271,8 @@ def halo_kernels(dtype: str = "float32") -> HaloKernels:
             acc += weights[e] * q_s[src_rows[e], src_cols[e]]
         q_t[rows[k], cols[k]] = q_t[rows[k], cols[k]] + acc
 
-    fill.__name__ = fill.__qualname__ = f"halo_fill_{dtype}"
-    scatter.__name__ = scatter.__qualname__ = f"halo_scatter_{dtype}"
+    fill.__name__ = fill.__qualname__ = f"gather_fill_{dtype}"
+    scatter.__name__ = scatter.__qualname__ = f"gather_scatter_{dtype}"
     ct = c_type(dtype)
     I = wp.array(dtype=int)
     A2 = wp.array2d(dtype=T)
@@ -296,5 +304,5 @@ def halo_kernels(dtype: str = "float32") -> HaloKernels:
     fill_rows.__name__ = fill_rows.__qualname__ = f"gather_fill_rows_{dtype}"
     scatter_rows.__name__ = scatter_rows.__qualname__ = f"gather_scatter_rows_{dtype}"
     opts = dict(enable_backward=False, module="unique")
-    return HaloKernels(fill=wp.kernel(fill, **opts), scatter=wp.kernel(scatter, **opts),
+    return GatherKernels(fill=wp.kernel(fill, **opts), scatter=wp.kernel(scatter, **opts),
                        fill_rows=wp.kernel(fill_rows, **opts), scatter_rows=wp.kernel(scatter_rows, **opts))
