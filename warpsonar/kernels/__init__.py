@@ -23,7 +23,8 @@ _CTYPES = {"float32": "float", "float64": "double"}
 
 
 #: The head and tail of a native CPU loop: flush-to-zero and denormals-are-zero while it runs
-#: (x86; denormals in the decaying tails of a field cost up to 100x per operation).
+#: (x86; denormals in the decaying tails of a field would make the loop many times slower,
+#: docs/numerics.md).
 FTZ_ON = """
 #if defined(__x86_64__) || defined(__i386__)
     const unsigned int mxcsr = __builtin_ia32_stmxcsr();
@@ -38,10 +39,32 @@ FTZ_OFF = """
 
 
 def warp_dtype(name: str):
-    """The Warp scalar type for a precision name ("float32" or "float64")."""
+    """The Warp scalar type of a precision.
+
+    Parameters
+    ----------
+    name : str
+        "float32" or "float64".
+
+    Returns
+    -------
+    type
+        ``wp.float32`` or ``wp.float64``.
+    """
     return _DTYPES[name]
 
 
 def c_type(name: str) -> str:
-    """The C++ scalar type for a precision name."""
+    """The C++ scalar type of a precision, for the native loops.
+
+    Parameters
+    ----------
+    name : str
+        "float32" or "float64".
+
+    Returns
+    -------
+    str
+        "float" or "double".
+    """
     return _CTYPES[name]

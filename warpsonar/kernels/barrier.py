@@ -1,14 +1,15 @@
 """A spin barrier that runs inside a captured CPU graph, so that threads replaying their own
-graphs of one time step (a tile pool, tiled.py) meet between its phases without returning to
-Python.
+graphs of one time step (``warpsonar.solver.workers.StepPool``) meet between its phases
+without returning to Python.
 
 ``barrier(flags, parties)`` is a sense-reversing barrier on ``flags = [count, generation,
 abort]``: each arriving thread reads the generation, then increments the count; the last of
 ``parties`` resets the count and advances the generation, releasing the others, who spin on it
-(the CPU's pause hint between loads, then ``sched_yield`` between loads, so that a
-waiter gives its core to the thread it waits for on a busy machine). A non-zero ``abort`` releases every waiter at once (set by
-the host when a worker fails, so that no thread is left spinning). Launch it over 1.
-CPU only: CUDA runs a step's tiles in one stream, which orders them already.
+(the CPU's pause hint between loads, then ``sched_yield`` between loads, so that a waiter
+gives its core to the thread it waits for on a busy machine). A non-zero ``abort`` releases
+every waiter at once (set by the host when a worker fails, so that no thread is left
+spinning). Launch it over 1. CPU only: CUDA runs a step's tiles in one stream, which orders
+them already.
 """
 
 from functools import lru_cache
@@ -45,7 +46,14 @@ SPINS = 256
 
 @lru_cache(maxsize=None)
 def barrier_kernel() -> wp.Kernel:
-    """The barrier kernel (flags: wp.array(dtype=int) of 3, parties: int)."""
+    """The barrier kernel of the module docstring (built once per process).
+
+    Returns
+    -------
+    warp.Kernel
+        ``barrier(flags, parties)``, launched over 1 by each of ``parties`` threads: ``flags``
+        a ``wp.array(dtype=int)`` of 3 (count, generation, abort), zero at the start.
+    """
 
     def barrier_native(flags: wp.array(dtype=int), parties: int):
         ...

@@ -25,6 +25,21 @@ from warpsonar.kernels import c_type, warp_dtype
 
 @dataclass(frozen=True)
 class MirrorKernels:
+    """Both forms of the mirror ghost fill for one ghost width and precision.
+
+    Attributes
+    ----------
+    halo, dtype
+        Ghost layers on each side, and the precision.
+    cell : warp.Kernel
+        One thread per ghost node (the CUDA form), launched over ``(4, halo, max(nz1, nx1))``.
+    sides : warp.Kernel
+        One thread per side running a native loop (the CPU form), launched over 4.
+
+    Both take ``p, signs, nz1, nx1``: the padded array, a ``wp.vec4`` of σ (top, bottom, left,
+    right) and the node counts.
+    """
+
     halo: int
     dtype: str
     cell: wp.Kernel
@@ -58,7 +73,23 @@ def _sides_snippet(halo: int, ctype: str) -> str:
 
 @lru_cache(maxsize=None)
 def mirror_kernels(halo: int, dtype: str = "float32") -> MirrorKernels:
-    """Both forms of the ghost fill for ``halo`` layers and one precision."""
+    """Both forms of the mirror ghost fill (built once per process), for the top side
+
+        p[H − k, i] ← σ_top · p[H + k, i]   (k = 1..halo, H = halo; likewise the other sides)
+
+    and nothing where σ = 0.
+
+    Parameters
+    ----------
+    halo : int
+        Ghost layers on each side (order / 2).
+    dtype : str
+        "float32" or "float64".
+
+    Returns
+    -------
+    MirrorKernels
+    """
     T = warp_dtype(dtype)
     tag = f"h{halo}_{dtype}"
 

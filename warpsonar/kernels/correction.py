@@ -54,9 +54,19 @@ class CorrectionKernels:
     Arguments: cell forms ``src, dst, coef, cx, cz, row0, col0, nz1, nx1, ot, ob, ol, or``; row
     forms ``src, dst, coef, cx, cz, row0, row1, c0, c1, nz1, nx1, ot, ob, ol, or`` (cx = 1/Δx²,
     cz = 1/Δz²; ot … or: 1 where the top, bottom, left, right side is odd, a pressure-release
-    side). ``laplace``: dst = coef · Δ src, and dst's ghost nodes beyond the odd sides the odd
-    images of its first R rows or columns (pass 2 reads them, as the update reads p's);
-    ``apply``: dst += coef · Δ src.
+    side).
+
+    Attributes
+    ----------
+    dtype, halo
+        The precision and the ghost width M.
+    laplace_cell, laplace_rows : warp.Kernel
+        Pass 1: dst = coef · Δ src, and dst's ghost nodes beyond the odd sides the odd images of
+        its first R rows or columns (pass 2 reads them, as the update reads p's).
+    apply_cell, apply_rows : warp.Kernel
+        Pass 2: dst += coef · Δ src.
+    block : int
+        Rows per block of the row forms (``ROW_BLOCK``).
     """
 
     dtype: str
@@ -68,6 +78,7 @@ class CorrectionKernels:
     block: int = ROW_BLOCK
 
     def all(self) -> tuple:
+        """Every kernel, to load on the device before any worker launches one."""
         return (self.laplace_cell, self.laplace_rows, self.apply_cell, self.apply_rows)
 
 
@@ -157,8 +168,26 @@ def _pass(T, M: int, coef: tuple, accumulate: bool, name: str, tag: str, ctype: 
 
 @lru_cache(maxsize=None)
 def correction_kernels(dtype: str = "float32", halo: int = 2, order: int = CORRECTION_ORDER) -> CorrectionKernels:
-    """Build (once per process) the correction's kernels for a precision, ghost width M and the
-    order of its Laplacian (at most 2M: its reach stays within the ghost nodes)."""
+    """The correction's two passes (built once per process):
+
+        pass 1 (``laplace``):  s[j, i] = tc[j, i] Δ p[j, i]
+        pass 2 (``apply``):    q[j, i] += tg[j, i] Δ s[j, i]
+
+    Δ the Laplacian of the module docstring.
+
+    Parameters
+    ----------
+    dtype : str
+        "float32" or "float64".
+    halo : int
+        The tile's ghost width M.
+    order : int
+        The order of Δ, at most 2M (its reach stays within the ghost nodes).
+
+    Returns
+    -------
+    CorrectionKernels
+    """
     coef = tuple(float(v) for v in d2_coefficients(order))
     T = warp_dtype(dtype)
     M = int(halo)

@@ -49,9 +49,20 @@ from warpsonar.kernels import c_type, warp_dtype
 
 @dataclass(frozen=True)
 class GatherKernels:
-    """``fill``/``scatter``: one thread per target node (the CUDA form); ``fill_rows``/
-    ``scatter_rows``: the same sums in the same order, every target in one loop (launched over
-    1: the CPU form of the gathers that have no separable form, warpsonar/coupling/patches.py)."""
+    """The gathers of one precision, both forms.
+
+    Attributes
+    ----------
+    fill, scatter : warp.Kernel
+        One thread per target node (the CUDA form), launched over the map's targets.
+    fill_rows, scatter_rows : warp.Kernel
+        The same sums in the same order, every target in one loop, launched over 1: the CPU form
+        of the gathers that have no separable form (warpsonar/coupling/patches.py).
+
+    Args: the fills ``p_t, q_t, rows, cols, ptr, src_rows, src_cols, weights, p_s, add, twice``,
+    the scatters ``q_t, rows, cols, ptr, src_rows, src_cols, weights, q_s`` (the target's
+    array, the map in compressed-row form, the source's array).
+    """
 
     fill: wp.Kernel
     scatter: wp.Kernel
@@ -186,8 +197,23 @@ _COPY_ROWS = """
 
 @dataclass(frozen=True)
 class EdgeKernels:
-    """The separable CPU form of one edge's fill and scatter (launched over 1), and a copy
-    edge's ``copy_rows``: dst[dst_row + r, M:−M] = src[src_row + r, M:−M] for r < rows."""
+    """The separable CPU form of one edge's fill and scatter, and a copy edge's row copy.
+
+    Attributes
+    ----------
+    fill : warp.Kernel
+        Launched over 1; args ``p_c, p_f, q_f, R, coarse_rows, coarse_signs, fine_rows,
+        along_ptr, along_cols, along_weights, nu, band_rows, mask``.
+    scatter : warp.Kernel
+        Launched over 1; args ``q_c, q_f, S, kt_c, kt_f, coarse_rows, coarse_signs, fine_rows,
+        restrict_ptr, restrict_cols, restrict_weights, nu, band_rows, mask``.
+    copy_rows : warp.Kernel
+        Launched over 1; args ``dst, src, dst_row, src_row, rows, halo``:
+        dst[dst_row + r, M:−M] = src[src_row + r, M:−M] for r < rows.
+
+    C, F: the coarse and fine tiles' arrays; R, S: the edge's buffers of lattice rows
+    (``EdgeMap``).
+    """
 
     fill: wp.Kernel
     scatter: wp.Kernel
@@ -196,6 +222,25 @@ class EdgeKernels:
 
 @lru_cache(maxsize=None)
 def edge_kernels(dtype: str = "float32") -> EdgeKernels:
+    """The separable row loops of one precision (built once per process):
+
+        fill:     R[J, :] = s_J P C[row_J, :],  R[k_m, :] = m ∘ F[fine_m, :],
+                  F[band_b, :] = Σ_J ν_bJ R[J, :],  F_other[band_b, :] = 2 F[band_b, :]
+        scatter:  S[J, :] = Σ_b ν_bJ F'[band_b, :],
+                  C'[row_J, :] += Kt ∘ s_J (h/H)² Pᵀ S[J, :],  F'[fine_m, :] += Kt ∘ m ∘ S[k_m, :]
+        copy:     dst[dst_row + r, M:−M] = src[src_row + r, M:−M]   (r < rows)
+
+    (the module docstring names the terms).
+
+    Parameters
+    ----------
+    dtype : str
+        "float32" or "float64".
+
+    Returns
+    -------
+    EdgeKernels
+    """
     T = warp_dtype(dtype)
     I = wp.array(dtype=int)
     V = wp.array(dtype=T)
@@ -246,6 +291,23 @@ def edge_kernels(dtype: str = "float32") -> EdgeKernels:
 
 @lru_cache(maxsize=None)
 def gather_kernels(dtype: str = "float32") -> GatherKernels:
+    """The sparse gathers of one precision (built once per process), over the target nodes k:
+
+        fill:     p_t[r_k, c_k] ← a·p_t[r_k, c_k] + Σ_e w_e p_s[r_e, c_e]   (a = ``add``),
+                  q_t[r_k, c_k] ← 2 p_t[r_k, c_k] where ``twice``
+        scatter:  q_t[r_k, c_k] += Σ_e w_e q_s[r_e, c_e]
+
+    e over the map's entries ptr[k] … ptr[k + 1] − 1.
+
+    Parameters
+    ----------
+    dtype : str
+        "float32" or "float64".
+
+    Returns
+    -------
+    GatherKernels
+    """
     T = warp_dtype(dtype)
 
     def fill(p_t: wp.array2d(dtype=T), q_t: wp.array2d(dtype=T), rows: wp.array(dtype=int),

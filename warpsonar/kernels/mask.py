@@ -29,8 +29,23 @@ from warpsonar.kernels import c_type, warp_dtype
 
 @lru_cache(maxsize=None)
 def seabed_mask_kernels(halo: int, dtype: str = "float32"):
-    """(cell, rows) kernels; args ``q, first, mirror, row0, nz1, nx1``; cell launched over
-    ``(nz1 - row0, nx1)``, rows over 1 (rows row0 … nz1 − 1)."""
+    """Both forms of the pressure-release seabed (built once per process): with b = ``first[i]``,
+
+        q[j, i] ← 0   for j ≥ b,   except with ``mirror``: q[b + k, i] ← −q[b − k, i] (k = 1..halo).
+
+    Parameters
+    ----------
+    halo : int
+        Ghost layers on each side (order / 2): the reach of the mirror.
+    dtype : str
+        "float32" or "float64".
+
+    Returns
+    -------
+    tuple of warp.Kernel
+        (cell, rows), both with args ``q, first, mirror, row0, nz1, nx1``: cell launched over
+        ``(nz1 - row0, nx1)``, rows over 1 (node rows row0 … nz1 − 1).
+    """
     T = warp_dtype(dtype)
     ct = c_type(dtype)
     tag = f"h{halo}_{dtype}"

@@ -29,17 +29,24 @@ from warpsonar.kernels import FTZ_OFF, FTZ_ON, c_type, warp_dtype
 
 @dataclass(frozen=True)
 class PmlKernels:
-    """Memory (``psi_*``) and apply (``apply_*``) kernels for x-strips and z-strips.
+    """Memory (``psi_*``) and apply (``apply_*``) kernels of the x- and z-strips, both forms.
 
-    ``*_cell``: launched over the strip's nodes, ``(o1 - o0, N)`` for x, ``(N, o1 - o0)`` for z.
-    ``*_rows``: launched over 1 (a native loop over the strip); on the CPU an x-strip is one
-    ``fused_x_rows`` launch that runs the memory pass and the apply pass row by row, so each row
-    is still in cache for the second pass.
     psi args: ``p, psi, a, b, start, wall, inv_h, n, o0, o1`` (start = first node index of the
     strip along its axis, wall = local index of the outer edge, [o0, o1) = the nodes along the
     other axis to do: rows of an x-strip, columns of a z-strip, so that CPU threads can share a
     strip); apply args: ``p, q, psi, zeta, a, b, inv_kappa, dkappa, k2_field, k2, start, inv_h,
     inv_h2, n, o0, o1``.
+
+    Attributes
+    ----------
+    psi_x_cell, apply_x_cell, psi_z_cell, apply_z_cell : warp.Kernel
+        The CUDA form, one thread per node of the strip: over ``(o1 - o0, N)`` for x,
+        ``(N, o1 - o0)`` for z.
+    psi_z_rows, apply_z_rows : warp.Kernel
+        The CPU form of a z-strip, launched over 1 (a native loop over the strip).
+    fused_x_rows : warp.Kernel
+        The CPU form of an x-strip, launched over 1 with the apply args: the memory pass then the
+        apply pass row by row, so that each row is still in cache for the second pass.
     """
 
     psi_x_cell: wp.Kernel
@@ -141,7 +148,27 @@ def _snippets(order: int, ctype: str, uniform: bool) -> dict[str, str]:
 
 @lru_cache(maxsize=None)
 def pml_kernels(order: int, dtype: str = "float32", uniform: bool = True) -> PmlKernels:
-    """Build (once per process) the CPML kernels for one order, precision and c kind."""
+    """The CPML kernels of one order, precision and sound-speed kind (built once per process):
+
+        pass 1 (memory):   ψ_l ← b_l ψ_l + a_l D₁p
+        pass 2 (apply):    g = κ⁻¹_l D₂p − (κ'/κ²)_l D₁p + D₁ψ,   ζ_l ← b_l ζ_l + a_l g,
+                           q += (cΔt)² (κ⁻¹_l g + ζ_l − D₂p)
+
+    along the strip's axis (the module docstring has the ghost values of ψ).
+
+    Parameters
+    ----------
+    order : int
+        The space order of D₁ and D₂ (the tile's).
+    dtype : str
+        "float32" or "float64".
+    uniform : bool
+        True: (cΔt)² is one scalar (``k2``); False: one per node (``k2_field``).
+
+    Returns
+    -------
+    PmlKernels
+    """
     T = warp_dtype(dtype)
     M = order // 2
     c1 = [float(v) for v in d1_coefficients(order)]

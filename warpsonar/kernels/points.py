@@ -16,7 +16,23 @@ from warpsonar.kernels import warp_dtype
 
 @lru_cache(maxsize=None)
 def point_kernels(dtype: str = "float32"):
-    """Kernels for one precision: ``inject``, ``sample``, ``advance_clock``, ``max_abs``."""
+    """The point operators of one precision (built once per process):
+
+        inject_sources     q[r_e, c_e] += w_e s_{src(e)}(tₙ)                 over the entries e
+        sample_receivers   out[k, n − n₀] = Σ_e w_{k,e} p[r_{k,e}, c_{k,e}]   over the receivers k
+        advance_clock      n ← n + 1                                        over 1
+        max_abs            out[0] = max |p|, nonfinite[0] = 1 if any p is not finite   over p
+
+    Parameters
+    ----------
+    dtype : str
+        "float32" or "float64".
+
+    Returns
+    -------
+    dict of str to warp.Kernel
+        The four kernels by those names (their arguments in their signatures).
+    """
     T = warp_dtype(dtype)
 
     def inject_sources(rows: wp.array(dtype=int), cols: wp.array(dtype=int), weights: wp.array(dtype=T),

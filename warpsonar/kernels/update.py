@@ -26,10 +26,19 @@ from warpsonar.kernels import FTZ_OFF, FTZ_ON, ROW_BLOCK, c_type, warp_dtype
 class UpdateKernels:
     """Both forms of one specialisation of the interior update.
 
-    ``cell``: launched over ``(nz + 1, nx + 1)`` nodes, one thread per node (CUDA form).
-    ``rows``: launched over blocks of ``block`` rows; each thread runs a native C++ loop over its
-    rows that the compiler vectorises (CPU form). Arguments of both, in order:
-    ``p, q, k2_field, k2, inv_dx2, inv_dz2`` and for ``rows`` also ``first_block, nz1, nx1``.
+    Attributes
+    ----------
+    order, dtype, uniform
+        The specialisation: space order, precision, and whether k2 is one scalar.
+    cell : warp.Kernel
+        One thread per node (the CUDA form), launched over ``(nz + 1, nx + 1)``; args
+        ``p, q, k2_field, k2, inv_dx2, inv_dz2``.
+    rows : warp.Kernel
+        The CPU form, launched over blocks of ``block`` rows, each thread a native C++ loop over
+        its rows that the compiler vectorises; args those of ``cell``, then ``first_block, nz1,
+        nx1``.
+    block : int
+        Rows per block (``ROW_BLOCK``).
     """
 
     order: int
@@ -66,7 +75,25 @@ def _row_snippet(order: int, ctype: str, uniform: bool) -> str:
 
 @lru_cache(maxsize=None)
 def update_kernels(order: int, dtype: str = "float32", uniform: bool = True) -> UpdateKernels:
-    """Build (once per process) the update for one order, precision and sound-speed kind."""
+    """The interior update of one order, precision and sound-speed kind (built once per process):
+
+        q[j, i] ← 2 p[j, i] − q[j, i] + k2 · (L p)[j, i],
+
+    L the central Laplacian of order 2M written out in the module docstring.
+
+    Parameters
+    ----------
+    order : int
+        The space order 2M (2, 4, 6 or 8).
+    dtype : str
+        "float32" or "float64".
+    uniform : bool
+        True: k2 = (c Δt)² is one scalar (``k2``); False: one per node (``k2_field``).
+
+    Returns
+    -------
+    UpdateKernels
+    """
     a = [float(v) for v in d2_coefficients(order)]
     m = order // 2
     T = warp_dtype(dtype)

@@ -41,20 +41,39 @@ from warpsonar.kernels.density.walls import wall_face_kernels, wall_node_kernels
 class DensityKernels:
     """Every kernel of one specialisation (order, precision, relaxation mechanisms).
 
-    Interior passes over the node rows [row0, row1) they are given. Cell forms, over
-    ``(rows, columns)`` from (row0, col0): ``flux_cell`` (args ``p, fx, fz, bx, bz, row0, col0,
-    nz1, nx1``), ``update_cell`` (``p, q, fx, fz, kt, xi, w, decay, row0, col0, nz1, nx1``).
-    Row forms, over the blocks of ROW_BLOCK rows from row0, every column outside [s0, s1):
-    ``flux_rows`` (``p, fx, fz, bx, bz, row0, row1, s0, s1, nz1, nx1``), ``update_rows``
-    (``p, q, fx, fz, kt, xi, w, decay, row0, row1, s0, s1, nz1, nx1``). The folded pass, the
-    columns [c0, c1) folded and the others from the fluxes: ``fold_cell`` over ``(rows, nx1)``
-    (``p, q, fx, fz, kt, xi, w, decay, bxr, bzr, row0, c0, c1, nz1, nx1``), ``fold_rows`` over
-    blocks (``…, bzr, row0, row1, c0, c1, nz1, nx1``); bxr, bzr: B_x, B_z per node row.
-    ``ghost_faces`` over ``(M, o1 - o0)`` for one side (args ``fx, fz, side, sign, nz1, nx1, o0``).
-    Strips: ``psi_x``/``psi_z`` over the strip's faces, ``zeta_x``/``zeta_z`` over its nodes
-    (CUDA form); ``*_rows``: the same as one native loop over the strip's rows [o0, o1) (x) or
-    all of it (z), launched over 1 (CPU form). Rigid walls: ``wall_faces`` over the listed
-    faces, ``wall_nodes`` over the listed nodes. Each factory's docstring states its update.
+    The interior passes run over the node rows [row0, row1) they are given: cell forms over
+    ``(rows, columns)`` from (row0, col0), row forms over the blocks of ROW_BLOCK rows from row0,
+    every column outside [s0, s1). Each factory's docstring states its update.
+
+    Attributes
+    ----------
+    order, dtype, mechanisms
+        The specialisation (``mechanisms`` 0: lossless).
+    flux_cell, flux_rows : warp.Kernel
+        Pass 1, the fluxes (``flux_kernels``): args ``p, fx, fz, bx, bz, row0, col0, nz1, nx1``
+        and ``p, fx, fz, bx, bz, row0, row1, s0, s1, nz1, nx1``.
+    update_cell, update_rows : warp.Kernel
+        Pass 2, the nodes (``update_kernels``): ``p, q, fx, fz, kt, xi, w, decay, row0, col0,
+        nz1, nx1`` and ``p, q, fx, fz, kt, xi, w, decay, row0, row1, s0, s1, nz1, nx1``.
+    fold_cell, fold_rows : warp.Kernel
+        The folded pass (``fold_kernels``), the columns [c0, c1) folded and the others from the
+        fluxes: ``fold_cell`` over ``(rows, nx1)`` (``p, q, fx, fz, kt, xi, w, decay, bxr, bzr,
+        row0, c0, c1, nz1, nx1``), ``fold_rows`` over blocks (``…, bzr, row0, row1, c0, c1, nz1,
+        nx1``); bxr, bzr: B_x, B_z per node row.
+    ghost_faces : warp.Kernel
+        Over ``(M, o1 - o0)`` for one side (``fx, fz, side, sign, nz1, nx1, o0``;
+        ``ghost_face_kernels``).
+    psi_x, psi_z, zeta_x, zeta_z : warp.Kernel
+        The absorbing strips' faces (ψ) and nodes (ζ), the CUDA form, over the strip's faces or
+        nodes (``psi_kernels``, ``zeta_kernels``).
+    psi_x_rows, psi_z_rows, zeta_x_rows, zeta_z_rows : warp.Kernel
+        The same as one native loop over the strip's rows [o0, o1) (x) or all of it (z),
+        launched over 1 (the CPU form).
+    wall_faces, wall_nodes : warp.Kernel
+        Rigid walls: over the listed faces, and over the listed nodes (``wall_face_kernels``,
+        ``wall_node_kernels``).
+    block : int
+        Rows per block of the row forms (``ROW_BLOCK``).
     """
 
     order: int
@@ -80,6 +99,7 @@ class DensityKernels:
     block: int = ROW_BLOCK
 
     def all(self) -> tuple:
+        """Every kernel, to load on the device before any worker launches one."""
         return (self.flux_cell, self.flux_rows, self.update_cell, self.update_rows, self.fold_cell, self.fold_rows,
                 self.ghost_faces,
                 self.psi_x, self.psi_z, self.zeta_x, self.zeta_z, self.wall_faces, self.wall_nodes,
@@ -88,9 +108,27 @@ class DensityKernels:
 
 @lru_cache(maxsize=None)
 def density_kernels(order: int, dtype: str = "float32", mechanisms: int = 0) -> DensityKernels:
-    """Build (once per process) the variable-density kernels of one order, precision and number
-    of relaxation mechanisms (0 = lossless); those that do not depend on the mechanisms are
-    shared by every number of them."""
+    """The variable-density kernels of one specialisation (built once per process):
+
+        pass 1:  F = B D⁺p on the faces
+        pass 2:  q ← 2p − q + Kt D⁻F − Σ_l ξ_l on the nodes
+
+    with their absorbing-strip, rigid-wall and ghost-face corrections (the module docstring).
+
+    Parameters
+    ----------
+    order : int
+        The space order 2M.
+    dtype : str
+        "float32" or "float64".
+    mechanisms : int
+        Relaxation mechanisms L (0: lossless). The kernels that do not depend on L are shared
+        by every L.
+
+    Returns
+    -------
+    DensityKernels
+    """
     L = int(mechanisms)
     return DensityKernels(order=order, dtype=dtype, mechanisms=L,
                           **flux_kernels(order, dtype), **update_kernels(order, dtype, L),

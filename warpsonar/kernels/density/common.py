@@ -21,13 +21,38 @@ OPTS = dict(enable_backward=False, module="unique")
 
 
 def tag(order: int, dtype: str, mechanisms: int | None = None) -> str:
-    """The suffix naming one specialisation: ``o{order}_{dtype}``, then ``_l{mechanisms}`` for
-    the code that depends on the number of relaxation mechanisms."""
+    """The suffix naming one specialisation.
+
+    Parameters
+    ----------
+    order : int
+        The space order.
+    dtype : str
+        The precision.
+    mechanisms : int, optional
+        The relaxation mechanisms, for the code that depends on their number.
+
+    Returns
+    -------
+    str
+        ``o{order}_{dtype}``, then ``_l{mechanisms}`` where given.
+    """
     return f"o{order}_{dtype}" + ("" if mechanisms is None else f"_l{int(mechanisms)}")
 
 
 def namer(suffix: str):
-    """``named(fn, name)``: ``fn`` renamed ``{name}_{suffix}`` (its Warp key), returned."""
+    """A renamer of the Python functions a factory turns into kernels.
+
+    Parameters
+    ----------
+    suffix : str
+        The specialisation's ``tag``.
+
+    Returns
+    -------
+    callable
+        ``named(fn, name)``: ``fn`` renamed ``{name}_{suffix}`` (its Warp key), returned.
+    """
     def named(fn, name):
         fn.__name__ = fn.__qualname__ = f"{name}_{suffix}"
         return fn
@@ -35,17 +60,40 @@ def namer(suffix: str):
 
 
 def literal(ctype: str):
-    """A float's C++ literal in the precision ``ctype`` (``float`` or ``double``)."""
+    """The writer of C++ literals in one precision.
+
+    Parameters
+    ----------
+    ctype : str
+        "float" or "double".
+
+    Returns
+    -------
+    callable
+        ``lit(v)``: the float ``v`` as an exact C++ literal of that type, in parentheses.
+    """
     return (lambda v: f"({float(v)!r}f)") if ctype == "float" else (lambda v: f"({float(v)!r})")
 
 
 @lru_cache(maxsize=None)
 def divergence_func(order: int, dtype: str):
-    """The Warp function of ``(fx, fz, j, i)``: the divergence of the stored fluxes at node (j, i),
+    """The divergence of the stored fluxes at node (j, i), a Warp function of ``(fx, fz, j, i)``:
 
         δ[j, i] = Σ_m β_m (Fx[j, i+m−½] − Fx[j, i−m+½] + Fz[j+m−½, i] − Fz[j−m+½, i]),
 
-    with β_m the staggered first-derivative coefficients of order 2M = ``order``."""
+    with β_m the staggered first-derivative coefficients of order 2M = ``order``.
+
+    Parameters
+    ----------
+    order : int
+        The space order 2M.
+    dtype : str
+        "float32" or "float64".
+
+    Returns
+    -------
+    warp.Function
+    """
     beta = [float(b) for b in staggered_coefficients(order)]
     M = order // 2
     T = warp_dtype(dtype)
@@ -65,11 +113,25 @@ def divergence_func(order: int, dtype: str):
 
 @lru_cache(maxsize=None)
 def advance_func(order: int, dtype: str, mechanisms: int):
-    """The Warp function of ``(p, q, kt, xi, w, decay, j, i, δ)``: the leapfrog step of
-    node (j, i) with the divergence δ (the module docstring defines Kt, e_l, W_l, η_l),
+    """The leapfrog step of node (j, i) with the divergence δ, a Warp function of
+    ``(p, q, kt, xi, w, decay, j, i, δ)`` (the module docstring defines Kt, e_l, W_l, η_l):
 
         ξ_l = η_l + W_l δ,   η_l ← e_l η_l + (1 + e_l) W_l δ   (l = 1..L),
-        q[j, i] ← 2 p[j, i] − q[j, i] + Kt[j, i] δ − Σ_l ξ_l."""
+        q[j, i] ← 2 p[j, i] − q[j, i] + Kt[j, i] δ − Σ_l ξ_l.
+
+    Parameters
+    ----------
+    order : int
+        The space order 2M (the ghost width of ``p`` and ``q``).
+    dtype : str
+        "float32" or "float64".
+    mechanisms : int
+        Relaxation mechanisms L (0: lossless).
+
+    Returns
+    -------
+    warp.Function
+    """
     M = order // 2
     L = int(mechanisms)
     T = warp_dtype(dtype)
@@ -90,11 +152,25 @@ def advance_func(order: int, dtype: str, mechanisms: int):
 
 @lru_cache(maxsize=None)
 def lossy_add_func(order: int, dtype: str, mechanisms: int):
-    """The Warp function of ``(q, kt, xi, w, decay, j, i, E)``: E added to the divergence
-    of node (j, i) after its update (the absorbing strips' and rigid walls' corrections); the
-    update is linear in δ, so
+    """E added to the divergence of node (j, i) after its update, a Warp function of
+    ``(q, kt, xi, w, decay, j, i, E)`` (the absorbing strips' and rigid walls' corrections);
+    the update is linear in δ, so
 
-        q[j, i] += Kt[j, i] E − Σ_l W_l E,   η_l += (1 + e_l) W_l E."""
+        q[j, i] += Kt[j, i] E − Σ_l W_l E,   η_l += (1 + e_l) W_l E.
+
+    Parameters
+    ----------
+    order : int
+        The space order 2M (the ghost width of ``q``).
+    dtype : str
+        "float32" or "float64".
+    mechanisms : int
+        Relaxation mechanisms L (0: lossless).
+
+    Returns
+    -------
+    warp.Function
+    """
     M = order // 2
     L = int(mechanisms)
     T = warp_dtype(dtype)

@@ -16,13 +16,26 @@ from warpsonar.kernels.density.common import OPTS, namer, tag
 
 @lru_cache(maxsize=None)
 def ghost_face_kernels(order: int, dtype: str) -> dict[str, wp.Kernel]:
-    """``ghost_faces`` over ``(M, o1 - o0)`` for one side (args ``fx, fz, side, sign, nz1, nx1,
-    o0``; side 0..3: top, bottom, left, right; sign = −σ), face by face along the side:
+    """The ghost faces of one side, face by face along it (built once per process):
 
         F[−1−k] ← sign · F[k],   k = 0..M−1,
 
     the faces counted from the side's node line outwards (top: Fz[−½−k, i] ← sign · Fz[½+k, i];
-    bottom: about node row nz1 − 1; left, right: Fx about node column 0, nx1 − 1)."""
+    bottom: about node row nz1 − 1; left, right: Fx about node column 0, nx1 − 1).
+
+    Parameters
+    ----------
+    order : int
+        The space order 2M.
+    dtype : str
+        "float32" or "float64".
+
+    Returns
+    -------
+    dict of str to warp.Kernel
+        ``ghost_faces``, launched over ``(M, o1 - o0)`` for one side: args ``fx, fz, side, sign,
+        nz1, nx1, o0`` (side 0..3: top, bottom, left, right; sign = −σ).
+    """
     M = order // 2
     T = warp_dtype(dtype)
     named = namer(tag(order, dtype))

@@ -70,9 +70,20 @@ def _flux_snippet(order: int, ctype: str) -> str:
 
 
 def folded_coefficients(order: int) -> np.ndarray:
-    """(γ_0, ..., γ_{2M−1}) of D⁻D⁺ as one stencil along an axis, for a constant b:
+    """D⁻D⁺ as one stencil along an axis, for a constant b:
     D⁻(b D⁺ p)_i = b (γ_0 p_i + Σ_k γ_k (p_{i+k} + p_{i−k})), the staggered derivative of order
-    2M convolved with itself (float64)."""
+    2M convolved with itself.
+
+    Parameters
+    ----------
+    order : int
+        The space order 2M.
+
+    Returns
+    -------
+    ndarray
+        (γ_0, ..., γ_{2M−1}), float64.
+    """
     beta = staggered_coefficients(order)
     g = np.zeros(order)
     for m, bm in enumerate(beta, 1):
@@ -142,9 +153,20 @@ def flux_kernels(order: int, dtype: str) -> dict[str, wp.Kernel]:
         Fx[j, i+½] = Bx[j, i+½] Σ_m β_m (p[j, i+m] − p[j, i−m+1])     (i < nx1 − 1)
         Fz[j+½, i] = Bz[j+½, i] Σ_m β_m (p[j+m, i] − p[j−m+1, i])     (j < nz1 − 1)
 
-    ``flux_cell`` over ``(rows, columns)`` from (row0, col0) (args ``p, fx, fz, bx, bz, row0,
-    col0, nz1, nx1``); ``flux_rows`` over the blocks from row0, every column outside [s0, s1)
-    (``p, fx, fz, bx, bz, row0, row1, s0, s1, nz1, nx1``)."""
+    Parameters
+    ----------
+    order : int
+        The space order 2M.
+    dtype : str
+        "float32" or "float64".
+
+    Returns
+    -------
+    dict of str to warp.Kernel
+        ``flux_cell`` over ``(rows, columns)`` from (row0, col0) (args ``p, fx, fz, bx, bz, row0,
+        col0, nz1, nx1``); ``flux_rows`` over the blocks from row0, every column outside
+        [s0, s1) (``p, fx, fz, bx, bz, row0, row1, s0, s1, nz1, nx1``).
+    """
     beta = [float(b) for b in staggered_coefficients(order)]
     M = order // 2
     T = warp_dtype(dtype)
@@ -195,9 +217,23 @@ def update_kernels(order: int, dtype: str, mechanisms: int) -> dict[str, wp.Kern
         ξ_l = η_l + W_l δ,   η_l ← e_l η_l + (1 + e_l) W_l δ   (l = 1..L)
         q[j, i] ← 2 p[j, i] − q[j, i] + Kt[j, i] δ − Σ_l ξ_l
 
-    ``update_cell`` over ``(rows, columns)`` from (row0, col0) (args ``p, q, fx, fz, kt, xi, w,
-    decay, row0, col0, nz1, nx1``); ``update_rows`` over the blocks from row0, every column
-    outside [s0, s1) (``p, q, fx, fz, kt, xi, w, decay, row0, row1, s0, s1, nz1, nx1``)."""
+    Parameters
+    ----------
+    order : int
+        The space order 2M.
+    dtype : str
+        "float32" or "float64".
+    mechanisms : int
+        Relaxation mechanisms L (0: lossless).
+
+    Returns
+    -------
+    dict of str to warp.Kernel
+        ``update_cell`` over ``(rows, columns)`` from (row0, col0) (args ``p, q, fx, fz, kt, xi,
+        w, decay, row0, col0, nz1, nx1``); ``update_rows`` over the blocks from row0, every
+        column outside [s0, s1) (``p, q, fx, fz, kt, xi, w, decay, row0, row1, s0, s1, nz1,
+        nx1``).
+    """
     L = int(mechanisms)
     T = warp_dtype(dtype)
     named = namer(tag(order, dtype, L))
@@ -241,9 +277,24 @@ def fold_kernels(order: int, dtype: str, mechanisms: int) -> dict[str, wp.Kernel
                 + bz0 (γ_0 p[j, i] + Σ_k γ_k (p[j+k, i] + p[j−k, i])),   k = 1..2M−1,
 
     the other columns from the stored fluxes as in pass 2; then the same advance (memories and
-    leapfrog). ``fold_cell`` over ``(rows, nx1)`` from row0 (args ``p, q, fx, fz, kt, xi, w,
-    decay, bxr, bzr, row0, c0, c1, nz1, nx1``); ``fold_rows`` over the blocks from row0
-    (``…, bzr, row0, row1, c0, c1, nz1, nx1``)."""
+    leapfrog).
+
+    Parameters
+    ----------
+    order : int
+        The space order 2M.
+    dtype : str
+        "float32" or "float64".
+    mechanisms : int
+        Relaxation mechanisms L (0: lossless).
+
+    Returns
+    -------
+    dict of str to warp.Kernel
+        ``fold_cell`` over ``(rows, nx1)`` from row0 (args ``p, q, fx, fz, kt, xi, w, decay,
+        bxr, bzr, row0, c0, c1, nz1, nx1``); ``fold_rows`` over the blocks from row0
+        (``…, bzr, row0, row1, c0, c1, nz1, nx1``).
+    """
     M = order // 2
     L = int(mechanisms)
     T = warp_dtype(dtype)

@@ -145,11 +145,24 @@ def psi_kernels(order: int, dtype: str) -> dict[str, wp.Kernel]:
 
         ψ ← b ψ + a d,   F = B (d/κ + ψ),
 
-    a, b, 1/κ indexed by the face across the strip. CUDA form: ``psi_x`` over ``(rows, n)`` of
-    an x strip's faces from column ``start`` and row ``o0``, ``psi_z`` over ``(n, columns)`` of a
-    z strip's faces from row ``start`` and column ``o0`` (args ``p, f, B, psi, a, b, ik, start,
-    o0``). CPU form, launched over 1: ``psi_x_rows`` over the rows [o0, o1) (``…, start, o0, o1,
-    n``), ``psi_z_rows`` over the whole strip (``…, start, n``)."""
+    a, b, 1/κ indexed by the face across the strip.
+
+    Parameters
+    ----------
+    order : int
+        The space order 2M.
+    dtype : str
+        "float32" or "float64".
+
+    Returns
+    -------
+    dict of str to warp.Kernel
+        The CUDA form: ``psi_x`` over ``(rows, n)`` of an x strip's faces from column ``start``
+        and row ``o0``, ``psi_z`` over ``(n, columns)`` of a z strip's faces from row ``start``
+        and column ``o0`` (args ``p, f, B, psi, a, b, ik, start, o0``). The CPU form, launched
+        over 1: ``psi_x_rows`` over the rows [o0, o1) (``…, start, o0, o1, n``), ``psi_z_rows``
+        over the whole strip (``…, start, n``).
+    """
     beta = [float(b) for b in staggered_coefficients(order)]
     M = order // 2
     T = warp_dtype(dtype)
@@ -223,10 +236,25 @@ def zeta_kernels(order: int, dtype: str, mechanisms: int) -> dict[str, wp.Kernel
         ζ ← b ζ + a d,   E = (1/κ − 1) d + ζ,
         q += Kt E − Σ_l W_l E,   η_l += (1 + e_l) W_l E,
 
-    a, b, 1/κ indexed by the node across the strip. CUDA form: ``zeta_x`` over ``(rows, n)``,
-    ``zeta_z`` over ``(n, columns)`` (args ``f, q, kt, xi, w, decay, zeta, a, b, ik, start,
-    o0``). CPU form, launched over 1: ``zeta_x_rows`` over the rows [o0, o1) (``…, start, o0,
-    o1, n``), ``zeta_z_rows`` over the whole strip (``…, start, n``)."""
+    a, b, 1/κ indexed by the node across the strip.
+
+    Parameters
+    ----------
+    order : int
+        The space order 2M.
+    dtype : str
+        "float32" or "float64".
+    mechanisms : int
+        Relaxation mechanisms L (0: lossless).
+
+    Returns
+    -------
+    dict of str to warp.Kernel
+        The CUDA form: ``zeta_x`` over ``(rows, n)``, ``zeta_z`` over ``(n, columns)`` (args
+        ``f, q, kt, xi, w, decay, zeta, a, b, ik, start, o0``). The CPU form, launched over 1:
+        ``zeta_x_rows`` over the rows [o0, o1) (``…, start, o0, o1, n``), ``zeta_z_rows`` over
+        the whole strip (``…, start, n``).
+    """
     beta = [float(b) for b in staggered_coefficients(order)]
     M = order // 2
     L = int(mechanisms)

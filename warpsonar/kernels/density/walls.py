@@ -22,11 +22,24 @@ from warpsonar.kernels.density.common import OPTS, lossy_add_func, namer, tag
 
 @lru_cache(maxsize=None)
 def wall_face_kernels(order: int, dtype: str) -> dict[str, wp.Kernel]:
-    """Pass 1c, ``wall_faces`` over the listed faces k (args ``p, fx, fz, bx, bz, axis, fj, fi,
-    reach, table``; axis 0: an x-face, 1: a z-face), recomputed with their reduced stencils:
+    """Pass 1c, the listed faces k recomputed with their reduced stencils:
 
         Fx[j, i+½] = Bx[j, i+½] Σ_m table[reach_k, m−1] (p[j, i+m] − p[j, i−m+1])
-        Fz[j+½, i] = Bz[j+½, i] Σ_m table[reach_k, m−1] (p[j+m, i] − p[j−m+1, i])"""
+        Fz[j+½, i] = Bz[j+½, i] Σ_m table[reach_k, m−1] (p[j+m, i] − p[j−m+1, i])
+
+    Parameters
+    ----------
+    order : int
+        The space order 2M.
+    dtype : str
+        "float32" or "float64".
+
+    Returns
+    -------
+    dict of str to warp.Kernel
+        ``wall_faces`` over the listed faces (args ``p, fx, fz, bx, bz, axis, fj, fi, reach,
+        table``; axis 0: an x-face, 1: a z-face).
+    """
     M = order // 2
     T = warp_dtype(dtype)
     named = namer(tag(order, dtype))
@@ -57,16 +70,30 @@ def wall_face_kernels(order: int, dtype: str) -> dict[str, wp.Kernel]:
 
 @lru_cache(maxsize=None)
 def wall_node_kernels(order: int, dtype: str, mechanisms: int) -> dict[str, wp.Kernel]:
-    """Pass 2c, ``wall_nodes`` over the listed nodes k (args ``fx, fz, q, kt, xi, w, decay, nj,
-    ni, ox, oz, table``; ``ox``/``oz``: the reach of every face, in the fluxes' index space): the
-    divergence's correction for the reduced faces it reads,
+    """Pass 2c, the listed nodes k: the divergence's correction for the reduced faces it reads,
 
         E = Σ_m (τ_m(i+m−½) − β_m) Fx[j, i+m−½] − (τ_m(i−m+½) − β_m) Fx[j, i−m+½] + (the same along z),
 
     τ_m(f) = ``table[reach of face f, m − 1]`` (β_m for a face of full reach: no correction),
 
     added to the node's update (``common.lossy_add_func``): q += Kt E − Σ_l W_l E,
-    η_l += (1 + e_l) W_l E."""
+    η_l += (1 + e_l) W_l E.
+
+    Parameters
+    ----------
+    order : int
+        The space order 2M.
+    dtype : str
+        "float32" or "float64".
+    mechanisms : int
+        Relaxation mechanisms L (0: lossless).
+
+    Returns
+    -------
+    dict of str to warp.Kernel
+        ``wall_nodes`` over the listed nodes (args ``fx, fz, q, kt, xi, w, decay, nj, ni, ox,
+        oz, table``; ``ox``/``oz``: the reach of every face, in the fluxes' index space).
+    """
     beta = [float(b) for b in staggered_coefficients(order)]
     M = order // 2
     L = int(mechanisms)
