@@ -1,9 +1,15 @@
 """The command line: ``warpsonar run | plan | rerun | info | plot | sidescan | study | stability``.
 
+``main`` parses the arguments, sets up logging to stderr and hands the parsed arguments to one
+``_cmd_*`` function per command, which calls the library (``warpsonar.runner``,
+``warpsonar.plan``, ...), prints its result and returns the exit code. Bad input reaches the
+user as one sentence from a ``SceneError``, never as a traceback. docs/cli.md describes every
+command and option.
+
 Exit codes: 0 success, 1 a run that failed (blew up, or its file could not be written where
 asked), 2 bad input, 130 interrupted (Ctrl-C), 143 and 129 stopped by SIGTERM and SIGHUP (the
-partial result written, as for Ctrl-C).
-Results go to stdout; logs, warnings and the progress bar go to stderr.
+partial result written, as for Ctrl-C), 141 when the reader of stdout went away (a closed
+pipe). Results go to stdout; logs, warnings and the progress bar go to stderr.
 """
 
 from __future__ import annotations
@@ -56,7 +62,7 @@ Mcells/s and the error at every receiver against the exact solution (or a fine r
 """
 
 EPILOG_STABILITY = """examples:
-  warpsonar stability --quick                 # every case, 10x fewer steps (about 45 s on 2 cores)
+  warpsonar stability --quick                 # every case, 10x fewer steps
   warpsonar stability                         # the full suite (10x the steps of --quick)
   warpsonar stability --case float32-1e6 --json stability.json
 exit code 0 when every case behaves (the deliberately unstable one must be caught), 1 otherwise
@@ -200,6 +206,19 @@ def _setup_logging(verbose: int, quiet: bool):
 
 
 def _cmd_run(args) -> int:
+    """``warpsonar run``: simulate a scene (or the built-in reference scene) into its HDF5 file.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        ``scene``, ``output``, ``device``, ``quick``, ``quiet``, ``threads``, ``overwrite``,
+        ``tiles``.
+
+    Returns
+    -------
+    int
+        0, or 1 for a run that failed (the partial result written where the message says).
+    """
     from warpsonar.runner import RunFailed, builtin_scene, run_scene
     from warpsonar.scene import load_scene
 
@@ -230,6 +249,18 @@ def _cmd_run(args) -> int:
 
 
 def _cmd_plan(args) -> int:
+    """``warpsonar plan``: print what a run will cost before anything is allocated (``plan_run``).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        ``scene``, ``device``, ``no_calibrate``, ``exact``, ``tiles``, ``quick``, ``threads``.
+
+    Returns
+    -------
+    int
+        0.
+    """
     from warpsonar.plan import plan_run
     from warpsonar.runner import builtin_scene, quick_scene
     from warpsonar.scene import load_scene
@@ -254,6 +285,18 @@ def _cmd_plan(args) -> int:
 
 
 def _cmd_rerun(args) -> int:
+    """``warpsonar rerun``: run again the scene an output file holds and compare the traces.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        ``file``, ``output``, ``device``, ``overwrite``, ``quiet``.
+
+    Returns
+    -------
+    int
+        0 when the traces match bit for bit, 1 when they differ.
+    """
     from warpsonar.output import read_output
     from warpsonar.runner import rerun
 
@@ -272,6 +315,7 @@ def _cmd_rerun(args) -> int:
 
 
 def _info_sidescan(path) -> int:
+    """``warpsonar info`` of a sidescan file: its lines, intensity image and run."""
     from warpsonar.sonar.sidescan import read_sidescan
 
     f = _read(path, read_sidescan)
@@ -291,6 +335,18 @@ def _info_sidescan(path) -> int:
 
 
 def _cmd_info(args) -> int:
+    """``warpsonar info``: summarise an output file (a run's or a sidescan's).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        ``file``.
+
+    Returns
+    -------
+    int
+        0.
+    """
     from warpsonar.output import read_output
     from warpsonar.sonar.sidescan import is_sidescan_file
 
@@ -322,6 +378,8 @@ def _cmd_info(args) -> int:
 
 
 def _read(path, reader):
+    """``reader(path)``, with a ``SceneError`` of one sentence for a path that is not a
+    readable warpsonar file (a folder, missing, not HDF5, another HDF5 file, damaged)."""
     p = Path(path)
     if p.is_dir():
         raise SceneError(f"'{path}' is a folder, not a warpsonar output file: give the HDF5 file's name")
@@ -341,6 +399,18 @@ def _read(path, reader):
 
 
 def _cmd_plot(args) -> int:
+    """``warpsonar plot``: draw an output file as PNG (a sidescan file as its waterfall).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        ``file``, ``output``, ``scale``, ``kind``.
+
+    Returns
+    -------
+    int
+        0 (the PNG's path printed).
+    """
     from warpsonar.destination import check_destination
     from warpsonar.output import read_output
     from warpsonar.sonar.sidescan import is_sidescan_file, read_sidescan
@@ -380,6 +450,21 @@ def _object_lines(values) -> dict:
 
 
 def _cmd_sidescan(args) -> int:
+    """``warpsonar sidescan``: run the lines of a sidescan into one HDF5 file (resumed if it is
+    there) and, with ``--png``, its waterfall.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        ``scene``, ``lines``, ``line_spacing``, ``receiver``, ``object_lines``,
+        ``matched_filter``, ``tvg``, ``fixed_seabed``, ``scheduler``, ``workers``, ``device``,
+        ``threads``, ``quick``, ``quiet``, ``no_resume``, ``output``, ``png``.
+
+    Returns
+    -------
+    int
+        0, or 1 when a line failed (the others kept in the file).
+    """
     from warpsonar.destination import check_destination
     from warpsonar.scene import load_scene
     from warpsonar.sonar.sidescan import DEFAULT_LINE_SPACING, SidescanFailed, sidescan
@@ -420,6 +505,20 @@ def _cmd_sidescan(args) -> int:
 
 
 def _cmd_study(args) -> int:
+    """``warpsonar study``: error against run time of tile layouts (or the scene's own grid),
+    printed as a markdown table.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        ``scene``, ``tiles``, ``reference``, ``repeat``, ``device``, ``threads``, ``output``,
+        ``csv``, ``png``.
+
+    Returns
+    -------
+    int
+        0, or 1 when the study failed.
+    """
     from warpsonar.destination import check_destination
     from warpsonar.scene import load_scene
     from warpsonar.studies.accuracy import Configuration, StudyFailed, configurations_from_files, run_study
@@ -449,6 +548,18 @@ def _cmd_study(args) -> int:
 
 
 def _cmd_stability(args) -> int:
+    """``warpsonar stability``: run the stability suite (or ``--list`` its cases).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        ``quick``, ``case``, ``list``, ``device``, ``json``.
+
+    Returns
+    -------
+    int
+        0 when every case behaves (the deliberately unstable one caught), 1 otherwise.
+    """
     import json
 
     from warpsonar.studies.stability import CASES, format_table, result_dict, run_suite
@@ -486,6 +597,18 @@ def _redirect_stdout():
 
 
 def main(argv=None) -> int:
+    """The ``warpsonar`` command.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments (default: ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        The exit code (the module docstring).
+    """
     from warpsonar.errors import Terminated
     from warpsonar.termination import handle_termination
 

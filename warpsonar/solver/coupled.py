@@ -31,10 +31,25 @@ BALANCE = 1.1
 
 
 def balance(tiles, workers: int) -> tuple[list[int], bool]:
-    """(each tile's head worker, whether tiles are split by rows): whole tiles dealt to the
-    least-loaded worker, the largest first, when that balances within ``BALANCE``
-    (many tiles: no per-tile split, fewer launches); else tile k is headed by worker k mod W
-    and every tile's rows are shared by all workers (one big tile and a thin band)."""
+    """The CPU workers' share of several tiles.
+
+    Whole tiles are dealt to the least-loaded worker, the largest first, when that balances
+    within ``BALANCE`` (many tiles: no per-tile split, fewer launches); else tile k is headed by
+    worker k mod W and every tile's rows are shared by all workers (one big tile and a thin
+    band).
+
+    Parameters
+    ----------
+    tiles : sequence of Tile
+        The arrays.
+    workers : int
+        W, the CPU workers.
+
+    Returns
+    -------
+    tuple of (list of int, bool)
+        Each tile's head worker, and whether the tiles are split by rows.
+    """
     if workers <= 1:
         return [0] * len(tiles), False
     loads, heads = [0] * workers, [0] * len(tiles)
@@ -48,13 +63,35 @@ def balance(tiles, workers: int) -> tuple[list[int], bool]:
 
 
 def coupled_time_step_limit(ts, iterations: int = 400, seed: int = 0) -> float:
-    """The largest stable Δt of a ``Simulation``'s coupled operator, 2 / √λ_max of
-    W⁻¹A, by power iteration on the solver's own step: from pⁿ = pⁿ⁻¹ = x (unknowns only) one
-    step gives pⁿ⁺¹ = x − Δt² W⁻¹A x. Power iteration approaches λ_max from below, so the limit
-    it returns is an upper estimate; an interface mode above the tiles' own spectrum is an
-    isolated eigenvalue, which it finds within tens of iterations. For closed layouts (no
-    absorbing side: the layer's damping is not part of W⁻¹A). It uses the simulation up: the
-    step clocks are moved past the end (sources silent, nothing recorded), the fields left at 0."""
+    """The largest stable Δt of a ``Simulation``'s coupled operator, 2 / √λ_max of W⁻¹A.
+
+    By power iteration on the solver's own step: from pⁿ = pⁿ⁻¹ = x (unknowns only) one step
+    gives pⁿ⁺¹ = x − Δt² W⁻¹A x. Power iteration approaches λ_max from below, so the limit it
+    returns is an upper estimate; an interface mode above the tiles' own spectrum is an
+    isolated eigenvalue, which it finds within tens of iterations. It uses the simulation up:
+    the step clocks are moved past the end (sources silent, nothing recorded), the fields left
+    at 0.
+
+    Parameters
+    ----------
+    ts : Simulation
+        A simulation of several tiles in a closed domain (no absorbing side: the layer's damping
+        is not part of W⁻¹A).
+    iterations : int
+        Steps of the power iteration.
+    seed : int
+        The seed of the random start.
+
+    Returns
+    -------
+    float
+        The estimated limit of Δt (s).
+
+    Raises
+    ------
+    ValueError
+        One tile, or an absorbing side.
+    """
     b = ts.scene.boundary
     if ts.coupling is None or "absorbing" in (b.top, b.bottom, b.left, b.right):
         raise ValueError("coupled_time_step_limit needs a layout of several tiles in a closed domain")
@@ -81,13 +118,35 @@ def coupled_time_step_limit(ts, iterations: int = 400, seed: int = 0) -> float:
 
 
 class CoupledTiles:
-    """The device state of several coupled tiles: each tile's ``TileStepper``
-    (built without a pool of its own), the interface's fill, copy and scatter launches
-    (kernels/exchange.py) and one ``StepPool`` that runs a whole step, for both
-    parities prepared once and captured as one graph per worker (no per-tile Python work per
-    step). ``threads``: CPU workers (default ``default_threads`` of all
-    the cells). Built by ``Simulation`` from a
-    ``Discretisation`` of several tiles."""
+    """The device state of several coupled tiles and the launches of one step of them.
+
+    Each tile's ``TileStepper`` (built without a pool of its own), the interface exchange's
+    fill, copy and scatter launches (kernels/exchange.py) and one ``StepPool`` that runs a whole
+    step, for both parities prepared once and captured as one graph per worker (no per-tile
+    Python work per step). Built by ``Simulation``.
+
+    Parameters
+    ----------
+    disc : Discretisation
+        A discretisation of several tiles (its scene, tiles and coupling).
+    steppers_of : callable
+        ``steppers_of(threads=, pool=False, allocate=)``: one ``TileStepper`` per tile.
+    device
+        The Warp device.
+    threads : int, optional
+        CPU workers (default ``default_threads`` of all the cells; 1 for the cell form).
+    form : str, optional
+        ``"rows"`` or ``"cell"`` (default: ``"cell"`` on CUDA, ``"rows"`` on the CPU).
+    allocate : bool
+        False: the device arrays only planned (``warpsonar.solver.memory``), nothing to run.
+
+    Attributes
+    ----------
+    steppers : list of TileStepper
+        One per tile, in the coupling's order.
+    workers : int
+        The CPU workers of a step.
+    """
 
     def __init__(self, disc, steppers_of, device, threads: int | None = None, form: str | None = None,
                  allocate: bool = True):
@@ -265,6 +324,7 @@ class CoupledTiles:
         return self._mem.nbytes
 
     def close(self):
+        """Stop the worker threads of the pool and of every tile."""
         if getattr(self, "_pool", None) is not None:
             self._pool.close()
             self._pool = None
@@ -273,8 +333,19 @@ class CoupledTiles:
 
 
 def TiledSimulation(scene, layout, **options):
-    """Deprecated: ``Simulation`` runs any layout,
-    ``Simulation(scene, layout, ...)``."""
+    """Deprecated (warns ``FutureWarning``): ``Simulation(scene, layout, ...)`` runs any layout.
+
+    Parameters
+    ----------
+    scene, layout
+        As for ``Simulation``.
+    **options
+        ``Simulation``'s other options.
+
+    Returns
+    -------
+    Simulation
+    """
     import warnings
 
     from warpsonar.solver.simulation import Simulation

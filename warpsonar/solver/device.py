@@ -40,7 +40,13 @@ def _init_capturing_native_output(wp):
 
 
 def init():
-    """Initialise Warp once, quietly."""
+    """Initialise Warp once, quietly.
+
+    Returns
+    -------
+    module
+        The ``warp`` module, started.
+    """
     global _started
     from warpsonar import kernels  # noqa: F401  (sets Warp's output quiet before it starts)
     import warp as wp
@@ -52,7 +58,22 @@ def init():
 
 
 def resolve(name: str):
-    """The Warp device called ``name`` ("cpu", "cuda", "cuda:0"), or a SceneError listing them."""
+    """The Warp device called ``name``.
+
+    Parameters
+    ----------
+    name : str
+        "cpu", "cuda", "cuda:0", ...
+
+    Returns
+    -------
+    warp.Device
+
+    Raises
+    ------
+    SceneError
+        No such device here (the message lists those there are).
+    """
     wp = init()
     try:
         return wp.get_device(name)

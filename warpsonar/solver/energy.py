@@ -44,7 +44,24 @@ def _mirrored(p: np.ndarray, m: int, signs) -> np.ndarray:
 
 
 def laplacian(p: np.ndarray, order: int, spacing: tuple[float, float], signs) -> np.ndarray:
-    """The central Laplacian of ``order`` with mirrored sides (kernels/update.py)."""
+    """The central Laplacian of a node array with mirrored sides, as kernels/update.py.
+
+    Parameters
+    ----------
+    p : ndarray
+        [nz + 1, nx + 1] the values at the nodes.
+    order : int
+        The stencil's order 2M.
+    spacing : tuple of float
+        (Δx, Δz) in m.
+    signs
+        σ of the top, bottom, left and right sides (−1 odd mirror, +1 even).
+
+    Returns
+    -------
+    ndarray
+        L p at the nodes.
+    """
     a = d2_coefficients(order)
     m = order // 2
     P = _mirrored(p, m, signs)
@@ -56,8 +73,24 @@ def laplacian(p: np.ndarray, order: int, spacing: tuple[float, float], signs) ->
 
 
 def staggered_gradient(p: np.ndarray, order: int, signs, x_reach=None, z_reach=None):
-    """(G_x p, G_z p) on the interior faces, raw differences Σ β_m (…) (no 1/h), with the
-    stencils narrowed to ``x_reach``/``z_reach`` half-widths where given."""
+    """The staggered gradient on the interior faces, raw differences Σ β_m (…) (no 1/h).
+
+    Parameters
+    ----------
+    p : ndarray
+        [nz + 1, nx + 1] the values at the nodes.
+    order : int
+        The stencil's order 2M.
+    signs
+        σ of the top, bottom, left and right sides.
+    x_reach, z_reach : ndarray, optional
+        Each face's stencil half-width (narrowed next to rigid bodies); default: M everywhere.
+
+    Returns
+    -------
+    tuple of ndarray
+        (G_x p [nz + 1, nx], G_z p [nz, nx + 1]).
+    """
     M = order // 2
     P = _mirrored(p, M, signs)
     nz1, nx1 = p.shape
@@ -109,9 +142,22 @@ def _correction_laplacian(u: np.ndarray, inv, signs, order: int) -> np.ndarray:
 
 
 def correction_energy(stepper, a: np.ndarray, b: np.ndarray, kt: np.ndarray) -> float:
-    """−Σ b C(a)/Kt: the correction's part of −⟨pⁿ⁺¹, A pⁿ⟩ for a stepper of time order 4
-    (0 for any other), with Kt = Δt² K per node, the correction C(a) = tg Δ(tc Δ a)
-    recomputed from the stepper's tables."""
+    """The time correction's part of −⟨pⁿ⁺¹, A pⁿ⟩: −Σ b C(a)/Kt, the correction
+    C(a) = tg Δ(tc Δ a) recomputed from the stepper's tables.
+
+    Parameters
+    ----------
+    stepper : TileStepper
+        A tile's device state (time order 4; any other gives 0).
+    a, b : ndarray
+        pⁿ and pⁿ⁺¹ at the tile's nodes.
+    kt : ndarray
+        Kt = Δt² K per node (W included on several tiles).
+
+    Returns
+    -------
+    float
+    """
     cp = getattr(stepper, "_corr", None)
     if cp is None:
         return 0.0
@@ -124,10 +170,27 @@ def correction_energy(stepper, a: np.ndarray, b: np.ndarray, kt: np.ndarray) -> 
 
 
 def discrete_energy(sim) -> float:
-    """E^{n+½} of a ``Simulation`` (one tile or several coupled ones)
-    or of one ``TileStepper``, in its current state: the sums of the
-    module docstring times each tile's cell area Δx Δz. Raises ValueError for absorbing layers
-    or lossy media."""
+    """The discrete energy E^{n+½} that the leapfrog conserves, in the current state.
+
+    The sums of the module docstring times each tile's cell area Δx Δz; on several tiles the
+    bands are recomputed from the unknowns through the interface's fill maps.
+
+    Parameters
+    ----------
+    sim : Simulation or TileStepper
+        One tile or several coupled ones.
+
+    Returns
+    -------
+    float
+        E^{n+½}.
+
+    Raises
+    ------
+    ValueError
+        Absorbing layers or a lossy medium (the energy is not conserved), or one tile of
+        several on its own.
+    """
     if not hasattr(sim, "steppers"):
         return _tile_energy(sim)
     if sim.coupling is None:

@@ -7,7 +7,21 @@ import time
 
 
 class ProgressBar:
-    """Writes ``[#####.....]  45%  1234/2740 steps  ETA 3.2 s  850 Mcells/s`` to a TTY."""
+    """A bar on one line, rewritten in place: ``[####......]  p%  n/N steps  ETA t s  r Mcells/s``.
+
+    Parameters
+    ----------
+    total : int
+        The steps of the run (N).
+    cells : int
+        Nodes updated per step, for the rate.
+    stream
+        Where the bar goes (default: stderr).
+    enabled : bool, optional
+        Draw it (default: only when ``stream`` is a terminal).
+    width : int
+        Characters of the bar.
+    """
 
     def __init__(self, total: int, cells: int, stream=None, enabled: bool | None = None, width: int = 30):
         self.stream = stream or sys.stderr
@@ -17,6 +31,7 @@ class ProgressBar:
         self._last = 0.0
 
     def update(self, done: int, force: bool = False):
+        """Redraw the bar for ``done`` steps (at most five times a second unless ``force``)."""
         if not self.enabled:
             return
         now = time.perf_counter()
@@ -33,6 +48,7 @@ class ProgressBar:
         self.stream.flush()
 
     def close(self, done: int):
+        """Draw the bar a last time for ``done`` steps and end its line."""
         if self.enabled:
             self.update(done, force=True)
             self.stream.write("\n")

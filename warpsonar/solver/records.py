@@ -17,9 +17,20 @@ import numpy as np
 
 @dataclass(frozen=True)
 class Frame:
-    """One snapshot: p at ``time`` (s) on the output nodes (``pressure`` float32 [nz, nx] at
-    ``z``, ``x`` in m) and, for several tiles, each tile's own nodes (``tiles``: one
-    (name, pressure, x, z) per tile; empty for one tile)."""
+    """One snapshot of the pressure.
+
+    Attributes
+    ----------
+    time : float
+        tₙ (s).
+    pressure : ndarray
+        [nz, nx] p on the output nodes (Pa, float32): one tile's nodes, or the composite of
+        several on the finest spacing.
+    x, z : ndarray
+        The output nodes' coordinates (m).
+    tiles : tuple
+        Several tiles: one (name, pressure, x, z) per tile on its own nodes; empty for one tile.
+    """
 
     time: float
     pressure: np.ndarray
@@ -29,21 +40,66 @@ class Frame:
 
 
 class Record(Protocol):
-    """What a run writes to: ``receivers(start, block)`` the receiver samples of steps
-    [start, start + k) in the scene's order ([n_receivers, k] Pa); ``sources(start, block)``
-    the injected s(tₙ) of the same steps ([n_sources, k]); ``snapshot(frame)`` a ``Frame``."""
+    """What a run writes to: any object with these three methods."""
 
-    def receivers(self, start: int, block: np.ndarray) -> None: ...
+    def receivers(self, start: int, block: np.ndarray) -> None:
+        """Take the receiver samples of steps [start, start + k).
 
-    def sources(self, start: int, block: np.ndarray) -> None: ...
+        Parameters
+        ----------
+        start : int
+            The first step of the block.
+        block : ndarray
+            [n_receivers, k] p at each receiver (Pa), in the scene's order.
+        """
+        ...
 
-    def snapshot(self, frame: Frame) -> None: ...
+    def sources(self, start: int, block: np.ndarray) -> None:
+        """Take the injected source signals of steps [start, start + k).
+
+        Parameters
+        ----------
+        start : int
+            The first step of the block.
+        block : ndarray
+            [n_sources, k] s(tₙ) of each source, in the scene's order.
+        """
+        ...
+
+    def snapshot(self, frame: Frame) -> None:
+        """Take one snapshot.
+
+        Parameters
+        ----------
+        frame : Frame
+            The snapshot, in time order.
+        """
+        ...
 
 
 class MemoryRecord:
-    """The records of a run in memory: ``traces`` [n_receivers, n_samples], ``signals``
-    [n_sources, n_samples] (float64) and the snapshot ``frames``; ``samples`` the samples
-    recorded so far."""
+    """The records of a run in memory (a ``Record``).
+
+    Parameters
+    ----------
+    n_receivers : int
+        The receivers.
+    n_sources : int
+        The sources.
+    n_samples : int
+        The samples of each trace and signal (the run's).
+
+    Attributes
+    ----------
+    traces : ndarray
+        [n_receivers, n_samples] the receiver samples (float64).
+    signals : ndarray
+        [n_sources, n_samples] the source signals (float64).
+    frames : list of Frame
+        The snapshots.
+    samples : int
+        The samples recorded so far.
+    """
 
     def __init__(self, n_receivers: int, n_sources: int, n_samples: int):
         self.traces = np.zeros((n_receivers, n_samples))
@@ -63,7 +119,13 @@ class MemoryRecord:
 
 
 class Records:
-    """Every block handed to each of ``records`` in turn."""
+    """A ``Record`` that hands every block and snapshot to each of ``records`` in turn.
+
+    Parameters
+    ----------
+    *records : Record
+        Where the blocks go, in that order.
+    """
 
     def __init__(self, *records):
         self.records = records

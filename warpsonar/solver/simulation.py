@@ -61,8 +61,22 @@ class Snapshots:
 
 
 def chunk(n: int, steps: int, *every: int) -> int:
-    """Steps from step ``n`` to the next multiple of any non-zero ``every`` (a snapshot, a
-    check), or to ``steps``: the steps a run advances in one chunk of its worker pool."""
+    """The steps a run advances in one chunk of its worker pool.
+
+    Parameters
+    ----------
+    n : int
+        The step the chunk starts from.
+    steps : int
+        The run's last step.
+    *every : int
+        Intervals (a snapshot's, a check's); 0 for none.
+
+    Returns
+    -------
+    int
+        Steps from ``n`` to the next multiple of any non-zero ``every``, or to ``steps``.
+    """
     k = steps - n
     for e in every:
         if e:
@@ -118,6 +132,7 @@ class RunSummary:
 
     @property
     def complete(self) -> bool:
+        """Whether the run reached its last step."""
         return self.status == "complete"
 
 
@@ -368,6 +383,7 @@ class Simulation:
 
     @property
     def cells(self) -> int:
+        """Nodes updated each step, every array and absorbing layer together."""
         return self.discretisation.cells
 
     def receiver_tiles(self) -> tuple[str, ...]:
@@ -395,10 +411,20 @@ class Simulation:
         return arr
 
     def set_initial(self, p_now, p_before=None):
-        """Start from p⁰ = ``p_now`` and p⁻¹ = ``p_before`` (default: equal, a field at rest).
+        """Start from p⁰ = ``p_now`` and p⁻¹ = ``p_before``.
 
-        Each is a function f(X, Z) of the node coordinates in metres, evaluated on every tile's
-        own nodes, or, for one tile, an array of its node shape (rows z, columns x).
+        Parameters
+        ----------
+        p_now, p_before
+            Each a function f(X, Z) of the node coordinates in metres, evaluated on every tile's
+            own nodes, or, for one tile, an array of its node shape (rows z, columns x).
+            ``p_before`` None: equal to ``p_now``, a field at rest. Values on sides held at
+            p = 0 (pressure release, absorbing) are set to 0.
+
+        Raises
+        ------
+        SceneError
+            An array on several tiles, or of the wrong shape.
         """
         many = len(self.tiles) > 1
         if many and not (callable(p_now) and (p_before is None or callable(p_before))):
@@ -426,6 +452,7 @@ class Simulation:
 
     # ------------------------------------------------------------------ the loop
     def step(self):
+        """Advance one time step (as ``advance(1)``)."""
         self.advance(1)
 
     def advance(self, steps: int):
@@ -611,6 +638,7 @@ class Simulation:
             tiles=tiles, tile_snapshots=per_tile)
 
     def close(self):
+        """Stop the CPU worker threads (the simulation cannot run again)."""
         if self._coupled is not None:
             self._coupled.close()
         else:

@@ -55,7 +55,19 @@ CELLS_PER_THREAD = 50_000
 
 
 def default_threads(cells: int) -> int:
-    """Threads for the CPU update: ``WARPSONAR_THREADS``, else the usable cores that pay."""
+    """Threads for the CPU update: ``WARPSONAR_THREADS``, else the usable cores that pay.
+
+    Parameters
+    ----------
+    cells : int
+        The nodes the threads share.
+
+    Returns
+    -------
+    int
+        At least 1, and without ``WARPSONAR_THREADS`` at most one per ``CELLS_PER_THREAD``
+        nodes.
+    """
     env = os.environ.get("WARPSONAR_THREADS")
     if env:
         return max(1, int(env))
@@ -86,11 +98,19 @@ class _Strip:
 
 @dataclass(frozen=True)
 class SourceOperator:
-    """All source entries of a tile: nodes, weights (with Δt²/(Δx Δz)) and sampled signals.
+    """All source entries of a tile: nodes, weights and sampled signals.
 
-    ``signals`` [n_sources, ≤ n_samples] holds s(tₙ) from the first step: the whole run, or
-    its first window (``TileStepper.move_window`` brings the next ones). ``abs_sum``: Σₙ |s(tₙ)|
-    of each source over the whole run, the blow-up check's scale (None: from ``signals``)."""
+    Attributes
+    ----------
+    stencils : tuple of PointStencil
+        Each source's nodes and interpolation weights (the stepper scales them by Δt²/(Δx Δz)).
+    signals : ndarray
+        [n_sources, ≤ n_samples] s(tₙ) from the first step: the whole run, or its first window
+        (``TileStepper.move_window`` brings the next ones).
+    abs_sum : ndarray or None
+        Σₙ |s(tₙ)| of each source over the whole run, the blow-up check's scale (None: from
+        ``signals``).
+    """
 
     stencils: tuple[PointStencil, ...]
     signals: np.ndarray
@@ -114,23 +134,82 @@ def _runs(mask: np.ndarray, a: int, b: int):
 
 
 class TileStepper:
-    """A tile's device arrays and the prepared launches of a time step. ``threads``: CPU
-    workers sharing the update's rows (default ``default_threads``). ``pool=False`` builds
-    the programs of the workers (``programs``) without a pool to run them: a tiled run
-    composes its tiles' programs into one pool. ``rows``: the node rows [lo, hi) that hold
-    unknowns (a variable-density tile only); the rows outside are a copy edge's ghost rows,
-    which a neighbour fills every step, so the update leaves them alone and computes the
-    fluxes only within the stencil's reach of the unknowns (default: every row). ``fold``:
-    the variable-density update folds its two passes into one where b is constant
-    (``_fold_plan``; None: for the orders in ``FOLD_ORDERS``, True: any order).
-    A tile of ``time_order`` 4 adds the modified-equation correction where its medium allows
-    (``_correction_plan``); ``correction``: its region (``correction_region``) from the
-    physical medium, which a tiled run gives since ``medium`` carries the interface's weights
-    (default: from ``medium``). ``window``: the steps [n₀, n₀ + window) whose receiver samples
-    and source signals the device holds (default: the whole run); ``move_window`` moves it.
-    ``allocate=False`` builds the stepper without touching the device (a plan): the same code
-    plans every array (``warpsonar.solver.memory``), so ``device_bytes`` is what a run
-    allocates, and nothing can be stepped."""
+    """A tile's device arrays and the prepared launches of a time step (the module docstring).
+
+    Parameters
+    ----------
+    tile : Tile
+        The tile (its ``time_order`` 4 adds the modified-equation correction where its medium
+        allows, ``_correction_plan``).
+    boundary
+        The kind of each side (``top``, ``bottom``, ``left``, ``right``), which sets its mirror.
+    sound_speed : float or ndarray
+        c (m/s), one value or [nz + 1, nx + 1] at the nodes (unused with ``medium``).
+    dt : float
+        The time step (s).
+    n_samples : int
+        The receiver samples of the run.
+    sources : SourceOperator or None
+        The sources on this tile.
+    receivers : tuple of PointStencil
+        The receivers on this tile.
+    dtype : str
+        "float32" or "float64".
+    device : str
+        The Warp device.
+    threads : int, optional
+        CPU workers sharing the update's rows (default ``default_threads``).
+    form : str, optional
+        ``"rows"`` or ``"cell"`` (default: ``"cell"`` on CUDA, ``"rows"`` on the CPU).
+    layers : dict, optional
+        The CPML profiles of the absorbing sides, by side (at the nodes).
+    seabed_rows : ndarray, optional
+        A pressure-release seabed: the first node row on or below it, per node column.
+    medium : MediumGrid, optional
+        The materials of the variable-density update (None: the constant-density update).
+    face_layers : dict, optional
+        With ``medium``: the CPML profiles at the faces, by side.
+    pool : bool
+        False: build the workers' ``programs`` without a pool to run them (a tiled run composes
+        its tiles' programs into one pool).
+    rows : tuple of int, optional
+        The node rows [lo, hi) that hold unknowns (a variable-density tile only); the rows
+        outside are a copy edge's ghost rows, which a neighbour fills every step, so the update
+        leaves them alone and computes the fluxes only within the stencil's reach of the
+        unknowns (default: every row).
+    fold : bool, optional
+        The variable-density update folds its two passes into one where b is constant
+        (``_fold_plan``; None: for the orders in ``FOLD_ORDERS``, True: any order).
+    correction : CorrectionRegion, optional
+        The time correction's region (``correction_region``) from the physical medium, which a
+        tiled run gives since ``medium`` carries the interface's weights (default: from
+        ``medium``).
+    window : int, optional
+        The steps [n₀, n₀ + window) whose receiver samples and source signals the device holds
+        (default: the whole run); ``move_window`` moves it.
+    allocate : bool
+        False: build the stepper without touching the device (a plan). The same code plans
+        every array (``warpsonar.solver.memory``), so ``device_bytes`` is what a run allocates,
+        and nothing can be stepped.
+
+    Attributes
+    ----------
+    p, q
+        The two time levels with their ghost nodes (pⁿ and pⁿ⁻¹ at even parity).
+    parity : int
+        Which of ``p`` and ``q`` holds pⁿ (``current``).
+    programs : list
+        ``programs[worker][parity]``: the phases of recorded launches of a step
+        (``_finish_prepare``).
+    strips : list
+        The absorbing strips' device arrays.
+
+    Raises
+    ------
+    ValueError
+        ``rows`` outside the tile or without ``medium``, a time order 4 without ``medium``, or
+        a ``sound_speed`` or ``seabed_rows`` of the wrong shape.
+    """
 
     def __init__(self, tile, boundary, sound_speed, dt: float, n_samples: int,
                  sources: SourceOperator | None, receivers: tuple[PointStencil, ...],
@@ -377,7 +456,7 @@ class TileStepper:
         nz1, nx1 = tile.shape
         inv = (self._np(1.0 / tile.dx ** 2), self._np(1.0 / tile.dz ** 2))
         K, pk = self._kernels, self._pk
-        # load every module before any thread launches (NVIDIA/warp#1491)
+        # load every module before any thread launches: loading one from several threads at once can fail
         pmlk = [getattr(self._pmlk, f) for f in self._pmlk.__dataclass_fields__] if self._pmlk else []
         maskk = list(self._seabed[2]) if self._seabed else []
         for kern in (K.cell, K.rows, self._mirror.cell, self._mirror.sides, *pk.values(), *pmlk, *maskk):
@@ -728,9 +807,11 @@ class TileStepper:
 
     # ------------------------------------------------------------------ fields
     def current(self) -> wp.array:
+        """The array holding pⁿ."""
         return self.p if self.parity == 0 else self.q
 
     def previous(self) -> wp.array:
+        """The array holding pⁿ⁻¹."""
         return self.q if self.parity == 0 else self.p
 
     def _interior(self, a: wp.array) -> np.ndarray:
@@ -742,10 +823,17 @@ class TileStepper:
         return np.array(self._interior(self.current()), dtype=np.float64)
 
     def pressure_previous(self) -> np.ndarray:
+        """pⁿ⁻¹ at the tile's nodes (a copy, rows = z, columns = x)."""
         return np.array(self._interior(self.previous()), dtype=np.float64)
 
     def set_fields(self, p_now: np.ndarray, p_before: np.ndarray):
-        """Set pⁿ and pⁿ⁻¹ at the nodes (ghost nodes are filled by the next step)."""
+        """Set pⁿ and pⁿ⁻¹ at the nodes (ghost nodes are filled by the next step).
+
+        Parameters
+        ----------
+        p_now, p_before : ndarray
+            pⁿ and pⁿ⁻¹, of the tile's node shape (rows = z, columns = x).
+        """
         h = self.tile.halo
         for arr, val in ((self.current(), p_now), (self.previous(), p_before)):
             full = np.zeros(self.tile.padded_shape, dtype=self._np)
@@ -766,8 +854,16 @@ class TileStepper:
 
     def move_window(self, start: int, signals: np.ndarray | None = None):
         """Hold steps [``start``, ``start`` + ``window``) in the receiver record and the source
-        signals: ``signals`` [n_sources, ≤ window], s(tₙ) from step ``start`` (zero beyond).
-        Call it between chunks of steps, after reading the record of the window it replaces."""
+        signals. Call it between chunks of steps, after reading the record of the window it
+        replaces.
+
+        Parameters
+        ----------
+        start : int
+            The first step of the window.
+        signals : ndarray, optional
+            [n_sources, ≤ window] s(tₙ) from step ``start`` (zero beyond, and where None).
+        """
         self.window_start.assign(np.array([start], dtype=np.int32))
         if self._src_rows is not None:
             sig = np.zeros(self._signal.shape, dtype=self._np)
@@ -777,20 +873,53 @@ class TileStepper:
             self._signal.assign(sig)
 
     def receiver_block(self, count: int) -> np.ndarray:
-        """The first ``count`` samples of the window of every receiver, float64 [n_receivers, count]."""
+        """The first ``count`` samples of the window of every receiver.
+
+        Parameters
+        ----------
+        count : int
+            Samples, at most ``window``.
+
+        Returns
+        -------
+        ndarray
+            [n_receivers, count] p (Pa, float64).
+
+        Raises
+        ------
+        ValueError
+            ``count`` beyond the window.
+        """
         if not 0 <= count <= self.window:
             raise ValueError(f"count = {count} must lie within the window of {self.window} samples")
         return np.array(self.record.numpy()[:self.n_receivers, :count], dtype=np.float64)
 
     def receiver_record(self, n: int) -> np.ndarray:
-        """The first ``n`` samples of every receiver, float64 [n_receivers, n], for a stepper
-        whose window holds the whole run (``window`` ≥ ``n_samples``)."""
+        """The first ``n`` samples of every receiver, for a stepper whose window holds the whole
+        run (``window`` ≥ ``n_samples``).
+
+        Parameters
+        ----------
+        n : int
+            Samples.
+
+        Returns
+        -------
+        ndarray
+            [n_receivers, n] p (Pa, float64).
+
+        Raises
+        ------
+        ValueError
+            The window holds less than the whole run.
+        """
         if self.window < self.n_samples:
             raise ValueError(f"the record holds a window of {self.window} of the run's {self.n_samples} samples: "
                              "read it with receiver_block as the window moves")
         return self.receiver_block(n)
 
     def close(self):
+        """Stop the worker threads of this stepper's own pool (none: nothing to do)."""
         if getattr(self, "_pool", None) is not None:
             self._pool.close()
             self._pool = None

@@ -31,7 +31,29 @@ log = logging.getLogger("warpsonar")
 
 
 class StepPool:
-    """Replays ``programs[worker][parity]`` (lists of phases of recorded launches) per step."""
+    """Persistent workers that replay a step's programs, each captured once as a graph.
+
+    Parameters
+    ----------
+    programs : list
+        ``programs[worker][parity]``: a list of phases, each a list of recorded launches; the
+        same number of phases for every worker and parity (the module docstring).
+    device
+        The Warp device.
+
+    Attributes
+    ----------
+    workers : int
+        The number of workers (worker 0 runs on the calling thread).
+    graphs : list or None
+        ``graphs[worker][parity]``, the captured steps (None: capture unavailable, the launches
+        replayed one by one).
+
+    Raises
+    ------
+    ValueError
+        The workers' programs have different numbers of phases.
+    """
 
     def __init__(self, programs: list, device):
         counts = {len(prog) for worker in programs for prog in worker}
@@ -116,7 +138,15 @@ class StepPool:
             self._done.wait()
 
     def run(self, parity: int, steps: int = 1):
-        """Replay ``steps`` steps, the first of parity ``parity``, on every worker."""
+        """Replay ``steps`` steps on every worker and wait for them.
+
+        Parameters
+        ----------
+        parity : int
+            The parity (0 or 1) of the first step; they alternate from there.
+        steps : int
+            The steps to run.
+        """
         if not self._threads:
             self._replay(0, parity, steps)
             return
@@ -135,6 +165,7 @@ class StepPool:
             raise self._error
 
     def close(self):
+        """Stop and join the worker threads (the pool cannot run again)."""
         if self._threads and not self._stop:
             self._stop = True
             self._start.wait()
