@@ -26,7 +26,7 @@ rectangle with up to four coupled sides:
 
 A = Σ Gᵀ diag(w) G is symmetric positive semi-definite for any interpolation and any w ≥ 0,
 so the leapfrog with any W > 0 conserves the discrete energy exactly (tests/validation/
-test_patches.py: to round-off over 10⁴ steps). The maps (kernels/halo.py): in the CUDA form
+test_patches.py: to round-off over 10⁴ steps). The maps (kernels/exchange.py): in the CUDA form
 general gathers — a patch's band is summed from the coarse array and from the patch itself into
 a buffer, then written; the scatter adds the band's divergences back through the transpose,
 scaled by the mass ratio and the trapezoid weights of rigid sides —; in the CPU form a top or
@@ -565,7 +565,7 @@ class _Builder:
 
     def _edge_maps(self, n, buffers):
         """The straight band of each patch's coupled top and bottom side as the separable
-        ``EdgeMap`` of a stack's edge (kernels/halo.py's row loops),
+        ``EdgeMap`` of a stack's edge (kernels/exchange.py's row loops),
         over the patch's whole width: the corner blocks' columns read nothing there (no taps
         along, the fine rows masked), so the fill leaves 0 in them for the corner gathers of
         ``_maps`` to overwrite, and the scatter hands nothing back from them."""

@@ -97,7 +97,7 @@ class Coupling:
 @dataclass(frozen=True)
 class CopyMap:
     """``rows`` padded rows of tile ``source`` from ``src_row`` copied into tile ``target``'s
-    ghost rows from ``dst_row``, the interior columns (kernels/halo.py ``copy_rows``)."""
+    ghost rows from ``dst_row``, the interior columns (kernels/exchange.py ``copy_rows``)."""
 
     target: int
     source: int
@@ -108,7 +108,7 @@ class CopyMap:
 
 @dataclass(frozen=True)
 class EdgeMap:
-    """One edge's fill and scatter in separable form (kernels/halo.py's row form). Rows and
+    """One edge's fill and scatter in separable form (kernels/exchange.py's row form). Rows and
     columns are padded indices of the tiles' arrays, buffer columns are fine columns. The fill:
 
         R[J, i] = s_J Σ_e w_e C[row_J, col_e]      (e over along_ptr[i]..; J = 1..jmax)
