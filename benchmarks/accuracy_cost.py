@@ -36,7 +36,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--target", type=float, default=0.01,
-                    help="max |error| / peak that counts as equal error (the issue's 1 %%)")
+                    help="max |error| / peak that counts as equal error (default 1 %%)")
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results"))
     ap.add_argument("--name", default="accuracy_cost", help="the result files' name: NAME.md, NAME.json")
     ap.add_argument("--png", default=str(ROOT / "docs" / "accuracy_cost.png"))

@@ -3,7 +3,7 @@ band's interpolation across the edge one-sided (``below = 0``, the first design)
 centred (``below = 2``, the solver's ``interface.BELOW``): the table of docs/tiles.md, "The
 band's interpolation".
 
-Each case is the prototype's 1-D coupled line (``benchmarks/interface_prototype.py``:
+Each case is the numpy model's 1-D coupled line (``benchmarks/interface_model.py``:
 ``Blend1D``, ``reflection_1d``): an 8-cycle tone burst from the coarse side towards the edge,
 gated against a uniform fine line. About a minute per case on a 2-core VM.
 
@@ -21,7 +21,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
-import interface_prototype as P  # noqa: E402
+import interface_model as P  # noqa: E402
 
 from bench_workers import publish  # noqa: E402
 

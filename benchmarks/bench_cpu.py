@@ -1,11 +1,11 @@
 """warpsonar beside vectorised numpy and Devito on the peers' common problem, in one run.
 
-The problem is the one of ``../shared/bench/peers/common.py`` (BRIEF §5): N x N nodes,
+The problem is the common one of the peer benchmarks (docs/benchmarks.md): N x N nodes,
 dx = 1 mm, c = 1500 m/s, r = c Δt / h = 0.5 (absolute, so Δt is the peers' Δt), 500 steps,
 75 kHz Ricker source at the centre, one receiver 100 cells to the right, float32,
 pressure-release edges, no absorbing layer.
 
-For warpsonar a :class:`warpsonar.grid.tiles.Tile` and a :class:`warpsonar.solver.stepper.TileStepper` are
+For warpsonar a ``warpsonar.grid.tiles.Tile`` and a ``warpsonar.solver.stepper.TileStepper`` are
 built directly (no scene). Two things are timed, each with 1 and 2 CPU threads, after a warm-up:
 
 * the interior update alone: the launches the stepper prepared for its workers' rows

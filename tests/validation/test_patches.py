@@ -1,5 +1,5 @@
 """Fine patches in a coarse tile (warpsonar/coupling/patches.py): vertical edges and corners in the solver,
-against the prototype's independently assembled operator, the discrete energy, the uniform fine
+against the numpy model's independently assembled operator, the discrete energy, the uniform fine
 run and each other (the CPU row and cell forms, one and two workers)."""
 
 import dataclasses
@@ -16,7 +16,7 @@ from warpsonar.scene.signals import Ricker, ToneBurst
 from warpsonar.solver.simulation import Simulation
 from warpsonar.coupling.tiled import per_node
 
-from test_tiles import box, prototype
+from test_tiles import box, numpy_model
 
 
 def tile(name, x, z, dx, order):
@@ -64,16 +64,16 @@ def random_start(ts, rng):
 
 
 @pytest.mark.parametrize("hc, oc, r, of", [(3e-3, 4, 3, 4), (2e-3, 8, 2, 4), (1e-3, 8, 1, 4)])
-def test_the_patch_step_is_the_prototypes_operator(hc, oc, r, of):
+def test_the_patch_step_is_the_numpy_models_operator(hc, oc, r, of):
     """One step of the solver from pⁿ = pⁿ⁻¹ = x (random unknowns, p = 0 box, float64) on a patch
-    corner gives W ü = −A x with the A that benchmarks/interface_prototype.py's Patch2D assembles
+    corner gives W ü = −A x with the A that benchmarks/interface_model.py's Patch2D assembles
     as a sparse matrix from the same tables (its own lattice maps, face weights and corner
     block; ratio 1: one spacing, two orders): measured 6.6e-16–2.6e-15 of max |A x|. The node
-    weights W are the prototype's
-    −m₁ᶻ to 1e-13 away from the walls (next to a p = 0 wall the prototype's mirrored moment
+    weights W are the numpy model's
+    −m₁ᶻ to 1e-13 away from the walls (next to a p = 0 wall the numpy model's mirrored moment
     differs from the unbounded domain's by up to 5 %, where the solver keeps the uniform grid's
     W = 1)."""
-    P = prototype()
+    P = numpy_model()
     n = 50 if r == 1 else 40                   # at ratio 1 the edge needs 21 coarse cells
     L = D = n * hc
     xf = zf = n // 2 * hc
@@ -96,7 +96,7 @@ def test_the_patch_step_is_the_prototypes_operator(hc, oc, r, of):
     out = [st.pressure() for st in ts.steppers]
     W = [np.broadcast_to(fa.node, t.shape) * t.dx ** 2 for fa, t in zip(ts.coupling.factors, ts.tiles)]
     got = np.array([(u[k] - out[a][j, i]) / ts.dt ** 2 * W[a][j, i] for k, (a, j, i) in enumerate(where)])
-    want = (S.A @ u) * 1500.0 ** 2              # the prototype's operator is for c = 1
+    want = (S.A @ u) * 1500.0 ** 2              # the numpy model's operator is for c = 1
     ts.close()
     assert np.abs(got - want).max() <= 1e-13 * np.abs(want).max()
     Wm = np.array([W[a][j, i] for a, j, i in where])

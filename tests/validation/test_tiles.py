@@ -74,15 +74,15 @@ def test_coupled_energy_is_conserved(hc, oc, r, of, sides):
     ts.close()
 
 
-def prototype():
-    """benchmarks/interface_prototype.py as a module (the interface's design and its 2-D tests)."""
+def numpy_model():
+    """benchmarks/interface_model.py as a module (the interface's design and its 2-D tests)."""
     import importlib.util
     import sys
     from pathlib import Path
 
-    path = Path(__file__).resolve().parents[2] / "benchmarks" / "interface_prototype.py"
-    spec = importlib.util.spec_from_file_location("interface_prototype", path)
-    P = sys.modules.setdefault("interface_prototype", importlib.util.module_from_spec(spec))
+    path = Path(__file__).resolve().parents[2] / "benchmarks" / "interface_model.py"
+    spec = importlib.util.spec_from_file_location("interface_model", path)
+    P = sys.modules.setdefault("interface_model", importlib.util.module_from_spec(spec))
     if not hasattr(P, "Stack2D"):
         spec.loader.exec_module(P)
     return P
@@ -91,12 +91,12 @@ def prototype():
 @pytest.mark.slow
 @pytest.mark.parametrize("kind", ["L-corner", "fine patch"])
 def test_the_corner_designs_reflect_below_35_db(kind):
-    """The two corners the solver does not couple yet, as the prototype builds them (Corner2D:
+    """The two corners the solver does not couple yet, as the numpy model builds them (Corner2D:
     the L of fine tiles around a coarse corner, one-sided band; Patch2D: a fine patch's corner
     in a coarse L, centred band): a pulse near the corner at 10 coarse points per wavelength,
     gated against the uniform fine run, ≤ −35 dB at every receiver (measured −47.3 to −50.0 and
     −68.9 to −82.8 dB), and the closed box's energy conserved over 2000 steps."""
-    P = prototype()
+    P = numpy_model()
     if kind == "L-corner":
         res, box_ = P.corner(10, 3, 4, 4), P.Corner2D(1.0, 2, 4, 2, 20.0, 20.0, 12.0, 12.0)
     else:
@@ -106,12 +106,12 @@ def test_the_corner_designs_reflect_below_35_db(kind):
 
 
 @pytest.mark.parametrize("hc, oc, r, of", [(3e-3, 4, 3, 4), (4e-3, 4, 4, 2)])
-def test_the_coupled_step_is_the_prototypes_operator(hc, oc, r, of):
+def test_the_coupled_step_is_the_numpy_models_operator(hc, oc, r, of):
     """One step of the solver from pⁿ = pⁿ⁻¹ = x (random unknowns, p = 0 box, float64) gives
-    x − Δt² W⁻¹A x with the W⁻¹A that benchmarks/interface_prototype.py assembles as a sparse
+    x − Δt² W⁻¹A x with the W⁻¹A that benchmarks/interface_model.py assembles as a sparse
     matrix from the same tables (Stack2D, its own lattice maps): the fills, the scatters, the
     folded weights and the band's fine rows all as designed (measured 3e-16–7e-16)."""
-    P = prototype()
+    P = numpy_model()
     L, D, zi = 0.048, 0.096, 0.06
     ts = Simulation(box(L=L, D=D), stack(hc, oc, r, of, zi=zi, L=L, D=D), check_interval=0)
     S = P.Stack2D(L, [P.Tile(hc, oc, 0.0, zi), P.Tile(hc / r, of, zi, D)], periodic=False)
@@ -129,7 +129,7 @@ def test_the_coupled_step_is_the_prototypes_operator(hc, oc, r, of):
     ts.step()
     out = [st.pressure() for st in ts.steppers]
     got = np.array([(u[k] - out[ti][j, i]) / ts.dt ** 2 for k, (ti, j, i) in enumerate(where)])
-    want = -(S.operator() @ u) * 1500.0 ** 2      # the prototype's operator is for c = 1
+    want = -(S.operator() @ u) * 1500.0 ** 2      # the numpy model's operator is for c = 1
     ts.close()
     assert np.abs(got - want).max() <= 1e-13 * np.abs(want).max()
 

@@ -1,5 +1,5 @@
 """The interface between tiles: an energy-conserving, high-order coupling of a coarse and a fine
-tile across a straight edge (designed and measured in ``benchmarks/interface_prototype.py``,
+tile across a straight edge (designed and measured in ``benchmarks/interface_model.py``,
 whose docstring has the derivation and which imports its 1-D design from here; docs/tiles.md
 the summary).
 

@@ -6,7 +6,7 @@ tiles, joined into one array over their bounding box (the *coarse array*; where 
 lies it holds no unknowns), and each fine rectangle (its tiles joined: a *patch*), coupled on
 every side that does not lie on the scene's boundary — a fine patch around a seabed feature,
 in a corner, against one side, or anywhere inside the coarse water. The discretisation is the
-fine-patch corner of ``benchmarks/interface_prototype.py`` (``Patch2D``), generalised to a
+fine-patch corner of ``benchmarks/interface_model.py`` (``Patch2D``), generalised to a
 rectangle with up to four coupled sides:
 
 * **Band values.** Each patch is extended across each coupled side by the band of the

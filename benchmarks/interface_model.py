@@ -1,6 +1,6 @@
-"""Energy-conserving, high-order refinement interface between tiles: a numpy prototype.
+"""Energy-conserving, high-order refinement interface between tiles: a numpy model.
 
-``python benchmarks/interface_prototype.py --quick`` runs a subset in about two minutes; without
+``python benchmarks/interface_model.py --quick`` runs a subset in about two minutes; without
 ``--quick`` it prints every table quoted here (about 90 minutes on this 2-core VM with
 ``--jobs 2``). numpy and scipy only; nothing in ``warpsonar`` is imported or changed.
 
@@ -38,7 +38,7 @@ tile's own (ratio 1.001 to 1.006 for straight edges, r = 2..4, orders 2..8).
 WHAT FAILED FIRST, AND WHAT FIXED IT (``--skip`` everything but ``study1d``)
 ==========================================================================
 1-D, coarse order 4, r = 3, reflection at 10 / 15 / 20 PPW (gated vs a uniform fine line):
-* the brief's construction — faces split sharply at the edge (coarse faces on the coarse side,
+* the textbook construction — faces split sharply at the edge (coarse faces on the coarse side,
   fine faces on the fine side), each stencil reading halo values interpolated from the
   neighbour (coarse halo = injection of fine nodes, fine halo = 5-point Lagrange on −2H, −H, 0,
   h, 2h), transpose scatter, natural weights W (H, h, (H+h)/2 on the edge): −37.5 / −44.9 /
@@ -49,7 +49,7 @@ WHAT FAILED FIRST, AND WHAT FIXED IT (``--skip`` everything but ``study1d``)
   2-D a sharp split has a second defect, by analysis (not built): the coarse normal faces read
   the edge row only at coarse nodes, so μ oscillates along the edge with period H.
 * making μ = 0 exactly by correcting one halo value ("conservative halo"): −35.8 / −44.1 /
-  −49.4 dB (W = −m₁), 13.6 dB — second order and no better than the brief's: any sharp switch
+  −49.4 dB (W = −m₁), 13.6 dB — second order and no better than the textbook one: any sharp switch
   between an H-spaced and an h-spaced face set leaves, by the midpoint rule's end error, an
   integrated flux mismatch (H² − h²)u''/24 whatever the stencil order, a reflection ∝ (kH)².
 * end-corrected (Gregory) face weights at the sharp split: −28.9 / −42.2 / −51.9 dB (3
@@ -210,7 +210,7 @@ a 24-wavelength box, gated vs uniform fine), 10 coarse PPW: −61.2 / −68.3 / 
 orders 4/4), −68.9 / −82.8 / −72.3 dB (r = 2, orders 8/4). Energy over 10⁴ steps (``--quick``)
 at 0.9 of the coupled limit: |E/E0 − 1| ≤ 3.3e-15, no growth (slopes within 1.3 σ of 0; r = 2,
 4/2; r = 3, 8/4; r = 2, 8/4); the coupled limit 0.96–1.00 of the uniform fine grid's.
-Not covered: an absorbing layer crossing an edge (no PML in this prototype), T-junctions with
+Not covered: an absorbing layer crossing an edge (no PML in this model), T-junctions with
 different fine orders, local time stepping, float32.
 """
 from __future__ import annotations
@@ -231,7 +231,7 @@ import scipy.sparse.linalg as spl
 # ====================================================================== coefficients, 1-D design
 # The staggered coefficients and the 1-D design of one edge's tables (the ramp, the bounded
 # least-squares conservation, the moments) are the library's own, warpsonar/coupling/interface.py (ported
-# from this script): one copy of the design, so the prototype measures what the solver runs.
+# from this script): one copy of the design, so the model measures what the solver runs.
 
 sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parents[1]))
 
@@ -1137,7 +1137,7 @@ def kernel_apply(S, u):
 # ---------------------------------------------------------------- the 1-D study of what failed
 
 class Sharp1D:
-    """1-D sharp partition at the edge (the brief's construction): coarse faces x < 0, fine
+    """1-D sharp partition at the edge (the textbook construction): coarse faces x < 0, fine
     faces x > 0; coarse halo = injection of fine nodes, fine halo = Lagrange on coarse −2H, −H,
     0 and fine h, 2h; optional exact-conservation correction of the first coarse halo value and
     K end-corrected face weights; W natural or −m₁."""
@@ -1258,7 +1258,7 @@ def _plane_job(args):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[0],
-                                 epilog='example: python benchmarks/interface_prototype.py --quick')
+                                 epilog='example: python benchmarks/interface_model.py --quick')
     ap.add_argument('--quick', action='store_true', help='small subset (about a minute)')
     ap.add_argument('--jobs', type=int, default=1, help='processes for the plane-wave cases')
     ap.add_argument('--skip', default='', help='comma list of parts to skip: design,kernel,energy,study1d,plane,corner')
@@ -1272,7 +1272,7 @@ def main(argv=None):
     a = ap.parse_args(argv)
     skip = set(a.skip.split(',')) if a.skip else set()
     quick = a.quick
-    print('# interface prototype: energy-conserving blended refinement coupling (numpy)', flush=True)
+    print('# interface model: energy-conserving blended refinement coupling (numpy)', flush=True)
 
     if 'design' not in skip:
         print('\n## 1-D closure tables (per r, Oc, Of): exact conservation and positivity')
@@ -1329,7 +1329,7 @@ def main(argv=None):
         print('| variant | Of | 10 | 15 | 20 | 10 -> 20 gain |')
         print('|---|---|---|---|---|---|')
         cache = {}
-        variants = [('sharp partition, Lagrange halos, transpose, natural W (the brief\'s construction)', dict()),
+        variants = [('sharp partition, Lagrange halos, transpose, natural W (the textbook construction)', dict()),
                     ('same, W = -m1', dict(W_mode='m1')),
                     ('+ exact conservation (one corrected halo value), natural W', dict(conserve=True)),
                     ('+ exact conservation, W = -m1', dict(conserve=True, W_mode='m1')),
