@@ -48,7 +48,6 @@ __all__ = ["MAX_RATIO", "SIDES", "Interface", "TileLayout", "TileSpec", "interfa
 
 #: Largest spacing ratio between two tiles that share an edge.
 MAX_RATIO = 8
-#: Tile sides; z is positive down, so "top" is the side at the smaller z.
 #: Relative tolerance of "a whole number": |n − round(n)| ≤ 1e-6 · round(n).
 _WHOLE = 1e-6
 #: ... of a spacing ratio (each spacing may be 1e-6 off a whole number of cells).
@@ -380,7 +379,8 @@ class Interface:
     @property
     def size(self) -> float:
         """The shared edge's length (m; its area in m² in 3-D)."""
-        return math.prod(e - s for s, e in zip(self.start, self.end) if e != s)
+        axes = AXES[len(self.start)]
+        return math.prod(e - s for a, s, e in zip(axes, self.start, self.end) if a != self.normal)
 
 
 # --------------------------------------------------------------------------- geometry
