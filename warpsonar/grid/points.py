@@ -104,13 +104,13 @@ def point_stencil(tile, boundary, position, kind: str = "bilinear", what: str = 
     npts = POINTS_PER_AXIS[kind]
     axes = array_axes(tile.axes)
     coordinate = dict(zip(tile.axes, position))
+    ends = {a: tuple(getattr(boundary, side_of(a, end)) for end in (0, 1)) for a in axes}   # side kinds
     frac, nodes, weights, signs = [], [], [], []
     for axis in axes:
         f = (coordinate[axis] - tile.bounds(axis)[0]) / tile.step(axis)
         f = float(np.round(f)) if abs(f - np.round(f)) < 1e-9 else f   # a point on a node is exact
         c, w = lagrange_1d(f, npts)
-        sign = tuple(MIRROR_SIGN[getattr(boundary, side_of(axis, end))] for end in (0, 1))
-        c, sg = _fold(c, tile.count(axis), *sign, what)
+        c, sg = _fold(c, tile.count(axis), *(MIRROR_SIGN[k] for k in ends[axis]), what)
         frac.append(f)
         nodes.append(c)
         weights.append(w)
@@ -123,8 +123,7 @@ def point_stencil(tile, boundary, position, kind: str = "bilinear", what: str = 
         if w != 0.0:
             key = tuple(int(c[k]) for k, c in zip(ks, nodes))
             acc[key] = acc.get(key, 0.0) + w
-    dead = [{e for end, e in ((0, 0), (1, tile.count(axis))) if held_at_zero(getattr(boundary, side_of(axis, end)))}
-            for axis in axes]
+    dead = [{e for e, kind_ in zip((0, tile.count(axis)), ends[axis]) if held_at_zero(kind_)} for axis in axes]
     keep = [(k, w) for k, w in acc.items() if w != 0.0 and not any(i in d for i, d in zip(k, dead))]
     if not keep:          # the point lies on a pressure-release side: p = 0 there
         keep = [(tuple(int(np.clip(round(f), 0, tile.count(axis))) for f, axis in zip(frac, axes)), 0.0)]
@@ -133,7 +132,6 @@ def point_stencil(tile, boundary, position, kind: str = "bilinear", what: str = 
     if source:
         mass = 1.0
         for axis, idx in zip(axes, index):
-            sg = [MIRROR_SIGN[getattr(boundary, side_of(axis, end))] for end in (0, 1)]
-            mass = mass * trapezoid_weights(tile.count(axis) + 1, *sg)[idx]
+            mass = mass * trapezoid_weights(tile.count(axis) + 1, *(MIRROR_SIGN[k] for k in ends[axis]))[idx]
         w = w / mass
     return PointStencil(index=index, weights=w)
