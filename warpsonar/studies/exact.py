@@ -22,6 +22,8 @@ Contents
 * ``line_array_factor``, ``steering_delays`` -- far-field pattern of a line array.
 * ``rayleigh_reflection``, ``fluid_bottom_2d`` -- a fluid–fluid interface: plane-wave
   coefficients, and a point source over a fluid half-space by wavenumber integration.
+* ``cylinder_green_2d_freq``, ``cylinder_2d`` -- a point (line) source and a circular
+  cylinder (rigid, pressure release or a fluid) by the modal series: frequency and time domain.
 
 Signals are callables ``s(t) -> ndarray`` that vanish outside a support ``(t_lo, t_hi)``;
 pass any object with ``__call__`` and a ``.support`` attribute, or a plain callable together
@@ -56,6 +58,9 @@ __all__ = [
     "steering_delays",
     "rayleigh_reflection",
     "fluid_bottom_2d",
+    "CYLINDER_FIELDS",
+    "cylinder_green_2d_freq",
+    "cylinder_2d",
 ]
 
 # 24-point Gauss-Legendre rule on [-1, 1], used panel by panel in free_field_2d.
@@ -621,3 +626,266 @@ def fluid_bottom_2d(samples, dt: float, x: float, zs: float, zr: float, depth: f
         H[i] = (0.25j * hankel1(0, k1 * R) + integral) / c1 ** 2
     p = np.fft.irfft(Sd * np.conj(H), N) * np.exp(alpha * tt)
     return p[:n]
+
+
+# --------------------------------------------------------------------------- circular cylinder
+CYLINDER_FIELDS = ("scattered", "total", "interior")
+_CYLINDER_MAX_ORDER = 5000        # the most orders the adaptive series may take
+
+
+def _cylinder_material(material) -> tuple[str, float, float]:
+    """(kind, c1, rho1) of a cylinder's material, as ``Circle.material`` spells it."""
+    from warpsonar.scene.media import Fluid
+
+    if isinstance(material, Fluid):
+        if material.attenuation != 0.0:
+            raise SceneError(
+                f"material has attenuation = {material.attenuation:g} dB per wavelength, but the "
+                f"cylinder's modal series is for a lossless fluid: give attenuation = 0."
+            )
+        return "fluid", material.sound_speed, material.density
+    if isinstance(material, str) and material in ("rigid", "pressure-release"):
+        return material, math.nan, math.nan
+    raise SceneError(
+        f"material must be 'rigid', 'pressure-release' or a Fluid(sound_speed, density), got "
+        f"{material!r}."
+    )
+
+
+def _cylinder_geometry(r, r_s, a, field, kind) -> tuple[float, float, float]:
+    a = _positive("a", a)
+    r_s = _positive("r_s", r_s)
+    if not r_s > a:
+        raise SceneError(f"r_s must exceed the cylinder's radius a = {a:g} m (the source lies "
+                         f"outside the cylinder), got {r_s!r}.")
+    if field not in CYLINDER_FIELDS:
+        raise SceneError(f"field must be one of {', '.join(map(repr, CYLINDER_FIELDS))}, got {field!r}.")
+    r = float(r)
+    if field == "interior":
+        if kind != "fluid":
+            raise SceneError(f"field = 'interior' needs a fluid cylinder: a {kind} one has no field "
+                             f"inside it.")
+        if not (math.isfinite(r) and 0.0 <= r <= a):
+            raise SceneError(f"r must lie in [0, a = {a:g}] m for field = 'interior', got {r!r}.")
+    elif not (math.isfinite(r) and r >= a):
+        raise SceneError(f"r must be at least the cylinder's radius a = {a:g} m for field = "
+                         f"'{field}' (use field = 'interior' inside a fluid cylinder), got {r!r}.")
+    return r, r_s, a
+
+
+def _cylinder_orders(k, r, r_s, a, kind, k1, q, field, tol, nmax):
+    """Coefficients c_n, n = 0 .. n_last, of p = (i/(4c^2)) sum_n eps_n c_n cos(n(theta - pi))
+    at one complex wavenumber k (Im k >= 0, physics convention exp(-i w t)).
+
+    Outside (r >= a): c_n = A_n H_n(k r_s) H_n(k r); inside a fluid: c_n = B_n H_n(k r_s) J_n(k1 r),
+    with the coefficients of docs/exact.md. ``nmax`` None: adaptive (at least |k a| + 10 + a
+    margin, then on until three successive |c_n| fall below ``tol`` times sum |c_m|).
+    """
+    from scipy.special import hankel1, jv
+
+    ka = k * a
+    start = int(np.ceil(abs(ka) + 4.0 * abs(ka) ** (1.0 / 3.0) + 10.0))
+    n_hi = start if nmax is None else int(nmax)
+    while True:
+        n = np.arange(-1, n_hi + 2)
+        J, H = jv(n, ka), hankel1(n, ka)
+        dJ = 0.5 * (J[:-2] - J[2:])            # J_n' = (J_{n-1} - J_{n+1}) / 2, n = 0 .. n_hi
+        dH = 0.5 * (H[:-2] - H[2:])
+        J, H = J[1:-1], H[1:-1]
+        order = n[1:-1]
+        if kind == "rigid":
+            A = -dJ / dH
+        elif kind == "pressure-release":
+            A = -J / H
+        else:
+            J1 = jv(np.arange(-1, n_hi + 2), k1 * a)
+            dJ1 = 0.5 * (J1[:-2] - J1[2:])
+            J1 = J1[1:-1]
+            D = J1 * dH - q * dJ1 * H
+            if field == "interior":
+                B = (2j / (np.pi * ka)) / D       # (J H' - J' H) / D: the Wronskian over D
+            else:
+                A = (q * dJ1 * J - dJ * J1) / D
+        with np.errstate(all="ignore"):
+            if field == "interior":
+                c_n = B * hankel1(order, k * r_s) * jv(order, k1 * r)
+            else:
+                c_n = A * hankel1(order, k * r_s) * hankel1(order, k * r)
+        finite = np.isfinite(c_n)
+        if nmax is not None:
+            if not finite.all():
+                raise SceneError(f"nmax = {nmax} takes the series past the range of double precision "
+                                 f"at k a = {abs(ka):.4g}: give a smaller nmax, or None (adaptive).")
+            return c_n
+        if finite.all():
+            scale = np.sum(np.abs(c_n))
+            if scale == 0.0 or np.all(np.abs(c_n[-3:]) <= tol * scale):
+                return c_n
+        if not finite.all() or n_hi >= _CYLINDER_MAX_ORDER:
+            raise SceneError(
+                f"the cylinder's modal series did not converge within {n_hi} orders at k a = "
+                f"{abs(ka):.4g}: move the source (r_s = {r_s:g} m) or the receiver (r = {r:g} m) "
+                f"further from the surface r = a = {a:g} m."
+            )
+        n_hi = min(2 * n_hi, _CYLINDER_MAX_ORDER)
+
+
+def _cylinder_transfer(k, r, theta, r_s, a, c, rho, kind, c1, rho1, field, tol, nmax):
+    """The cylinder's field per unit source spectrum at complex wavenumbers ``k`` (1-D, Im k >= 0,
+    exp(-i w t)) and angles ``theta`` (1-D): shape [len(k), len(theta)]."""
+    from scipy.special import hankel1
+
+    out = np.zeros((k.size, theta.size), dtype=complex)
+    if kind == "fluid":
+        q = rho * c / (rho1 * c1)
+    else:
+        q = math.nan
+    for i, ki in enumerate(k):
+        c_n = _cylinder_orders(ki, r, r_s, a, kind, ki * c / c1 if kind == "fluid" else None, q,
+                               field, tol, nmax)
+        n = np.arange(c_n.size)
+        weights = np.where(n == 0, 1.0, 2.0) * (-1.0) ** n * c_n        # cos(n (theta - pi))
+        out[i] = 0.25j / (c * c) * (np.cos(np.outer(theta, n)) @ weights)
+    if field == "total":
+        R = np.sqrt(r * r + r_s * r_s + 2.0 * r * r_s * np.cos(theta))
+        if np.any(R <= 1e-12 * r_s):
+            raise SceneError("the receiver coincides with the source (r = r_s, theta = pi), where "
+                             "the 2-D field is singular: move it off.")
+        out += 0.25j / (c * c) * hankel1(0, np.outer(k, R))
+    return out
+
+
+def _cylinder_args(r, theta, r_s, a, c, rho, material, field, tol, nmax):
+    kind, c1, rho1 = _cylinder_material(material)
+    r, r_s, a = _cylinder_geometry(r, r_s, a, field, kind)
+    c = _positive("c", c)
+    rho = _positive("rho", rho)
+    theta = np.asarray(theta, dtype=float)
+    if theta.ndim > 1 or not np.all(np.isfinite(theta)):
+        raise SceneError(f"theta must be a finite angle (rad) or a 1-D array of them, got shape "
+                         f"{theta.shape}.")
+    tol = _positive("tol", tol)
+    if nmax is not None and (isinstance(nmax, bool) or int(nmax) != nmax or nmax < 0):
+        raise SceneError(f"nmax must be None (adaptive) or an integer >= 0, got {nmax!r}.")
+    return r, theta, r_s, a, c, rho, kind, c1, rho1
+
+
+def cylinder_green_2d_freq(frequency, r: float, theta, r_s: float, a: float, c: float,
+                           rho: float = 1000.0, material="rigid", *, field: str = "scattered",
+                           tol: float = 1e-13, nmax=None) -> np.ndarray:
+    """The field of a 2-D point (line) source scattered by a circular cylinder, exp(-i w t).
+
+    The cylinder of radius ``a`` is centred at the origin in a fluid (``c``, ``rho``); the source
+    lies at distance ``r_s`` from the centre, the receiver at (``r``, ``theta``), theta measured
+    at the centre from the forward direction (away from the source): theta = pi is
+    backscatter, the receiver between the cylinder and the source. With the normalisation of
+    ``green_2d_freq`` (p_tt - c^2 lap(p) = s delta, G = (i/(4 c^2)) H0^(1)(k R)) and the
+    addition theorem H0(k R) = sum_n J_n(k r_<) H_n(k r_>) e^{i n (theta - theta_s)}:
+
+        p_sc(r, theta) = (i/(4 c^2)) sum_n A_n H_n(k r_s) H_n(k r) e^{i n (theta - pi)},   r >= a,
+
+    A_n = -J_n'(ka)/H_n'(ka) (rigid, dp/dr = 0 on r = a), -J_n(ka)/H_n(ka) (pressure release,
+    p = 0), and for a fluid (c1, rho1), k1 = w / c1, q = rho c / (rho1 c1), from the continuity
+    of p and (1/rho) dp/dr:
+
+        A_n = (q J_n'(k1 a) J_n(ka) - J_n'(ka) J_n(k1 a)) / D_n,
+        D_n = J_n(k1 a) H_n'(ka) - q J_n'(k1 a) H_n(ka),
+
+    and inside p = (i/(4 c^2)) sum_n B_n H_n(k r_s) J_n(k1 r) e^{i n (theta - pi)},
+    B_n = (2i / (pi k a)) / D_n. H_n is H_n^(1). The orders run adaptively from n = 0 to at
+    least |k a| + 4 |k a|^(1/3) + 10 and on until three successive terms are below ``tol``
+    times the sum of the magnitudes.
+
+    Parameters
+    ----------
+    frequency
+        f (Hz), > 0; scalar or 1-D.
+    r
+        Receiver's distance from the centre (m): >= a, or in [0, a] with ``field="interior"``.
+    theta
+        Receiver's angle (rad) from the forward direction; scalar or 1-D.
+    r_s
+        Source's distance from the centre (m), > a.
+    a
+        The cylinder's radius (m).
+    c, rho
+        The surrounding fluid's sound speed (m/s) and density (kg/m³).
+    material
+        ``"rigid"``, ``"pressure-release"`` or a ``warpsonar.scene.Fluid`` (lossless), as
+        ``Circle.material`` takes it.
+    field
+        ``"scattered"`` (the total minus the incident field, r >= a), ``"total"`` (the
+        incident field (i/(4 c^2)) H0^(1)(k R) added, r >= a) or ``"interior"`` (the field
+        inside a fluid cylinder, r <= a).
+    tol
+        Relative size of the last terms kept by the adaptive truncation.
+    nmax
+        None (adaptive), or exactly the orders |n| <= nmax.
+
+    Returns
+    -------
+    numpy.ndarray
+        Complex, of shape ``(*frequency.shape, *theta.shape)``.
+    """
+    r, th, r_s, a, c, rho, kind, c1, rho1 = _cylinder_args(r, theta, r_s, a, c, rho, material,
+                                                           field, tol, nmax)
+    f = np.asarray(frequency, dtype=float)
+    if f.ndim > 1 or not np.all(np.isfinite(f) & (f > 0)):
+        raise SceneError(f"frequency must be a finite number > 0 (Hz) or a 1-D array of them, got "
+                         f"{frequency!r}.")
+    k = 2.0 * np.pi * np.atleast_1d(f) / c
+    out = _cylinder_transfer(k.astype(complex), r, np.atleast_1d(th), r_s, a, c, rho, kind, c1, rho1,
+                             field, tol, nmax)
+    return out.reshape(f.shape + th.shape)
+
+
+def cylinder_2d(samples, dt: float, r: float, theta, r_s: float, a: float, c: float,
+                rho: float = 1000.0, material="rigid", *, field: str = "scattered", pad: float = 4,
+                alpha_T: float = 25.0, threshold: float = 1e-10, tol: float = 1e-13) -> np.ndarray:
+    """Exact pressure at t_n = n dt of a 2-D point (line) source and a circular cylinder, from
+    samples s(t_n) by FFT: the time-domain form of ``cylinder_green_2d_freq``.
+
+    As in ``free_field_2d_freq`` the samples are zero-padded, damped by exp(-alpha t) and
+    transformed at the complex frequency w - i alpha, alpha = alpha_T / (N dt); the series is
+    evaluated there (k = (w + i alpha) / c in the exp(-i w t) convention, conjugated into
+    numpy's); frequencies where |S| < ``threshold`` max |S| are skipped (the result's relative
+    error is of that order; each frequency costs a series of about |k a| + 10 orders), and the
+    damping is undone after the inverse transform.
+
+    Parameters
+    ----------
+    samples
+        s(n dt), n = 0 .. len-1 (s vanishes before t = 0).
+    dt
+        Sample interval (s).
+    r, theta, r_s, a, c, rho, material, field, tol
+        As in ``cylinder_green_2d_freq``; ``theta`` a scalar or 1-D array.
+    pad, alpha_T
+        Zero-padding factor (>= 1) and the damping exponent over the padded window.
+    threshold
+        Relative spectral level below which frequencies are skipped, in (0, 1).
+
+    Returns
+    -------
+    numpy.ndarray
+        float64, of the length of ``samples``; ``[len(theta), len(samples)]`` for a 1-D theta.
+    """
+    r, th, r_s, a, c, rho, kind, c1, rho1 = _cylinder_args(r, theta, r_s, a, c, rho, material,
+                                                           field, tol, None)
+    s = _samples(samples)
+    dt = _positive("dt", dt)
+    threshold = float(threshold)
+    if not 0.0 < threshold < 1.0:
+        raise SceneError(f"threshold must lie in (0, 1), got {threshold!r}.")
+    S, w, tt, alpha, N = _damped_spectrum(s, dt, pad, alpha_T)
+    thetas = np.atleast_1d(th)
+    P = np.zeros((w.size, thetas.size), dtype=complex)
+    peak = np.abs(S).max()
+    keep = np.nonzero(np.abs(S) > threshold * peak)[0] if peak > 0 else np.array([], dtype=int)
+    if keep.size:
+        k = np.conj(w[keep]) / c                      # (2 pi f + i alpha) / c: Im k > 0
+        H = _cylinder_transfer(k, r, thetas, r_s, a, c, rho, kind, c1, rho1, field, tol, None)
+        P[keep] = S[keep, None] * np.conj(H)
+    p = np.fft.irfft(P, N, axis=0) * np.exp(alpha * tt)[:, None]
+    p = p[: s.size].T
+    return p.reshape(th.shape + (s.size,))
