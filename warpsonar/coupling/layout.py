@@ -39,7 +39,7 @@ from warpsonar.checks import set_field as _set
 from warpsonar.errors import SceneError
 from warpsonar.grid.tiles import Tile, absorbing_cells, cells_along
 from warpsonar.scene import SIDES
-from warpsonar.scene.axes import AXES, SIDE_ENDS, opposite, side_of
+from warpsonar.scene.axes import AXES, SIDE_ENDS, AxisExtent, opposite, side_of
 
 log = logging.getLogger("warpsonar")
 
@@ -140,7 +140,7 @@ def _cells(length: float, s: float) -> int:
 # --------------------------------------------------------------------------- specs
 
 @dataclass(frozen=True)
-class TileSpec:
+class TileSpec(AxisExtent):
     """One tile of a layout, before it is resolved against a scene.
 
     ``x = (x0, x1)`` and ``z = (z0, z1)``: the extent in metres (z positive down). Exactly one
@@ -196,20 +196,6 @@ class TileSpec:
     def _key(self, field: str) -> str:
         key = key_name(self, field)
         return f"TileSpec('{self.name}').{field}" if key.startswith("TileSpec.") else key
-
-    @property
-    def axes(self) -> tuple[str, ...]:
-        """The tile's axes, in the order of ``extent`` (``warpsonar.scene.axes``)."""
-        return AXES[2]
-
-    @property
-    def extent(self) -> tuple[tuple[float, float], ...]:
-        """``(lo, hi)`` along each axis (m)."""
-        return tuple(getattr(self, a) for a in self.axes)
-
-    def bounds(self, axis: str) -> tuple[float, float]:
-        """``(lo, hi)`` along ``axis`` (m)."""
-        return getattr(self, axis)
 
     @property
     def width(self) -> float:

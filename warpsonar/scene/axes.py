@@ -10,7 +10,7 @@ right (then front, back when there is a y axis).
 
 from __future__ import annotations
 
-__all__ = ["AXES", "SIDE_ENDS", "array_axes", "opposite", "sides_of", "side_of"]
+__all__ = ["AXES", "SIDE_ENDS", "AxisExtent", "array_axes", "opposite", "sides_of", "side_of"]
 
 #: The axes of a scene of each dimension, in the order of its positions' coordinates.
 AXES = {2: ("x", "z"), 3: ("x", "y", "z")}
@@ -39,3 +39,22 @@ def opposite(side: str) -> str:
     """The side at the other end of the same axis."""
     axis, end = SIDE_ENDS[side]
     return side_of(axis, 1 - end)
+
+
+class AxisExtent:
+    """The extent of a box that stores one ``(lo, hi)`` attribute per axis (``x``, ``z``), read
+    by axis: a scene's ``Domain`` and a layout's ``TileSpec``."""
+
+    @property
+    def axes(self) -> tuple[str, ...]:
+        """The axes, in the order of a position's coordinates."""
+        return AXES[2]
+
+    @property
+    def extent(self) -> tuple[tuple[float, float], ...]:
+        """``(lo, hi)`` along each axis, in the order of ``axes`` (m)."""
+        return tuple(getattr(self, a) for a in self.axes)
+
+    def bounds(self, axis: str) -> tuple[float, float]:
+        """``(lo, hi)`` along ``axis`` (m)."""
+        return getattr(self, axis)

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 from warpsonar.errors import SceneError
 from warpsonar.checks import key_name
 from warpsonar.checks import set_field as _set
-from warpsonar.scene.axes import AXES
+from warpsonar.scene.axes import AxisExtent
 from warpsonar.scene.fields import _fmt_interval, _fmt_pos, _pair
 
 
@@ -16,7 +16,7 @@ __all__ = ["Domain"]
 
 
 @dataclass(frozen=True)
-class Domain:
+class Domain(AxisExtent):
     """The rectangle ``x0 <= x <= x1``, ``z0 <= z <= z1`` in metres (z positive down).
 
     Attributes
@@ -38,20 +38,6 @@ class Domain:
                 raise SceneError(f"{key} = {_fmt_interval((lo, hi))} must be increasing: give "
                                  f"[{name}_min, {name}_max] in m with {name}_min < {name}_max")
             _set(self, name, (lo, hi))
-
-    @property
-    def axes(self) -> tuple[str, ...]:
-        """The axes, in the order of a position's coordinates (``warpsonar.scene.axes``)."""
-        return AXES[2]
-
-    @property
-    def extent(self) -> tuple[tuple[float, float], ...]:
-        """``(lo, hi)`` along each axis, in the order of ``axes`` (m)."""
-        return tuple(getattr(self, a) for a in self.axes)
-
-    def bounds(self, axis: str) -> tuple[float, float]:
-        """``(lo, hi)`` along ``axis`` (m)."""
-        return self.extent[self.axes.index(axis)]
 
     @property
     def width(self) -> float:
