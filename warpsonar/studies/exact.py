@@ -16,6 +16,9 @@ Contents
 * ``image_sources``, ``waveguide_2d`` -- half-space and ideal waveguide by images,
   exact in time.
 * ``waveguide_modes_2d_freq`` -- ideal waveguide by normal modes (frequency domain).
+* ``pekeris_modes``, ``pekeris_line_source``, ``pekeris_point_source``, ``lossy_wavenumber``
+  -- the Pekeris waveguide (water over a fluid, optionally lossy, half-space) by normal
+  modes at one frequency, for a line and a point source.
 * ``d2_coefficients``, ``d1_staggered_coefficients``, ``cfl_limit``,
   ``discrete_omega``, ``phase_error``, ``ppw_for_phase_error`` -- stencils,
   stability limits and the discrete dispersion relation of leapfrog + 2M-th order space.
@@ -31,9 +34,11 @@ with ``support=``.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
+from scipy.optimize import brentq
 from scipy.special import hankel2
 
 from warpsonar.errors import SceneError
@@ -46,6 +51,11 @@ __all__ = [
     "image_sources",
     "waveguide_2d",
     "waveguide_modes_2d_freq",
+    "lossy_wavenumber",
+    "PekerisModes",
+    "pekeris_modes",
+    "pekeris_line_source",
+    "pekeris_point_source",
     "d2_coefficients",
     "d1_staggered_coefficients",
     "cfl_limit",
@@ -537,6 +547,261 @@ def line_array_factor(theta, count, spacing, frequency, c, weights=None, delays=
     theta = np.asarray(theta, dtype=float)
     phase = k0 * d * np.sin(theta)[..., None] - omega * tau
     return np.abs(np.sum(w * np.exp(1j * phase), axis=-1)) / norm
+
+
+# --------------------------------------------------------------------------- normal modes (Pekeris)
+#: dB per wavelength -> the loss tangent δ of k = (ω/c)(1 + iδ): δ = A / (40 π log10 e), the
+#: convention of RAM and of warpsonar's sediments (docs/media.md).
+_DB_PER_WAVELENGTH = 1.0 / (40.0 * math.pi * math.log10(math.e))
+
+
+def lossy_wavenumber(frequency, c: float, attenuation: float = 0.0) -> complex:
+    """k = (ω/c)(1 + iδ), δ = A / (40π log₁₀ e), for A = ``attenuation`` in dB per wavelength.
+
+    A plane wave e^{ikx} (time dependence e^{−iωt}) then loses A dB over one wavelength
+    2π/Re k, and c is its phase speed. The convention of RAM and of warpsonar's sediments.
+    """
+    c = _positive("c", c)
+    a = float(attenuation)
+    if not (math.isfinite(a) and a >= 0.0):
+        raise SceneError(f"attenuation must be a finite number >= 0 (dB per wavelength), got {a!r}.")
+    return 2.0 * np.pi * np.asarray(frequency, dtype=float) / c * (1.0 + 1j * a * _DB_PER_WAVELENGTH)
+
+
+@dataclass(frozen=True)
+class PekerisModes:
+    """The trapped modes of a Pekeris waveguide at one frequency (``pekeris_modes``).
+
+    Attributes
+    ----------
+    k : ndarray, complex
+        Horizontal wavenumbers kₙ (1/m), mode 1 first (the fastest decay of e^{ikₙx} is Im kₙ).
+    gamma1, gamma2 : ndarray, complex
+        γ₁ = √(k₁² − kₙ²) in the water, γ₂ = √(kₙ² − k₂²) in the bottom (Re γ₂ > 0).
+    norm : ndarray, complex
+        Nₙ, the integral ∫ φ²/ρ dz of the unnormalised shape; the modes are φ / √Nₙ.
+    depth, rho1, rho2 : float
+        D (m), ρ₁ and ρ₂ (kg/m³).
+    k1, k2 : complex
+        The water's and the bottom's wavenumbers.
+    """
+
+    k: np.ndarray
+    gamma1: np.ndarray
+    gamma2: np.ndarray
+    norm: np.ndarray
+    depth: float
+    rho1: float
+    rho2: float
+    k1: complex
+    k2: complex
+
+    def __len__(self) -> int:
+        return len(self.k)
+
+    def shapes(self, z) -> np.ndarray:
+        """φₙ(z) for every mode: shape ``(len(self), *np.shape(z))``, normalised ∫ φₙ²/ρ dz = 1."""
+        z = np.asarray(z, dtype=float)
+        if np.any(z < 0) or not np.all(np.isfinite(z)):
+            raise SceneError("z must be finite depths >= 0 (below the surface z = 0), got "
+                             f"{z[(z < 0) | ~np.isfinite(z)].ravel()[0]!r}.")
+        zz = z.reshape((1,) + z.shape)
+        g1 = self.gamma1.reshape((-1,) + (1,) * z.ndim)
+        g2 = self.gamma2.reshape(g1.shape)
+        amp = 1.0 / np.sqrt(self.norm.reshape(g1.shape))
+        water = np.sin(g1 * np.minimum(zz, self.depth))
+        below = np.exp(-g2 * np.maximum(zz - self.depth, 0.0))
+        return amp * water * below
+
+
+def _pekeris_function(k, k1, k2, depth, rho1, rho2):
+    """f(k) = ρ₁ γ₂ sin γ₁D + ρ₂ γ₁ cos γ₁D and f'(k): the trapped modes are its roots."""
+    g1 = np.sqrt(k1 * k1 - k * k + 0j)
+    g2 = np.sqrt(k * k - k2 * k2 + 0j)
+    s, c = np.sin(g1 * depth), np.cos(g1 * depth)
+    d1, d2 = -k / g1, k / g2
+    f = rho1 * g2 * s + rho2 * g1 * c
+    df = rho1 * (d2 * s + g2 * depth * c * d1) + rho2 * d1 * (c - g1 * depth * s)
+    return f, df
+
+
+def pekeris_modes(frequency: float, depth: float, c1: float, rho1: float, c2: float, rho2: float,
+                  attenuation: float = 0.0) -> PekerisModes:
+    """Trapped normal modes of the Pekeris waveguide: water over a fluid half-space.
+
+    Water of sound speed c₁ and density ρ₁ fills 0 < z < D under a pressure-release surface
+    (p = 0 at z = 0); a fluid (c₂ > c₁, ρ₂, ``attenuation`` A in dB per wavelength) fills z > D.
+    With k₁ = ω/c₁ and k₂ = ``lossy_wavenumber(f, c₂, A)``, a mode is
+
+        φ(z) = sin(γ₁ z)                       0 ≤ z ≤ D,    γ₁ = √(k₁² − k²)
+        φ(z) = sin(γ₁ D) e^{−γ₂ (z − D)}       z ≥ D,        γ₂ = √(k² − k₂²),  Re γ₂ > 0,
+
+    which satisfies ρ d/dz(ρ⁻¹ dφ/dz) + (k(z)² − k²) φ = 0 and p = 0 at the surface. The
+    interface wants φ and ρ⁻¹ dφ/dz continuous at z = D: γ₁ cos(γ₁D)/ρ₁ = −γ₂ sin(γ₁D)/ρ₂, i.e.
+
+        tan(γ₁ D) = −ρ₂ γ₁ / (ρ₁ γ₂),   or   f(k) = ρ₁ γ₂ sin γ₁D + ρ₂ γ₁ cos γ₁D = 0.
+
+    Without loss the roots are real, k₂ < k < k₁: with u = γ₁D ∈ (0, U), U = D√(k₁² − k₂²),
+    mode m lies in ((m − ½)π, min(mπ, U)), where f changes sign; they are bracketed and
+    solved there (Brent). With loss each root is followed into the complex plane by Newton's
+    method on f(k), the loss raised from 0 to A in steps; a mode whose γ₂ turns to
+    Re γ₂ ≤ 0 (no longer decaying downwards) is dropped. The modes are normalised with the
+    density weight, ∫₀^∞ φₙ φₘ / ρ dz = δₙₘ (without complex conjugation: the lossy operator is
+    complex symmetric), by
+
+        Nₙ = [D/2 − sin(2γ₁D)/(4γ₁)] / ρ₁ + sin²(γ₁D) / (2γ₂ρ₂).
+
+    Parameters
+    ----------
+    frequency : float
+        f (Hz).
+    depth : float
+        D (m).
+    c1, rho1 : float
+        Water sound speed (m/s) and density (kg/m³).
+    c2, rho2 : float
+        Bottom sound speed (m/s, above c1: otherwise nothing is trapped) and density.
+    attenuation : float
+        The bottom's loss A (dB per wavelength, ≥ 0).
+
+    Returns
+    -------
+    PekerisModes
+        kₙ, γ₁, γ₂, Nₙ and the shapes; empty below the first mode's cut-off.
+    """
+    f = _positive("frequency", frequency)
+    depth = _positive("depth", depth)
+    c1, rho1 = _positive("c1", c1), _positive("rho1", rho1)
+    c2, rho2 = _positive("c2", c2), _positive("rho2", rho2)
+    if c2 <= c1:
+        raise SceneError(f"c2 = {c2!r} m/s must exceed c1 = {c1!r} m/s: a slower bottom traps no "
+                         "modes in the water.")
+    k1 = 2.0 * np.pi * f / c1
+    k2_real = 2.0 * np.pi * f / c2
+    U = depth * math.sqrt(k1 * k1 - k2_real * k2_real)
+
+    def real_f(u):
+        return rho2 * u * math.cos(u) + rho1 * math.sqrt(max(U * U - u * u, 0.0)) * math.sin(u)
+
+    roots, m = [], 1
+    while (m - 0.5) * np.pi < U:
+        lo, hi = (m - 0.5) * np.pi, min(m * np.pi, U)
+        if real_f(lo) * real_f(hi) < 0:
+            roots.append(brentq(real_f, lo, hi, xtol=1e-15, rtol=4 * np.finfo(float).eps))
+        m += 1
+    k = np.sqrt(k1 * k1 - (np.array(roots, dtype=float) / depth) ** 2) + 0j
+    k2 = complex(lossy_wavenumber(f, c2, attenuation))
+    if attenuation > 0 and k.size:
+        steps = 16
+        for j in range(1, steps + 1):
+            k2_j = k2_real * (1.0 + 1j * (k2.imag / k2_real) * j / steps)
+            for _ in range(50):
+                fk, dfk = _pekeris_function(k, k1, k2_j, depth, rho1, rho2)
+                dk = fk / dfk
+                k = k - dk
+                if np.all(np.abs(dk) <= 1e-15 * np.abs(k)):
+                    break
+            else:
+                raise SceneError("the lossy Pekeris modes did not converge: the attenuation "
+                                 f"{attenuation!r} dB per wavelength is beyond this root finder.")
+    g1 = np.sqrt(k1 * k1 - k * k + 0j)
+    g2 = np.sqrt(k * k - k2 * k2 + 0j)
+    keep = g2.real > 0
+    k, g1, g2 = k[keep], g1[keep], g2[keep]
+    norm = (depth / 2 - np.sin(2 * g1 * depth) / (4 * g1)) / rho1 + np.sin(g1 * depth) ** 2 / (2 * g2 * rho2)
+    return PekerisModes(k, g1, g2, norm, depth, rho1, rho2, k1, k2)
+
+
+def _source_depth(modes: PekerisModes, zs) -> float:
+    zs = _finite("zs", zs)
+    if not 0.0 < zs < modes.depth:
+        raise SceneError(f"zs must lie in the water, 0 < zs < depth = {modes.depth!r}, got {zs!r}.")
+    return zs
+
+
+def pekeris_line_source(frequency, x, zs, zr, depth: float, c1: float, rho1: float, c2: float,
+                        rho2: float, attenuation: float = 0.0) -> np.ndarray:
+    """The pressure of a 2-D point (3-D line) source in a Pekeris waveguide, by normal modes.
+
+    For p_tt = ρc² ∇·(ρ⁻¹∇p) + s(t) δ(x) δ(z − z_s), the source in the water, the field at
+    frequency f per unit source spectrum (P = S(ω) × this; time dependence e^{−iωt}) is
+
+        P(x, z) = 1/(ρ₁ c₁²) Σₙ φₙ(z_s) φₙ(z) · i e^{ikₙ|x|} / (2kₙ),
+
+    with the modes of ``pekeris_modes`` (∫ φₙ²/ρ dz = 1). Derivation: divided by ρc², the
+    equation at ω reads ∇·(ρ⁻¹∇P) + (k²/ρ) P = −δ(x) δ(z − z_s)/(ρ₁c₁²); P = Σ aₙ(x) φₙ(z),
+    projected on φₘ, gives aₘ'' + kₘ² aₘ = −φₘ(z_s) δ(x)/(ρ₁c₁²), whose outgoing solution is
+    the 1-D Green's function i e^{ikₘ|x|}/(2kₘ). The continuous spectrum (the branch cut at
+    k₂ and the leaky modes) is left out: it decays with range, so this is the exact field
+    many wavelengths from the source (tests/unit/test_pekeris.py measures how many), and it
+    is what ``fluid_bottom_2d`` (all of it, lossless) and an FDTD run give there.
+
+    Parameters
+    ----------
+    frequency : float
+        f (Hz).
+    x : float or array_like
+        Horizontal source–receiver offset (m).
+    zs : float
+        Source depth (m), in the water.
+    zr : float or array_like
+        Receiver depth (m), in the water or in the bottom; broadcast against ``x``.
+    depth, c1, rho1, c2, rho2, attenuation
+        As in ``pekeris_modes``.
+
+    Returns
+    -------
+    ndarray, complex
+        P, of the broadcast shape of ``x`` and ``zr``.
+    """
+    modes = pekeris_modes(frequency, depth, c1, rho1, c2, rho2, attenuation)
+    x = np.abs(np.asarray(x, dtype=float))
+    zs = _source_depth(modes, zs)
+    x, zr = np.broadcast_arrays(x, np.asarray(zr, dtype=float))
+    a = modes.shapes(zs)[:, None] * modes.shapes(zr.ravel())
+    k = modes.k[:, None]
+    p = np.sum(a * 0.5j * np.exp(1j * k * x.ravel()) / k, axis=0) / (rho1 * c1 * c1)
+    return p.reshape(x.shape)[()]
+
+
+def pekeris_point_source(frequency, r, zs, zr, depth: float, c1: float, rho1: float, c2: float,
+                         rho2: float, attenuation: float = 0.0) -> np.ndarray:
+    """The pressure of a 3-D point source in a Pekeris waveguide, by normal modes.
+
+    For p_tt = ρc² ∇·(ρ⁻¹∇p) + s(t) δ(x − x_s) in three dimensions, at horizontal range r:
+
+        P(r, z) = 1/(ρ₁ c₁²) Σₙ φₙ(z_s) φₙ(z) · (i/4) H₀⁽¹⁾(kₙ r),
+
+    the same projection as ``pekeris_line_source`` with the 2-D (radial) Green's function. Its
+    free-space counterpart is e^{ikR}/(4π c₁² R): a model normalised to e^{ikR}/R (RAM) is
+    4π c₁² times this. The line source is this integrated along y: ∫ H₀(kₙ√(x² + y²)) dy =
+    2 e^{ikₙ|x|}/kₙ.
+
+    Parameters
+    ----------
+    frequency : float
+        f (Hz).
+    r : float or array_like
+        Horizontal range (m), > 0.
+    zs, zr, depth, c1, rho1, c2, rho2, attenuation
+        As in ``pekeris_line_source``.
+
+    Returns
+    -------
+    ndarray, complex
+        P, of the broadcast shape of ``r`` and ``zr``.
+    """
+    from scipy.special import hankel1
+
+    modes = pekeris_modes(frequency, depth, c1, rho1, c2, rho2, attenuation)
+    r = np.asarray(r, dtype=float)
+    if np.any(r <= 0) or not np.all(np.isfinite(r)):
+        raise SceneError("r must be finite ranges > 0 (the point-source field is singular at r = 0).")
+    zs = _source_depth(modes, zs)
+    r, zr = np.broadcast_arrays(r, np.asarray(zr, dtype=float))
+    a = modes.shapes(zs)[:, None] * modes.shapes(zr.ravel())
+    p = np.sum(a * 0.25j * hankel1(0, modes.k[:, None] * r.ravel()), axis=0) / (rho1 * c1 * c1)
+    return p.reshape(r.shape)[()]
 
 
 # --------------------------------------------------------------------------- fluid bottom
