@@ -12,6 +12,7 @@ from warpsonar.errors import SceneError
 from warpsonar.processing import transfer_function
 from warpsonar.scene.signals import Ricker
 from warpsonar.studies import exact
+from warpsonar.studies.ram import line_source_from_point
 
 # 150 Hz over 100 m of water on a sandy half-space: 9 trapped modes
 F, D, C1, RHO1, C2, RHO2 = 150.0, 100.0, 1500.0, 1000.0, 1700.0, 1500.0
@@ -104,16 +105,50 @@ def test_line_source_mode_sum_is_the_wavenumber_integral_far_from_the_source():
     np.testing.assert_allclose(H, P, rtol=2e-3)
 
 
+def test_frequency_domain_wavenumber_integral_is_the_time_domain_one_near_the_source():
+    # 150 m from the source (7.5 water depths), where the leaky modes still count (the mode sum
+    # is 0.5–36 % off here): the contour integral at real frequency against the time-domain
+    # one at complex frequency, through the transfer function of its Ricker response
+    depth, c2, rho2, zs, zr, x = 20.0, 2000.0, 2000.0, 7.0, 13.0, 150.0
+    sig = Ricker(140.0)
+    fs = 8 * 140.0
+    t = np.arange(int((x / 1000 + 0.3) * fs)) / fs
+    p = exact.fluid_bottom_2d(sig(t), 1 / fs, x, zs, zr, depth, C1, RHO1, c2, rho2, surface=True,
+                              threshold=1e-12)
+    f = np.array([100.0, 140.0, 170.0])
+    H = transfer_function(p, sig(t), fs, f)
+    W = np.array([exact.fluid_bottom_2d_freq(fi, x, zs, zr, depth, C1, RHO1, c2, rho2) for fi in f])
+    np.testing.assert_allclose(W, H, rtol=2e-5)
+
+
+def test_lossy_wavenumber_integral_converges_and_becomes_the_mode_sum_far_away():
+    x = np.array([150.0, 900.0, 4000.0, 5000.0])
+    zr = np.array([20.0, 80.0])[:, None]
+    args = (F, x, 30.0, zr, D, C1, RHO1, 2000.0, RHO2, 0.5)
+    W = exact.fluid_bottom_2d_freq(*args)
+    finer = exact.fluid_bottom_2d_freq(*args, offset=2.0, dk_per=0.1)
+    np.testing.assert_allclose(finer, W, rtol=1e-9)
+    M = exact.pekeris_line_source(*args)
+    assert np.all(np.abs(W[:, 2:] / M[:, 2:] - 1) < 5e-3)       # 40–50 water depths out
+    assert np.max(np.abs(W[:, 0] / M[:, 0] - 1)) > 0.05           # 1.5 depths: the continuum counts
+    # no surface: the time-domain integral's other case, at one frequency
+    free = exact.fluid_bottom_2d_freq(F, 40.0, 30.0, 60.0, D, C1, RHO1, 2000.0, RHO2, surface=False)
+    assert np.isfinite(free) and free != 0
+
+
 def test_line_source_is_the_point_source_summed_along_y():
-    # per mode ∫ H₀(kₙ√(x² + y²)) dy = 2 e^{ikₙx}/kₙ: check the normalisations of the two sums
-    x, zs, zr = 300.0, 30.0, np.array([20.0, 70.0])
-    y = np.linspace(0.0, 3000.0, 30001)
-    taper = np.where(y < 1500.0, 1.0, np.cos(0.5 * np.pi * (y - 1500.0) / 1500.0) ** 2)
-    r = np.hypot(x, y)
-    point = exact.pekeris_point_source(F, r[None, :], zs, zr[:, None], D, C1, RHO1, C2, RHO2, 0.5)
-    line = 2 * simpson(point * taper, x=y, axis=1)
+    # per mode ∫ H₀(kₙ√(x² + y²)) dy = 2 e^{ikₙx}/kₙ: checks both normalisations and the
+    # tapered quadrature of line_source_from_point (which turns RAM's point source into a line)
+    x, zs, zr = np.array([150.0, 300.0]), 30.0, np.array([20.0, 70.0])[:, None]
+
+    def point(r, z):
+        return exact.pekeris_point_source(F, r, zs, z, D, C1, RHO1, C2, RHO2, 0.5)
+
+    line = line_source_from_point(point, x, zr, y_max=3000.0, dy=0.1)
     np.testing.assert_allclose(line, exact.pekeris_line_source(F, x, zs, zr, D, C1, RHO1, C2, RHO2, 0.5),
                                rtol=1e-6)
+    sized = line_source_from_point(point, x, zr, wavenumber=2 * np.pi * F / C1)
+    np.testing.assert_allclose(sized, line, rtol=1e-5)
 
 
 def test_mode_sums_broadcast_and_cut_off():

@@ -18,7 +18,8 @@ Contents
 * ``waveguide_modes_2d_freq`` -- ideal waveguide by normal modes (frequency domain).
 * ``pekeris_modes``, ``pekeris_line_source``, ``pekeris_point_source``, ``lossy_wavenumber``
   -- the Pekeris waveguide (water over a fluid, optionally lossy, half-space) by normal
-  modes at one frequency, for a line and a point source.
+  modes at one frequency, for a line and a point source; ``fluid_bottom_2d_freq``, the
+  same (and a fluid half-space without a surface) exactly, by wavenumber integration.
 * ``d2_coefficients``, ``d1_staggered_coefficients``, ``cfl_limit``,
   ``discrete_omega``, ``phase_error``, ``ppw_for_phase_error`` -- stencils,
   stability limits and the discrete dispersion relation of leapfrog + 2M-th order space.
@@ -56,6 +57,7 @@ __all__ = [
     "pekeris_modes",
     "pekeris_line_source",
     "pekeris_point_source",
+    "fluid_bottom_2d_freq",
     "d2_coefficients",
     "d1_staggered_coefficients",
     "cfl_limit",
@@ -802,6 +804,90 @@ def pekeris_point_source(frequency, r, zs, zr, depth: float, c1: float, rho1: fl
     a = modes.shapes(zs)[:, None] * modes.shapes(zr.ravel())
     p = np.sum(a * 0.25j * hankel1(0, modes.k[:, None] * r.ravel()), axis=0) / (rho1 * c1 * c1)
     return p.reshape(r.shape)[()]
+
+
+def fluid_bottom_2d_freq(frequency, x, zs, zr, depth: float, c1: float, rho1: float, c2: float,
+                         rho2: float, attenuation: float = 0.0, surface: bool = True,
+                         offset: float = 3.0, dk_per: float = 0.2) -> np.ndarray:
+    """The exact field of a 2-D point (3-D line) source over a fluid half-space at one real
+    frequency, by wavenumber integration along a contour off the real axis.
+
+    The frequency-domain counterpart of ``fluid_bottom_2d``, with a lossy bottom
+    (``attenuation`` in dB per wavelength, k₂ = ``lossy_wavenumber``) and all of the spectrum:
+    the trapped modes, the leaky modes and the branch cut, so it holds next to the source as
+    well as far from it. Per unit source spectrum (time dependence e^{−iωt}),
+
+        P = 1/c₁² [ (i/4) H₀⁽¹⁾(k₁R) + (1/π) ∫₀^∞ (g − g_free)(κ) cos(κx) dκ ],
+
+    g the plane-wave (κ) Green's function of the layered medium (as in ``fluid_bottom_2d``).
+    Without loss the trapped modes are poles on the real axis, with loss just above it; the
+    integral runs instead along κ(u) = u − iε tanh(u/u₀), u ≥ 0 (u₀ = k₁/10), which leaves the
+    poles and the branch cut (first quadrant) above it and, as g is even in κ, is the real-axis
+    integral deformed below the poles at +kₙ and above those at −kₙ. ε = ``offset`` / max|x|
+    keeps the growth of cos(κx), e^{εx}, below e^{offset}; the step is ``dk_per`` / max|x|,
+    ε/15 by default, which resolves the poles (their distance to the path is at least about ε)
+    and the oscillation of cos(κx). The trapezoid rule on this smooth integrand converges
+    fast: ``tests/unit/test_pekeris.py`` compares it with the mode sum far from the source and
+    with ``fluid_bottom_2d``.
+
+    Parameters
+    ----------
+    frequency : float
+        f (Hz).
+    x : float or array_like
+        Horizontal offsets (m).
+    zs : float
+        Source depth (m), in the water.
+    zr : float or array_like
+        Receiver depths (m), in the water; broadcast against ``x``.
+    depth, c1, rho1, c2, rho2, attenuation
+        As in ``pekeris_modes`` (c₂ may be below c₁ here).
+    surface : bool
+        A pressure-release surface at z = 0 (the Pekeris waveguide), else water above.
+    offset, dk_per : float
+        ε · max|x| and the step · max|x| (see above).
+
+    Returns
+    -------
+    ndarray, complex
+        P, of the broadcast shape of ``x`` and ``zr``.
+    """
+    from scipy.special import hankel1
+
+    f = _positive("frequency", frequency)
+    depth = _positive("depth", depth)
+    c1, rho1 = _positive("c1", c1), _positive("rho1", rho1)
+    c2, rho2 = _positive("c2", c2), _positive("rho2", rho2)
+    zs = _finite("zs", zs)
+    x, zr = np.broadcast_arrays(np.abs(np.asarray(x, dtype=float)), np.asarray(zr, dtype=float))
+    top = 0.0 if surface else -np.inf
+    for name, z in (("zs", np.atleast_1d(zs)), ("zr", zr.ravel())):
+        if np.any(z <= top) or np.any(z >= depth):
+            raise SceneError(f"{name} must lie in the water, {'0 < ' if surface else ''}{name} < "
+                             f"depth = {depth!r}, got {z[(z <= top) | (z >= depth)][0]!r}.")
+    xmax = max(float(x.max()) if x.size else 0.0, 1.0 / (2 * np.pi * f / c1))
+    k1 = 2.0 * np.pi * f / c1
+    k2 = complex(lossy_wavenumber(f, c2, attenuation))
+    eps = _positive("offset", offset) / xmax
+    dk = _positive("dk_per", dk_per) / xmax
+    out = np.empty(x.shape, complex)
+    flat_x, flat_z, flat = x.ravel(), zr.ravel(), out.reshape(-1)
+    for z in np.unique(flat_z):
+        dzmin = max(min(z + zs, 2 * depth - z - zs) if surface else 2 * depth - z - zs, 1e-3)
+        kmax = max(k1, abs(k2)) * 1.2 + 40.0 / dzmin
+        u = np.arange(0.0, kmax + dk, dk)
+        u0 = 0.1 * k1
+        kappa = u - 1j * eps * np.tanh(u / u0)
+        dkappa = 1.0 - 1j * eps / u0 / np.cosh(u / u0) ** 2
+        w = np.full(u.size, dk)
+        w[0] = dk / 2
+        g = _bottom_green_minus_free(kappa, k1, k2, z, zs, depth, rho1, rho2, surface) * dkappa * w
+        sel = flat_z == z
+        xs = flat_x[sel]
+        integral = np.cos(np.outer(xs, kappa)) @ g / np.pi
+        R = np.hypot(xs, z - zs)
+        flat[sel] = (0.25j * hankel1(0, k1 * R) + integral) / c1 ** 2
+    return out[()]
 
 
 # --------------------------------------------------------------------------- fluid bottom
