@@ -194,9 +194,9 @@ def ram_field(frequency, source_depth, max_range, *, bathymetry, bottom_speed, b
         rbzb = np.array([[0.0, _positive("bathymetry", bathymetry)]])
     else:
         rb, zb = (np.array(a, dtype=float) for a in bathymetry)
-        if rb.shape != zb.shape or rb.ndim != 1 or rb.size < 1 or np.any(zb <= 0):
+        if rb.shape != zb.shape or rb.ndim != 1 or rb.size < 1 or np.any(zb < 0) or not zb.max() > 0:
             raise SceneError("bathymetry must be a depth (m) or two equal 1-D arrays (ranges, "
-                             "depths), the depths > 0")
+                             "depths), the depths >= 0 and not all 0")
         rbzb = np.stack([rb, zb], axis=1)
     deepest = float(rbzb[:, 1].max())
     if not zs < float(rbzb[0, 1]):
