@@ -50,6 +50,7 @@ nav:
   - API reference: reference.md
   - Exact solutions: exact.md
   - Validation: validation.md
+  - Comparison with other models: comparison.md
   - Examples:
       - Reference solution: examples/reference_solution.md
       - Sonar array: examples/sonar_array.md

@@ -452,7 +452,8 @@ def main(argv=None) -> dict:
                   "the phase and of the log-amplitude of each mode's amplitude, the run's minus the exact "
                   "field's (so that what the fit leaves over, the leaky modes 3–9 water depths out, cancels), "
                   "are the run's errors in kₙ and in the attenuation Im kₙ. Δk/k: relative to kₙ (negative: "
-                  "the grid's modes are slower), with in brackets what the scheme's dispersion relation "
+                  "the grid's modes are faster, v/c − 1 = −Δk/k), with in brackets what the scheme's "
+                  "dispersion relation "
                   "predicts for the water part of the mode (ω_d(k, γ₁ₙ) = ω at the run's h and Δt); α ratio: "
                   "(Im kₙ + Δα) / Im kₙ. The last modes are the sediment modes (steep, most of their loss in "
                   "the bottom); the first ones lose so little over 600 m that their α ratio is noise.", "",
