@@ -27,16 +27,21 @@ is less than 6 dB above its running mean over ±5 λ of range. Deep nulls (the r
 10 dB or more above that mean, local maxima along range) are located to a fraction of a
 sample by a parabola, and the nearest null of the model's TL is compared. At full size,
 vertical arrays through the water column at 300, 500, 700 and 900 m give each mode's
-amplitude (the least-squares fit of the exact mode shapes to the field); the phase and log-amplitude slopes over range are the
-modes' wavenumbers and attenuations, compared with the reference's projected the same way and
-with what the scheme's dispersion relation predicts for the water part of each mode.
+amplitude (the least-squares fit of the exact mode shapes to the field); the slopes of its
+phase and log-amplitude over range, the run's minus the exact field's, are the errors of the
+modes' wavenumbers and attenuations, set beside what the scheme's dispersion relation predicts
+for the water part of each mode.
+
+The ASA wedge (Jensen & Ferla 1990, range-dependent) follows: warpsonar's line source parallel
+to the apex against RAM in the same plane geometry, at two depth steps of RAM.
 
 usage: python benchmarks/cross_model.py [--quick] [--threads 2] [--out benchmarks/results/cross_model.md]
                                         [--png docs/comparison_pekeris.png]
+                                        [--wedge-png docs/comparison_wedge.png]
 
 --quick: 10 PPW, courant 0.5, receivers 100–400 m, no modal analysis (seconds; the CI test
 tests/validation/test_cross_model.py runs it). Full size: 15 and 30 PPW at courant 0.5 and
-0.25, order 4 (minutes).
+0.25, order 4, and the wedge at 15 and 30 PPW (8 minutes on 2 cores).
 """
 
 from __future__ import annotations
@@ -373,7 +378,8 @@ def figure(path, x_rows, p_by_name: dict, order: list[str]):
 
 def _row(name, s) -> str:
     return (f"| {name} | {s['median']:.3f} | {s['p90']:.3f} | {s['max']:.2f} | {100 * s['kept']:.0f} % | "
-            f"{s['median_all']:.3f} | {s['p90_all']:.3f} | {s['nulls']} | {s['null_median']:.3f} | {s['null_max']:.3f} |")
+            f"{s['median_all']:.3f} | {s['p90_all']:.3f} | {s['nulls']} | {s['null_median']:.3f} | "
+            f"{s['null_max']:.3f} |")
 
 
 def main(argv=None) -> dict:

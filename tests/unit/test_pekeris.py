@@ -69,7 +69,7 @@ def test_lossy_modes_are_orthonormal_with_the_density_weight():
 
 
 def test_mode_attenuation_follows_first_order_perturbation_theory():
-    # δ(k²) = ∫ δ(k(z)²) φ²/ρ dz = 2iδ k₂² ∫_D^∞ φ²/ρ₂ dz, δ = A/(40π log₁₀e): exact as A → 0
+    # δ(k²) = ∫ δ(k(z)²) φ²/ρ dz = 2iδ k₂² ∫_D^∞ φ²/ρ₂ dz, δ = A/(40π log₁₀e), exact as A → 0
     lossless = exact.pekeris_modes(F, D, C1, RHO1, C2, RHO2)
     k2 = 2 * np.pi * F / C2
     tail = lossless.shapes(D) ** 2 / (2 * lossless.gamma2.real * RHO2)
