@@ -3,7 +3,8 @@ operator unchanged leaves them bit for bit.
 
 Each configuration is a shipped scene (``warpsonar/scenes/``, ``examples/scenes/``) run as a
 user runs it (its own ``[grid]``, or its ``[tiles]`` rule), on each tile layout of ``tiles/``
-that names it (tiles/README.md), on ``--tiles auto``, and the tiled layouts with time order 4.
+that names it (tiles/README.md), on its automatic layout's tiles (``auto_layout``: what
+``--tiles auto`` runs where the tiles pay), and the tiled layouts with time order 4.
 For each run it stores the SHA-256 of the receiver traces (float64, the scene's receiver order)
 and of the snapshots, Δt and the step count; for the configurations the test suite compares
 (``quick``) also the traces themselves in float32 (``.npz`` beside the ``.json``), so that a
@@ -116,7 +117,9 @@ def run_config(scene_key: str, layout: str | None, time_order: int | None):
     scene = ws.load_scene(ROOT / SCENES[scene_key])
     if time_order is not None:
         scene = dataclasses.replace(scene, grid=dataclasses.replace(scene.grid, time_order=time_order))
-    if layout is not None and layout != "auto":
+    if layout == "auto":                 # the automatic layout's tiles, whether or not choose_layout runs them
+        layout = ws.auto_layout(scene)
+    elif layout is not None:
         layout = ws.load_layout(ROOT / layout)
     return ws.run_scene(scene, output=False, layout=layout, progress=False, threads=2)
 

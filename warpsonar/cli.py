@@ -230,6 +230,11 @@ def _cmd_run(args) -> int:
         from warpsonar.coupling.layout import load_layout
 
         layout = "auto" if args.tiles == "auto" else load_layout(args.tiles)
+    if not args.quiet and (layout == "auto" or (layout is None and scene.tiles is not None)):
+        from warpsonar.coupling.automatic import choose_layout
+        from warpsonar.runner import quick_scene
+
+        print(choose_layout(quick_scene(scene) if args.quick else scene).reason)   # as run_scene will choose
     progress = False if args.quiet else None
     try:
         where = {"scene_path": str(Path(args.scene).resolve()) if args.scene else "built-in scene 'reference'"}

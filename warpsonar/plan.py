@@ -76,6 +76,11 @@ class Plan:
         The interfaces, joined tiles, host memory and file size, and how the plan was made.
     exact : bool
         Whether the plan is the run's own discretisation (``plan_run(exact=True)``).
+    choice : AutoChoice or None
+        For an automatic layout, ``choose_layout``'s comparison of its tiles with the uniform
+        tile of their predicted accuracy (the plan is of the one it runs).
+    other_seconds : float or None
+        The calibrated run-time estimate of the one it does not run (None: not calibrated).
     """
 
     tiles: tuple[TilePlan, ...]
@@ -91,6 +96,8 @@ class Plan:
     calibration: str = ""
     notes: tuple[str, ...] = field(default_factory=tuple)
     exact: bool = True            # False: estimated without building the grid (``plan_run``)
+    choice: object = None
+    other_seconds: float | None = None
 
     @property
     def estimated_seconds(self) -> float | None:
@@ -125,9 +132,27 @@ class Plan:
         if self.calibrated_mcells_per_second:
             out.append(f"estimated run time: {self.estimated_seconds:.3g} s at {self.calibrated_mcells_per_second:.0f} "
                        f"Mcells/s ({self.calibration})")
+        if self.choice is not None:
+            out += _choice_lines(self.choice, self.estimated_seconds, self.other_seconds)
         for note in self.notes:
             out.append(f"note: {note}")
         return "\n".join(out)
+
+
+def _choice_lines(choice, seconds: float | None, other: float | None) -> list[str]:
+    """The lines of a plan that compare an automatic layout's tiles with the uniform tile."""
+    out = [choice.reason]
+    if choice.uniform_cost is None:
+        return out
+    runs_tiles = choice.tiles_pay
+    for name, p, runs in (("the tiles", choice.tiled_cost, runs_tiles),
+                          ("the uniform tile", choice.uniform_cost, not runs_tiles)):
+        errs = ", ".join(f"{100 * e:.2g} %" for e in p.tile_errors)
+        est = seconds if runs else other
+        when = f"; estimated run time {est:.3g} s" if est else ""
+        out.append(f"  {name}{' (runs)' if runs else ''}: {p.describe()}, about {p.cells} cells x {p.steps} steps "
+                   f"= {p.cell_updates:.4g} cell updates; predicted phase error {errs}{when}")
+    return out
 
 
 def _folds(order: int) -> str:
@@ -162,7 +187,8 @@ def plan_run(scene, layout=None, device: str = "cpu", calibrate: bool = True, co
         The physical description.
     layout
         As for ``Simulation``: None (the scene's ``[grid]`` on one tile), ``"auto"``, a
-        ``TileLayout`` or resolved tiles.
+        ``TileLayout`` or resolved tiles. ``"auto"`` plans what ``choose_layout`` runs and
+        compares it with the other (``Plan.choice``; calibrated, the other's estimate too).
     device
         The Warp device the run would take, and the calibration's.
     calibrate
@@ -197,6 +223,18 @@ def plan_run(scene, layout=None, device: str = "cpu", calibrate: bool = True, co
         A run the host cannot hold, a device that is not here, or a layout, option or point the
         discretisation cannot take (one sentence).
     """
+    if isinstance(layout, str) and layout == "auto":
+        from warpsonar.coupling.automatic import choose_layout
+
+        choice = choose_layout(scene)
+        plan = plan_run(scene, choice.layout, device, calibrate, courant, threads, in_memory, exact)
+        other, seconds = choice.uniform if choice.tiles_pay else choice.tiled, None
+        if calibrate and choice.uniform is not None:
+            try:
+                seconds = _estimated_plan(scene, other, device, True, courant, threads, in_memory).estimated_seconds
+            except SceneError:              # a layout the scene's courant refuses: no estimate
+                pass
+        return dataclasses.replace(plan, choice=choice, other_seconds=seconds)
     if not exact:
         return _estimated_plan(scene, layout, device, calibrate, courant, threads, in_memory)
     from warpsonar.solver.simulation import Simulation

@@ -99,7 +99,10 @@ def run_scene(scene, output=None, device: str = "cpu", progress: bool | None = N
         ``callback(sim, n)``, as for ``Simulation.run``.
     layout
         A ``TileLayout``, ``"auto"`` or resolved tiles; its text goes into the file. Without one,
-        a scene with a ``[tiles]`` rule runs on its automatic layout.
+        a scene with a ``[tiles]`` rule runs on its automatic layout. ``"auto"`` runs
+        ``choose_layout``'s: the automatic layout's tiles, or the uniform tile of their predicted
+        accuracy where that is predicted to be cheaper (the sentence saying which is logged and
+        heads the layout's text in the file).
     overwrite
         Replace a complete result already in ``output``.
     extra_attrs
@@ -154,9 +157,11 @@ def run_scene(scene, output=None, device: str = "cpu", progress: bool | None = N
         scene = quick_scene(scene)
     extra = {"quick": bool(quick), **(extra_attrs or {})}
     if isinstance(layout, str) and layout == "auto":
-        from warpsonar.coupling.automatic import auto_layout
+        from warpsonar.coupling.automatic import choose_layout
 
-        layout = auto_layout(scene)
+        choice = choose_layout(scene)
+        log.info("%s", choice.reason)
+        layout = choice.layout
     if dest is None and not keep:
         raise SceneError("keep=False keeps the run's records only in its file: give an output file")
     sim = Simulation(scene, layout, device=device, threads=threads, in_memory=keep, **simulation_options)

@@ -136,12 +136,12 @@ def test_run_on_tiles(tmp_path):
 
 def test_a_scene_with_a_tiles_rule_runs_on_its_automatic_layout(tmp_path):
     """[tiles] in the scene: run and plan take the automatic layout by that rule (water at 6 points
-    per wavelength here: a 2 mm order-8 water tile over a 1 mm band), --tiles FILE overrides it,
-    and a bad key is one sentence naming it."""
-    scene = scene_text(x=(0.0, 0.048), z=(0.0, 0.096), top="pressure-release", bottom="absorbing",
+    per wavelength here: a 3 mm order-8 water tile over a 1 mm band, deep enough for the tiles
+    to pay), --tiles FILE overrides it, and a bad key is one sentence naming it."""
+    scene = scene_text(x=(0.0, 0.048), z=(0.0, 0.3), top="pressure-release", bottom="absorbing",
                        left="absorbing", right="absorbing", sources=[(0.024, 0.02, TONE)],
                        receivers=[(0.03, 0.03), (0.02, 0.07)], grid="dx = 1e-3", duration=2e-5)
-    scene += "\n[seabed]\ndepth = 0.08\nsound_speed = 1700.0\ndensity = 1900.0\n"
+    scene += "\n[seabed]\ndepth = 0.284\nsound_speed = 1700.0\ndensity = 1900.0\n"
     (tmp_path / "s.toml").write_text(scene + "\n[tiles]\nwater_ppw = 6\nband = 0.008\n")
     r = cli("run", "s.toml", "-o", "auto.h5", "--quiet", cwd=tmp_path)
     assert r.returncode == 0, r.stderr
@@ -151,8 +151,8 @@ def test_a_scene_with_a_tiles_rule_runs_on_its_automatic_layout(tmp_path):
     plan = cli("plan", "s.toml", "--no-calibrate", cwd=tmp_path)
     assert plan.returncode == 0, plan.stderr
     assert "water" in plan.stdout and "band" in plan.stdout and "interface:" in plan.stdout
-    (tmp_path / "t.toml").write_text("[[tile]]\nx = [0.0, 0.048]\nz = [0.0, 0.06]\ndx = 3e-3\norder = 4\n"
-                                     "[[tile]]\nx = [0.0, 0.048]\nz = [0.06, 0.096]\ndx = 1e-3\norder = 4\n")
+    (tmp_path / "t.toml").write_text("[[tile]]\nx = [0.0, 0.048]\nz = [0.0, 0.24]\ndx = 3e-3\norder = 4\n"
+                                     "[[tile]]\nx = [0.0, 0.048]\nz = [0.24, 0.3]\ndx = 1e-3\norder = 4\n")
     r = cli("run", "s.toml", "--tiles", "t.toml", "-o", "file.h5", "--quiet", cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     with h5py.File(tmp_path / "file.h5") as f:
@@ -161,6 +161,31 @@ def test_a_scene_with_a_tiles_rule_runs_on_its_automatic_layout(tmp_path):
     bad = cli("run", "bad.toml", "-o", "bad.h5", cwd=tmp_path)
     assert bad.returncode == 2 and "unknown key 'tiles.water_ppm' (did you mean 'tiles.water_ppw'?)" in bad.stderr
     assert "Traceback" not in bad.stderr and not (tmp_path / "bad.h5").exists()
+
+
+def test_tiles_auto_says_which_it_runs_and_plan_shows_the_comparison(tmp_path):
+    """--tiles auto prints one sentence on which it runs and why (here the uniform tile: the band
+    is most of this short column), runs that, and plan --tiles auto shows both predictions."""
+    scene = scene_text(x=(0.0, 0.048), z=(0.0, 0.096), top="pressure-release", bottom="absorbing",
+                       left="absorbing", right="absorbing", sources=[(0.024, 0.02, TONE)],
+                       receivers=[(0.03, 0.03), (0.02, 0.07)], grid="dx = 1e-3", duration=2e-5)
+    (tmp_path / "s.toml").write_text(scene + "\n[seabed]\ndepth = 0.08\nsound_speed = 1700.0\ndensity = 1900.0\n")
+    r = cli("run", "s.toml", "--tiles", "auto", "-o", "a.h5", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    first, last = r.stdout.splitlines()[0], r.stdout.splitlines()[-1]
+    assert first.startswith("automatic layout: the cheapest uniform tile of the same predicted phase error")
+    assert first.endswith("so the uniform tile runs and the tiles are left out") and "a.h5: " in last
+    with h5py.File(tmp_path / "a.h5") as f:
+        assert f.attrs["tiles"] == 1 and f.attrs["tile_layout"].startswith(f"# {first}\n[[tile]]")
+    quiet = cli("run", "s.toml", "--tiles", "auto", "-o", "q.h5", "--quiet", cwd=tmp_path)
+    assert quiet.returncode == 0 and "automatic layout" not in quiet.stdout
+    plan = cli("plan", "s.toml", "--tiles", "auto", "--no-calibrate", cwd=tmp_path)
+    assert plan.returncode == 0, plan.stderr
+    lines = plan.stdout.splitlines()
+    assert first in lines and lines[0].startswith("tile 0 (uniform)") and "interfaces: none (one tile)" in lines
+    tiles = next(x for x in lines if x.startswith("  the tiles: 2 arrays"))
+    uniform = next(x for x in lines if x.startswith("  the uniform tile (runs): "))
+    assert "cell updates; predicted phase error" in tiles and "estimated run time" not in uniform
 
 
 def test_time_order_4_through_run_and_plan_and_a_bad_time_order(tmp_path):

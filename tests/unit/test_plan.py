@@ -3,6 +3,7 @@
 import pytest
 
 from conftest import scene_text
+from warpsonar.coupling.automatic import auto_layout
 from warpsonar.plan import plan_scene
 from warpsonar.scene import parse_scene
 from warpsonar.solver.simulation import Simulation
@@ -89,11 +90,13 @@ def test_the_counted_bytes_are_the_arrays_the_run_holds(variant):
     if variant == "time-order-4":
         text = text.replace("ppw = 12", "ppw = 12\ntime_order = 4")
     scene = parse_scene(text)
-    for layout in (None, "auto") if variant == "fluid-seabed" else (None,):
+    tiled = auto_layout(scene)                      # its tiles (choose_layout would run one tile here)
+    for layout in (None, tiled) if variant == "fluid-seabed" else (None,):
         sim = Simulation(scene, layout, threads=2)
         try:
             for st in sim.steppers:
                 assert sum(_warp_arrays(st).values()) == st.device_bytes() > 0
+            assert (sim._coupled is not None) == (layout is tiled)
             if sim._coupled is not None:
                 maps = _warp_arrays([sim._coupled._maps, sim._coupled._buffers])
                 assert sum(maps.values()) == sim._coupled.interface_bytes > 0

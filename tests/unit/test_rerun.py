@@ -45,8 +45,11 @@ def test_quick_and_an_automatic_layout_rerun_as_they_ran(scene_dir, capsys):
                                           'sound_speed = 1700.0\ndensity = 1900.0\n')
     assert cli.main(["run", str(scene_dir / "fluid.toml"), "-o", str(out), "--quick", "--tiles", "auto",
                      "--quiet"]) == 0
+    with h5py.File(out, "r") as f:             # what the automatic layout ran: here one tile (docs/tiles.md)
+        ran, text = int(f.attrs["tiles"]), str(f.attrs["tile_layout"])
+    assert ran == 1 and "so the uniform tile runs" in text
     r = rerun(out)
-    assert r.identical and r.max_difference == 0.0 and len(r.result.tiles) > 1
+    assert r.identical and r.max_difference == 0.0 and len(r.result.tiles) == ran
 
 
 def test_a_changed_trace_is_reported_and_an_interrupted_file_compares_what_it_computed(scene_dir, capsys):

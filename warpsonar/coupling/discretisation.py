@@ -22,6 +22,7 @@ from ``courant`` or from ``time_step``.
 from __future__ import annotations
 
 import dataclasses
+import logging
 import math
 from dataclasses import dataclass
 
@@ -33,6 +34,8 @@ from warpsonar.grid.stencils import cfl_limit, max_time_step
 from warpsonar.grid.tiles import Tile, join_side_by_side, single_tile
 from warpsonar.coupling.resources import step_count
 from warpsonar.scene import SIDES
+
+log = logging.getLogger("warpsonar")
 
 
 def needs_density(scene) -> bool:
@@ -207,9 +210,9 @@ class Discretisation:
 
 def layout_tiles(scene, layout=None, tile: Tile | None = None) -> tuple[Tile, ...]:
     """The resolved tiles of ``layout``: None (the scene's ``[grid]`` as one tile, or ``tile``),
-    ``"auto"`` (``auto_layout``), a
-    ``TileLayout``, a ``Tile`` or resolved tiles."""
-    from warpsonar.coupling.automatic import auto_layout
+    ``"auto"`` (``choose_layout``: the tiles of ``auto_layout``, or the uniform tile of their
+    predicted accuracy where that is cheaper), a ``TileLayout``, a ``Tile`` or resolved tiles."""
+    from warpsonar.coupling.automatic import choose_layout
     from warpsonar.coupling.layout import TileLayout, resolve_layout
 
     if layout is not None and tile is not None:
@@ -219,7 +222,9 @@ def layout_tiles(scene, layout=None, tile: Tile | None = None) -> tuple[Tile, ..
     if isinstance(layout, str):
         if layout != "auto":
             raise SceneError(f"layout = '{layout}' is not a layout: give 'auto', a TileLayout or tiles")
-        layout = auto_layout(scene)
+        choice = choose_layout(scene)
+        log.info("%s", choice.reason)
+        layout = choice.layout
     if isinstance(layout, TileLayout):
         return tuple(resolve_layout(layout, scene))
     if isinstance(layout, Tile):
@@ -244,7 +249,7 @@ def discretise(scene, layout=None, *, tile: Tile | None = None, courant: float |
         A ``Scene``.
     layout
         As for ``layout_tiles``: None (the scene's ``[grid]`` as one tile, or ``tile``),
-        ``"auto"``, a ``TileLayout``, a ``Tile`` or resolved tiles.
+        ``"auto"`` (``choose_layout``), a ``TileLayout``, a ``Tile`` or resolved tiles.
     tile
         The one tile to run on, without a layout.
     courant, allow_unstable, averaging, time_step, variable_density
