@@ -296,3 +296,20 @@ def test_the_default_plan_builds_nothing_of_the_grid(monkeypatch):
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
     assert plan.tiles[0].tile.cells > 2.5e7 and peak < 16 * 2 ** 20
+
+
+def test_plan_of_the_automatic_layout_compares_the_tiles_with_the_uniform_tile():
+    """plan_run(scene, "auto") plans what the run would take and, calibrated, estimates the
+    other candidate's run time too; both lines follow the sentence the run prints."""
+    from warpsonar.plan import plan_run
+
+    scene = parse_scene(scene_text(sources=[(0.05, 0.03, TONE)], receivers=[(0.06, 0.04)], grid="ppw = 12",
+                                   duration=4e-5, bottom="absorbing", left="absorbing") + FLUID)
+    plan = plan_run(scene, "auto")
+    ch = plan.choice
+    assert ch is not None and not ch.tiles_pay and [t.tile.name for t in plan.tiles] == ["uniform"]
+    assert plan.estimated_seconds > 0 and plan.other_seconds > 0
+    text = plan.format()
+    assert ch.reason in text.splitlines()
+    assert text.count("; estimated run time ") == 2 and "  the uniform tile (runs): " in text
+    assert plan_run(scene, auto_layout(scene), calibrate=False).choice is None      # a layout given: no comparison

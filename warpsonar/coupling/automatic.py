@@ -196,8 +196,13 @@ def auto_layout(scene, *, water_ppw: float | None = None, water_order: int | Non
     the whole width. Coarse tiles fill the domain above ("water") and below ("below") it; one
     thinner than its interface needs is absorbed into the band. The scene's objects above the
     band get fine patches (``_object_patches``; the water then cut into strips "water0",
-    "water1", ... around them); one near the band makes the band grow upward instead. Without
-    a seabed and objects (or with a seabed below the domain) the layout is one coarse tile.
+    "water1", ... around them); one near the band makes the band grow upward instead, and on
+    cells that are not square (which patches need) the band grows to hold them all. Every
+    source and receiver then lies ``point_margin`` cells of its tile's spacing inside a tile's
+    own nodes: the band grows, a row at a time, and a patch grows until it does. Without a
+    seabed and objects (or with a seabed below the domain) the layout is one coarse tile.
+    ``--tiles auto`` runs ``choose_layout``'s: these tiles, or one uniform tile where that is
+    predicted to cost less.
 
     Parameters
     ----------
@@ -469,14 +474,15 @@ class Prediction:
         return f"{len(self.arrays)} arrays: {kinds}" if len(self.arrays) > 1 else kinds
 
 
-def _band_cells(tiles) -> int:
-    """The band rows the interface adds to the finer (or, at one spacing, the lower-order) tile of
-    each edge between tiles of different kinds (``interface.closure``), over the edge's length."""
+def _band_cells(tiles) -> tuple[int, float]:
+    """(nodes, weighted nodes) of the band rows the interface adds to the finer (or, at one
+    spacing, the lower-order) tile of each edge between tiles of different kinds
+    (``interface.closure``), over the edge's length; weighted by that tile's ``node_weight``."""
     from warpsonar.coupling.interface import closure
     from warpsonar.coupling.layout import interfaces
 
     by = {t.name: t for t in tiles}
-    total = 0
+    total, weighted = 0, 0.0
     for e in interfaces(tiles):
         c, f = by[e.coarse], by[e.fine]
         if e.ratio == 1 and c.order == f.order:
@@ -484,8 +490,9 @@ def _band_cells(tiles) -> int:
         if e.ratio == 1 and f.order > c.order:         # at one spacing the higher order plays coarse
             c, f = f, c
         along = f.dx if e.normal == "z" else f.dz
-        total += len(closure(e.ratio, c.order, f.order).band) * (round(e.size / along) + 1)
-    return total
+        n = len(closure(e.ratio, c.order, f.order).band) * (round(e.size / along) + 1)
+        total, weighted = total + n, weighted + n * node_weight(f.order)
+    return total, weighted
 
 
 def predict(scene, tiles, courant: float | None = None) -> Prediction:
@@ -503,9 +510,9 @@ def predict(scene, tiles, courant: float | None = None) -> Prediction:
     nodes = [t.cells for t in arrays]
     weighted = sum(n * node_weight(t.order) for n, t in zip(nodes, arrays))
     if len(arrays) > 1:
-        band = _band_cells(tiles)
+        band, band_weighted = _band_cells(tiles)
         nodes.append(band)
-        weighted = COUPLED_NODE_COST * (weighted + band * node_weight(min(t.order for t in arrays)))
+        weighted = COUPLED_NODE_COST * (weighted + band_weighted)
     speeds, f = _speeds(scene), scene.max_frequency()
     errors = tuple(predicted_phase_error(t.order, (t.dx, t.dz), dt, speeds, f, t.time_order) for t in arrays)
     return Prediction(arrays=tuple(arrays), cells=int(sum(nodes)), dt=dt, steps=steps, work=steps * weighted,
