@@ -3,6 +3,7 @@
 import pytest
 
 from conftest import scene_text
+from warpsonar.coupling.automatic import auto_layout
 from warpsonar.plan import plan_scene
 from warpsonar.scene import parse_scene
 from warpsonar.solver.simulation import Simulation
@@ -89,11 +90,13 @@ def test_the_counted_bytes_are_the_arrays_the_run_holds(variant):
     if variant == "time-order-4":
         text = text.replace("ppw = 12", "ppw = 12\ntime_order = 4")
     scene = parse_scene(text)
-    for layout in (None, "auto") if variant == "fluid-seabed" else (None,):
+    tiled = auto_layout(scene)                      # its tiles (choose_layout would run one tile here)
+    for layout in (None, tiled) if variant == "fluid-seabed" else (None,):
         sim = Simulation(scene, layout, threads=2)
         try:
             for st in sim.steppers:
                 assert sum(_warp_arrays(st).values()) == st.device_bytes() > 0
+            assert (sim._coupled is not None) == (layout is tiled)
             if sim._coupled is not None:
                 maps = _warp_arrays([sim._coupled._maps, sim._coupled._buffers])
                 assert sum(maps.values()) == sim._coupled.interface_bytes > 0
@@ -293,3 +296,20 @@ def test_the_default_plan_builds_nothing_of_the_grid(monkeypatch):
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
     assert plan.tiles[0].tile.cells > 2.5e7 and peak < 16 * 2 ** 20
+
+
+def test_plan_of_the_automatic_layout_compares_the_tiles_with_the_uniform_tile():
+    """plan_run(scene, "auto") plans what the run would take and, calibrated, estimates the
+    other candidate's run time too; both lines follow the sentence the run prints."""
+    from warpsonar.plan import plan_run
+
+    scene = parse_scene(scene_text(sources=[(0.05, 0.03, TONE)], receivers=[(0.06, 0.04)], grid="ppw = 12",
+                                   duration=4e-5, bottom="absorbing", left="absorbing") + FLUID)
+    plan = plan_run(scene, "auto")
+    ch = plan.choice
+    assert ch is not None and not ch.tiles_pay and [t.tile.name for t in plan.tiles] == ["uniform"]
+    assert plan.estimated_seconds > 0 and plan.other_seconds > 0
+    text = plan.format()
+    assert ch.reason in text.splitlines()
+    assert text.count("; estimated run time ") == 2 and "  the uniform tile (runs): " in text
+    assert plan_run(scene, auto_layout(scene), calibrate=False).choice is None      # a layout given: no comparison
