@@ -26,7 +26,8 @@ def __getattr__(name):
         "read_output": ("output", "read_output"), "write_result": ("output", "write_result"),
         "single_tile": ("grid.tiles", "single_tile"), "Tile": ("grid.tiles", "Tile"),
         "load_layout": ("coupling.layout", "load_layout"), "parse_layout": ("coupling.layout", "parse_layout"),
-        "auto_layout": ("coupling.automatic", "auto_layout"), "TiledSimulation": ("solver.coupled", "TiledSimulation"),
+        "auto_layout": ("coupling.automatic", "auto_layout"), "choose_layout": ("coupling.automatic", "choose_layout"),
+        "TiledSimulation": ("solver.coupled", "TiledSimulation"),
         "discretise": ("coupling.discretisation", "discretise"),
         "run_study": ("studies.accuracy", "run_study"), "run_suite": ("studies.stability", "run_suite"),
         "sidescan": ("sonar.sidescan", "sidescan"), "ping_scenes": ("sonar.pings", "ping_scenes"),
@@ -42,5 +43,5 @@ def __getattr__(name):
 __all__ = ["SceneError", "load_scene", "parse_scene", "scene_toml", "Scene", "Simulation", "SimulationResult",
            "run_scene", "builtin_scene", "RunFailed", "StoredRun", "read_output", "write_result", "single_tile", "Tile",
            "load_layout",
-           "parse_layout", "auto_layout", "TiledSimulation", "discretise", "run_study", "run_suite", "sidescan",
+           "parse_layout", "auto_layout", "choose_layout", "TiledSimulation", "discretise", "run_study", "run_suite", "sidescan",
            "ping_scenes"]

@@ -226,8 +226,8 @@ class Simulation:
         The physical description.
     layout
         None (the scene's ``[grid]`` on one tile, or ``tile``), ``"auto"``
-        (``auto_layout``), a ``TileLayout`` or
-        resolved tiles.
+        (``choose_layout``: the automatic tiles, or the uniform tile where it is predicted
+        cheaper), a ``TileLayout`` or resolved tiles.
     device
         ``"cpu"`` or ``"cuda:0"`` (any Warp device name).
     tile
