@@ -33,15 +33,21 @@ modes' wavenumbers and attenuations, set beside what the scheme's dispersion rel
 for the water part of each mode.
 
 The ASA wedge (Jensen & Ferla 1990, range-dependent) follows: warpsonar's line source parallel
-to the apex against RAM in the same plane geometry, at two depth steps of RAM.
+to the apex against RAM in the same plane geometry, at two depth steps of RAM. Last, a downslope
+case with a sound-speed profile: a mixed layer over a thermocline (``DOWNSLOPE``), the bottom
+deepening from 100 to 300 m over 4 km, 40 Hz, against RAM in plane geometry with the same c(z),
+RAM itself converged first (its depth step, range step and number of Padé terms each changed).
 
 usage: python benchmarks/cross_model.py [--quick] [--threads 2] [--out benchmarks/results/cross_model.md]
                                         [--png docs/comparison_pekeris.png]
                                         [--wedge-png docs/comparison_wedge.png]
+                                        [--downslope-png docs/comparison_downslope.png]
+                                        [--only downslope]
 
---quick: 10 PPW, courant 0.5, receivers 100–400 m, no modal analysis (seconds; the CI test
-tests/validation/test_cross_model.py runs it). Full size: 15 and 30 PPW at courant 0.5 and
-0.25, order 4, and the wedge at 15 and 30 PPW (8 minutes on 2 cores).
+--quick: 10 PPW, courant 0.5, receivers 100–400 m, no modal analysis, the downslope case to
+2 km (seconds; the CI test tests/validation/test_cross_model.py runs it). Full size: 15 and
+30 PPW at courant 0.5 and 0.25, order 4, the wedge and the downslope case at 15 and 30 PPW.
+``--only downslope`` runs the downslope case alone.
 """
 
 from __future__ import annotations
@@ -87,9 +93,10 @@ NEAR_NULL_DB = 6.0               # dB above the running mean: "near a null"
 DEEP_NULL_DB = 10.0              # dB above it: a deep null
 
 SIZES = {
-    "quick": dict(ranges=(100.0, 400.0), runs=((10, 0.5),), modal=False, duration=0.75, wedge=(10,)),
+    "quick": dict(ranges=(100.0, 400.0), runs=((10, 0.5),), modal=False, duration=0.75, wedge=(10,),
+                  downslope=(10,)),
     "full": dict(ranges=(100.0, 900.0), runs=((15, 0.5), (15, 0.25), (30, 0.5), (30, 0.25)), modal=True,
-                 duration=1.5, wedge=(15, 30)),
+                 duration=1.5, wedge=(15, 30), downslope=(15, 30)),
 }
 
 
@@ -303,16 +310,24 @@ def wedge_tl(p, w=WEDGE):
     return transmission_loss(p, line_source_reference(w["f"], C1))
 
 
-def wedge_compare(p, ref, x_rows, w=WEDGE) -> dict:
+def wedge_seabed(x, w=WEDGE):
+    """The wedge's water depth at ranges x (m)."""
+    return np.clip(w["depth"] * (1 - np.asarray(x, dtype=float) / w["apex"]), 0.0, None)
+
+
+def wedge_compare(p, ref, x_rows, w=WEDGE, seabed=wedge_seabed, tl_of=None) -> dict:
+    """|ΔTL| of p against ref away from nulls (±5 λ, NEAR_NULL_DB), over all and per depth in
+    the water and in the sediment (``seabed(x)``: the water depth)."""
     lam = C1 / w["f"]
+    tl_of = wedge_tl if tl_of is None else tl_of
     global NULL_WINDOW
     saved, NULL_WINDOW = NULL_WINDOW, 5 * lam
     try:
-        mask = np.array([near_nulls(wedge_tl(r), x) for r, x in zip(ref, x_rows)])
-        d = np.abs(wedge_tl(p) - wedge_tl(ref))
+        mask = np.array([near_nulls(tl_of(r), x) for r, x in zip(ref, x_rows)])
+        d = np.abs(tl_of(p) - tl_of(ref))
         rows = []
         for j, depth_m in enumerate(w["depths"]):
-            in_water = x_rows[j] < w["apex"] * (1 - depth_m / w["depth"])
+            in_water = depth_m < seabed(x_rows[j])
             for part, sel in (("water", in_water), ("sediment", ~in_water)):
                 sel = sel & ~mask[j]
                 if sel.sum() >= 5:
@@ -347,6 +362,159 @@ def wedge_figure(path, data, w=WEDGE):
     axes[-1].set_xlabel("range x (km)")
     fig.suptitle(f"ASA wedge, {w['f']:g} Hz, line source parallel to the apex: warpsonar beside RAM (plane geometry)",
                  fontsize=10)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+# ------------------------------------------------------------------------------ downslope, c(z)
+#: A summer shelf edge: a mixed layer (0–25 m, 1520 m/s) over a thermocline down to 1492 m/s at
+#: 60 m, nearly isovelocity below (1489–1490 m/s); 100 m of water at the source deepening
+#: linearly to 300 m at 4 km, flat beyond; the wedge's sediment (1700 m/s, 1.5 g/cm³,
+#: 0.5 dB/λ). 40 Hz; source at 50 m, in the thermocline; receivers at 25 m (the mixed layer),
+#: 75 m (below the thermocline) and 150 m (in the sediment until the bottom passes it at 1 km).
+DOWNSLOPE = dict(f=40.0, depth=100.0, deep=300.0, slope_end=4000.0, zs=50.0, depths=(25.0, 75.0, 150.0),
+                 ssp=((0.0, 25.0, 40.0, 60.0, 100.0, 200.0, 300.0),
+                      (1520.0, 1520.5, 1505.0, 1492.0, 1490.0, 1489.0, 1490.0)),
+                 c2=1700.0, rho2=1500.0, att=0.5, spacing=10.0, sediment=150.0)
+DOWNSLOPE_SIZES = {"quick": dict(ranges=(100.0, 2000.0), duration=3.0),
+                   "full": dict(ranges=(100.0, 4000.0), duration=5.0)}
+
+
+def downslope_seabed(x, d=DOWNSLOPE):
+    """The downslope case's water depth at ranges x (m)."""
+    return np.interp(np.asarray(x, dtype=float), (0.0, d["slope_end"]), (d["depth"], d["deep"]))
+
+
+def downslope_c_source(d=DOWNSLOPE) -> float:
+    return float(np.interp(d["zs"], *d["ssp"]))
+
+
+def downslope_tl(p, d=DOWNSLOPE):
+    """TL re the 2-D free field 1 m from the source, in water of the sound speed at the source."""
+    return transmission_loss(p, line_source_reference(d["f"], downslope_c_source(d)))
+
+
+def downslope_scene(ppw: float, courant: float, ranges, duration: float, d=DOWNSLOPE) -> Scene:
+    """The downslope case in 2-D (the bottom deepens along x only; the line source along y).
+
+    The water's c(z) is the table ``ssp`` (piecewise linear, constant below its last depth);
+    behind the source the bottom stays at its depth there, into the left absorbing layer; the
+    sediment fills ``sediment`` m below the deepest seabed in the domain, above the bottom layer.
+    """
+    from warpsonar.scene.water import ProfileSoundSpeed
+
+    lam = C1 / d["f"]
+    x0, x1 = -6 * lam, ranges[1] + 3 * lam
+    bottom = float(downslope_seabed(x1, d)) + d["sediment"]
+    profile = ProfileSeabed((x0, 0.0, d["slope_end"], max(x1, d["slope_end"] + lam)),
+                            (d["depth"], d["depth"], d["deep"], d["deep"]))
+    xs = np.arange(ranges[0], ranges[1] + d["spacing"] / 2, d["spacing"])
+    receivers = [Receiver((float(x), z), f"z{z:g}_x{x:g}") for z in d["depths"] for x in xs]
+    return Scene(domain=Domain(x=(x0, x1), z=(0.0, bottom)),
+                 water=Water(ProfileSoundSpeed(*d["ssp"]), RHO1),
+                 boundary=Boundary(top="pressure-release", bottom="absorbing", left="absorbing", right="absorbing",
+                                   absorbing=AbsorbingLayer(cells=int(round(2 * ppw)))),
+                 seabed=SeabedSpec(profile, kind="fluid", sediment=Fluid(d["c2"], d["rho2"], d["att"])),
+                 sources=(PointSource((0.0, d["zs"]), CW(d["f"], ramp=RAMP), "tx"),), receivers=tuple(receivers),
+                 grid=GridSpec(dx=lam / ppw, order=4, courant=courant, interpolation="cubic"),
+                 time=TimeSpec(duration), output=OutputSpec())
+
+
+def downslope_ram(ranges, d=DOWNSLOPE) -> dict:
+    """RAM (plane geometry, the line source's self-starter) at its reference setting and at
+    four others, one of dz, dr and the number of Padé terms changed in each."""
+    from warpsonar.studies.ram import ram_field
+
+    lam = C1 / d["f"]
+    settings = (("RAM line, dz = λ/500, dr = λ/8, 8 Padé", lam / 500, lam / 8, 8),
+                ("RAM line, dz = λ/200", lam / 200, lam / 8, 8),
+                ("RAM line, dr = λ/16", lam / 500, lam / 16, 8),
+                ("RAM line, dr = λ/4", lam / 500, lam / 4, 8),
+                ("RAM line, 6 Padé", lam / 500, lam / 8, 6))
+    bathymetry = (np.array([0.0, d["slope_end"], d["slope_end"] + 1e5]),
+                  np.array([d["depth"], d["deep"], d["deep"]]))
+    ssp = tuple(np.array(v) for v in d["ssp"])
+    return {label: ram_field(d["f"], d["zs"], ranges[1] + 10.0, geometry="line", bathymetry=bathymetry,
+                             sound_speed=ssp, bottom_speed=d["c2"], bottom_density=d["rho2"],
+                             bottom_attenuation=d["att"], dz=dz, dr=dr, pade=pade,
+                             max_depth=max(d["depths"]) + 10.0)
+            for label, dz, dr, pade in settings}
+
+
+def downslope_comparison(ppws, courant, threads, size, d=DOWNSLOPE) -> tuple[list, dict]:
+    """warpsonar at each PPW and RAM at its settings, at the receivers."""
+    out, fields = [], {}
+    for ppw in ppws:
+        sim = Simulation(downslope_scene(ppw, courant, size["ranges"], size["duration"], d), threads=threads)
+        try:
+            t0 = time.perf_counter()
+            res = sim.run(progress=False)
+            seconds = time.perf_counter() - t0
+        finally:
+            sim.close()
+        fs = 1.0 / res.summary.dt
+        P = steady_state(res.receiver_pressure, fs, d["f"], periods=PERIODS)
+        P = P / steady_state(res.source_signal[0], fs, d["f"], periods=PERIODS)
+        tile = res.tile
+        fields[ppw] = P.reshape(len(d["depths"]), -1)
+        out.append(dict(ppw=ppw, courant=courant, seconds=seconds, steps=res.summary.steps,
+                        cells=(tile.nx + 1) * (tile.nz + 1)))
+    pos = res.receiver_positions
+    x_rows = pos[:, 0].reshape(len(d["depths"]), -1)
+    z_rows = pos[:, 1].reshape(len(d["depths"]), -1)
+    t0 = time.perf_counter()
+    rams = downslope_ram(size["ranges"], d)
+    refs = {label: field.at(x_rows, z_rows) for label, field in rams.items()}
+    return out, dict(x=x_rows, z=z_rows, refs=refs, warpsonar=fields, ram_seconds=time.perf_counter() - t0)
+
+
+def downslope_compare(p, ref, x_rows, d=DOWNSLOPE) -> dict:
+    return wedge_compare(p, ref, x_rows, w=d, seabed=lambda x: downslope_seabed(x, d),
+                         tl_of=lambda q: downslope_tl(q, d))
+
+
+def downslope_figure(path, data, d=DOWNSLOPE):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    n = len(d["depths"])
+    fig = plt.figure(figsize=(11, 2.3 * n + 0.6), constrained_layout=True)
+    grid = fig.add_gridspec(n, 2, width_ratios=(1, 6))
+    ax_c = fig.add_subplot(grid[:, 0])
+    z = np.linspace(0.0, d["deep"], 301)
+    ax_c.plot(np.interp(z, *d["ssp"]), z, color="C0")
+    for depth_m in d["depths"]:
+        ax_c.axhline(depth_m, color="0.6", lw=0.6, ls=":")
+    ax_c.plot(np.interp(d["zs"], *d["ssp"]), d["zs"], "k*", ms=9)
+    ax_c.set_ylim(d["deep"], 0)
+    ax_c.set_xlabel("c (m/s)")
+    ax_c.set_ylabel("depth (m)")
+    ax_c.set_title("c(z); receivers dotted", fontsize=9)
+    ax_c.grid(alpha=0.3)
+    label = next(iter(data["refs"]))
+    axes = []
+    for j, depth_m in enumerate(d["depths"]):
+        ax = fig.add_subplot(grid[j, 1], sharex=axes[0] if axes else None)
+        axes.append(ax)
+        ax.plot(data["x"][j] / 1e3, downslope_tl(data["refs"][label][j], d), color="k", lw=1.4, label="RAM line")
+        for ppw, p in data["warpsonar"].items():
+            ax.plot(data["x"][j] / 1e3, downslope_tl(p[j], d), lw=0.9, ls="--", label=f"warpsonar {ppw:g} PPW")
+        passed = np.interp(depth_m, (d["depth"], d["deep"]), (0.0, d["slope_end"]))
+        if depth_m > d["depth"]:
+            ax.axvline(passed / 1e3, color="0.6", lw=0.6, ls=":")
+            where = f" (in the sediment before {passed / 1e3:g} km)"
+        else:
+            where = ""
+        ax.set_title(f"receiver depth {depth_m:g} m{where}", fontsize=9)
+        ax.set_ylabel("TL (dB re 1 m)")
+        ax.invert_yaxis()
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
+    axes[-1].set_xlabel("range x (km)")
+    fig.suptitle(f"Downslope, {d['f']:g} Hz, bottom {d['depth']:g} → {d['deep']:g} m over "
+                 f"{d['slope_end'] / 1e3:g} km, a thermocline: warpsonar beside RAM (plane geometry)", fontsize=10)
     fig.savefig(path, dpi=110)
     plt.close(fig)
 
@@ -389,9 +557,34 @@ def main(argv=None) -> dict:
     ap.add_argument("--out", help="write the results as markdown here (benchmarks/results/cross_model.md)")
     ap.add_argument("--png", help="write the TL figure here (docs/comparison_pekeris.png)")
     ap.add_argument("--wedge-png", help="write the wedge's TL figure here (docs/comparison_wedge.png)")
+    ap.add_argument("--downslope-png", help="write the downslope case's figure here (docs/comparison_downslope.png)")
+    ap.add_argument("--only", choices=("downslope",), help="run this case alone")
     a = ap.parse_args(argv)
     size = SIZES["quick" if a.quick else "full"]
     t_start = time.perf_counter()
+    command = "python benchmarks/cross_model.py" + (" --quick" if a.quick else "") + \
+        (f" --threads {a.threads}" if a.threads != 2 else "") + (f" --out {a.out}" if a.out else "") + \
+        (f" --png {a.png}" if a.png else "") + (f" --wedge-png {a.wedge_png}" if a.wedge_png else "") + \
+        (f" --downslope-png {a.downslope_png}" if a.downslope_png else "") + (f" --only {a.only}" if a.only else "")
+    lines = [f"`{command}`", "",
+             f"machine: {platform.node()} ({platform.processor() or platform.machine()}), "
+             f"{os.cpu_count()} cores, {a.threads} warpsonar thread(s)"]
+    figures = {}
+    if a.only is None:
+        pekeris_and_wedge(a, size, lines, figures)
+    downslope_section(a, size, lines, figures)
+    lines.append(f"\ntotal: {time.perf_counter() - t_start:.0f} s")
+    text = "\n".join(lines) + "\n"
+    print(text)
+    if a.out:
+        Path(a.out).parent.mkdir(parents=True, exist_ok=True)
+        Path(a.out).write_text("# Cross-model comparison: the Pekeris waveguide, the ASA wedge and a downslope "
+                               "case with a thermocline\n\n" + text)
+    return figures
+
+
+def pekeris_and_wedge(a, size, lines, figures):
+    """The Pekeris waveguide and the ASA wedge: their tables onto ``lines``, figures drawn."""
 
     runs = [run_warpsonar(ppw, courant, size, a.threads) for ppw, courant in size["runs"]]
     first = runs[0]
@@ -410,13 +603,7 @@ def main(argv=None) -> dict:
     t_ref = time.perf_counter() - t_ref
     mask = np.array([near_nulls(tl(r), x) for r, x in zip(refs["exact"], x_rows)])
 
-    lines = []
-    command = "python benchmarks/cross_model.py" + (" --quick" if a.quick else "") + \
-        (f" --threads {a.threads}" if a.threads != 2 else "") + (f" --out {a.out}" if a.out else "") + \
-        (f" --png {a.png}" if a.png else "") + (f" --wedge-png {a.wedge_png}" if a.wedge_png else "")
-    lines += [f"`{command}`", "",
-              f"machine: {platform.node()} ({platform.processor() or platform.machine()}), "
-              f"{os.cpu_count()} cores, {a.threads} warpsonar thread(s)", "",
+    lines += ["",
               f"Pekeris waveguide: {DEPTH:g} m of water ({C1:g} m/s, {RHO1:g} kg/m³) over {C2:g} m/s, "
               f"{RHO2:g} kg/m³, {ATT:g} dB/λ; {F:g} Hz line source at {ZS:g} m; receivers at "
               f"{', '.join(f'{z:g}' for z in DEPTHS)} m, {size['ranges'][0]:g}–{size['ranges'][1]:g} m every "
@@ -427,7 +614,6 @@ def main(argv=None) -> dict:
               "| model (against exact) | median | p90 | max | kept | median, all | p90, all | nulls | "
               "null shift median (λ) | max (λ) |",
               "|---|---|---|---|---|---|---|---|---|---|"]
-    figures = {}
     for name in ("modes", "RAM line", "RAM point, summed", "RAM point, naive"):
         s = compare(refs[name], refs["exact"], x_rows, mask)
         figures[name] = s
@@ -513,19 +699,56 @@ def main(argv=None) -> dict:
               for r in wedge_runs]
     if a.wedge_png:
         wedge_figure(a.wedge_png, wedge)
-    lines.append(f"\ntotal: {time.perf_counter() - t_start:.0f} s")
-    text = "\n".join(lines) + "\n"
-    print(text)
-    if a.out:
-        Path(a.out).parent.mkdir(parents=True, exist_ok=True)
-        Path(a.out).write_text("# Cross-model comparison: the Pekeris waveguide and the ASA wedge\n\n" + text)
     if a.png:
         shown = {"exact": refs["exact"], "RAM line": refs["RAM line"], "modes": refs["modes"],
                  "warpsonar": first.pressure[horizontal].reshape(len(DEPTHS), -1)}
         name = f"warpsonar ({first.ppw:g} PPW, courant {first.courant:g})"
         shown[name] = shown.pop("warpsonar")
         figure(a.png, x_rows, shown, ["modes", "exact", "RAM line", name])
-    return figures
+
+
+def downslope_section(a, size, lines, figures):
+    """The downslope case with a thermocline: its tables onto ``lines``, its figure drawn."""
+    d = DOWNSLOPE
+    dsize = DOWNSLOPE_SIZES["quick" if a.quick else "full"]
+    runs, data = downslope_comparison(size["downslope"], 0.5, a.threads, dsize)
+    labels = list(data["refs"])
+    ref = labels[0]
+    z_ss, c_ss = d["ssp"]
+    columns = [(z, part) for z in d["depths"] for part in ("water", "sediment")
+               if part == "water" or z > d["depth"]]
+    lines += ["", "## Downslope with a thermocline", "",
+              f"{d['f']:g} Hz; {d['depth']:g} m of water at the source deepening linearly to {d['deep']:g} m at "
+              f"{d['slope_end'] / 1e3:g} km, flat beyond; c(z) piecewise linear through "
+              + ", ".join(f"{c:g} m/s at {z:g} m" for z, c in zip(z_ss, c_ss))
+              + f" (a mixed layer over a thermocline), the same in both models; bottom {d['c2']:g} m/s, "
+              f"{d['rho2']:g} kg/m³, {d['att']:g} dB/λ; line source at {d['zs']:g} m (in the thermocline); "
+              f"receivers at {', '.join(f'{z:g}' for z in d['depths'])} m from {dsize['ranges'][0]:g} m to "
+              f"{dsize['ranges'][1] / 1e3:g} km every {d['spacing']:g} m (150 m: in the sediment until the bottom "
+              f"passes it). TL re the 2-D free field at 1 m in water of {downslope_c_source(d):g} m/s. "
+              f"warpsonar: order 4, courant 0.5, a run of {dsize['duration']:g} s; PPW of λ = {C1 / d['f']:g} m "
+              f"(1500 m/s). The reference is RAM in plane geometry at {ref.removeprefix('RAM line, ')}; the "
+              "other RAM rows change one of its settings. |ΔTL| in dB against the reference, away from nulls "
+              f"(±5 λ running mean, {NEAR_NULL_DB:g} dB).", "",
+              "| model | median | p90 | kept | " + " | ".join(
+                  f"{z:g} m, {part}: median / p90" for z, part in columns) + " |",
+              "|---|---|---|---|" + "---|" * len(columns)]
+
+    def row(name, p):
+        s = downslope_compare(p, data["refs"][ref], data["x"], d)
+        cells = {(r["depth"], r["part"]): f"{r['median']:.3f} / {r['p90']:.3f}" for r in s["rows"]}
+        figures[f"downslope: {name}"] = s
+        return (f"| {name} | {s['median']:.3f} | {s['p90']:.3f} | {100 * s['kept']:.0f} % | " + " | ".join(
+            cells.get(key, "–") for key in columns) + " |")
+
+    lines += [row(label, data["refs"][label]) for label in labels[1:]]
+    lines += [row(f"warpsonar {r['ppw']:g} PPW, courant {r['courant']:g}", data["warpsonar"][r["ppw"]]) for r in runs]
+    lines += ["", "| warpsonar downslope run | nodes | steps | run time (s) |", "|---|---|---|---|"]
+    lines += [f"| {r['ppw']:g} PPW, courant {r['courant']:g} | {r['cells']} | {r['steps']} | {r['seconds']:.1f} |"
+              for r in runs]
+    lines.append(f"\nRAM, the {len(labels)} settings: {data['ram_seconds']:.1f} s")
+    if a.downslope_png:
+        downslope_figure(a.downslope_png, data, d)
 
 
 if __name__ == "__main__":

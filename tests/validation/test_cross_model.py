@@ -1,7 +1,7 @@
 """warpsonar beside the models the field trusts, at benchmarks/cross_model.py's quick size: the
 Pekeris waveguide with a lossy bottom at 150 Hz, 10–40 wavelengths out, against the exact
 wavenumber integral and RAM (pyram, the test extra), the references agreeing first; the ASA
-wedge against RAM in the same (plane) geometry."""
+wedge and a downslope case with a thermocline against RAM in the same (plane) geometry."""
 
 from __future__ import annotations
 
@@ -53,3 +53,18 @@ def test_warpsonar_agrees_with_ram_on_the_asa_wedge(figures):
     # measured 0.16 / 0.32 dB, in the water and in the sediment beyond the wedge's edge alike
     assert s["median"] < 0.3 and s["p90"] < 0.6, s
     assert all(row["p90"] < 0.8 for row in s["rows"]), s["rows"]
+
+
+def test_warpsonar_agrees_with_ram_downslope_with_a_thermocline(figures):
+    # a depth-dependent c(z) (mixed layer over a thermocline) over a bottom deepening from 100
+    # to 300 m, 40 Hz: RAM in plane geometry, converged first (each of dz, dr and the number of
+    # Padé terms changed alone moves it by a few hundredths of a dB)
+    rams = [s for name, s in figures.items() if name.startswith("downslope: RAM")]
+    assert len(rams) == 4
+    for s in rams:
+        assert s["median"] < 0.05 and s["p90"] < 0.15, s
+    s = figures["downslope: warpsonar 10 PPW, courant 0.5"]
+    # 10 PPW, order 4, to 2 km (measured 0.16 / 0.78 dB, 0.41 dB median at worst, at 150 m in
+    # the water); the acceptance at 15 PPW is 0.5 / 1 dB
+    assert s["median"] < 0.3 and s["p90"] < 1.2, s
+    assert all(row["median"] < 0.7 for row in s["rows"]), s["rows"]
