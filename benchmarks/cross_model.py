@@ -131,8 +131,9 @@ class Run:
     dt: float
 
 
-def run_warpsonar(ppw, courant, size, threads) -> Run:
-    sc = scene(ppw, courant, size["ranges"], size["duration"], size["modal"])
+def cw_run(sc: Scene, frequency: float, ppw: float, courant: float, threads) -> Run:
+    """Run ``sc`` and return each receiver's steady pressure at ``frequency`` per unit source
+    spectrum (the last ``PERIODS`` periods of the trace over the same of the source signal)."""
     sim = Simulation(sc, threads=threads)
     try:
         t0 = time.perf_counter()
@@ -141,11 +142,15 @@ def run_warpsonar(ppw, courant, size, threads) -> Run:
     finally:
         sim.close()
     fs = 1.0 / res.summary.dt
-    P = steady_state(res.receiver_pressure, fs, F, periods=PERIODS)
-    S = steady_state(res.source_signal[0], fs, F, periods=PERIODS)
-    tile = res.tile
+    P = steady_state(res.receiver_pressure, fs, frequency, periods=PERIODS)
+    S = steady_state(res.source_signal[0], fs, frequency, periods=PERIODS)
     return Run(ppw, courant, P / S, res.receiver_positions, res.receiver_names, res.summary.steps,
-               (tile.nx + 1) * (tile.nz + 1), seconds, res.summary.dt)
+               res.tile.cells, seconds, res.summary.dt)
+
+
+def run_warpsonar(ppw, courant, size, threads) -> Run:
+    sc = scene(ppw, courant, size["ranges"], size["duration"], size["modal"])
+    return cw_run(sc, F, ppw, courant, threads)
 
 
 # ------------------------------------------------------------------------------ references
@@ -284,22 +289,10 @@ def wedge_comparison(ppws, courant, threads, w=WEDGE) -> tuple[list, dict]:
                                 dz=dz, dr=lam / 4, max_depth=max(w["depths"]) + 10.0)
     out, fields = [], {}
     for ppw in ppws:
-        sc = wedge_scene(ppw, courant, w)
-        sim = Simulation(sc, threads=threads)
-        try:
-            t0 = time.perf_counter()
-            res = sim.run(progress=False)
-            seconds = time.perf_counter() - t0
-        finally:
-            sim.close()
-        fs = 1.0 / res.summary.dt
-        P = steady_state(res.receiver_pressure, fs, w["f"], periods=PERIODS)
-        P = P / steady_state(res.source_signal[0], fs, w["f"], periods=PERIODS)
-        tile = res.tile
-        fields[ppw] = P.reshape(len(w["depths"]), -1)
-        out.append(dict(ppw=ppw, courant=courant, seconds=seconds, steps=res.summary.steps,
-                        cells=(tile.nx + 1) * (tile.nz + 1)))
-    pos = res.receiver_positions
+        run = cw_run(wedge_scene(ppw, courant, w), w["f"], ppw, courant, threads)
+        fields[ppw] = run.pressure.reshape(len(w["depths"]), -1)
+        out.append(dict(ppw=ppw, courant=courant, seconds=run.seconds, steps=run.steps, cells=run.cells))
+    pos = run.positions
     x_rows = pos[:, 0].reshape(len(w["depths"]), -1)
     z_rows = pos[:, 1].reshape(len(w["depths"]), -1)
     refs = {label: field.at(x_rows, z_rows) for label, field in rams.items()}
@@ -445,21 +438,10 @@ def downslope_comparison(ppws, courant, threads, size, d=DOWNSLOPE) -> tuple[lis
     """warpsonar at each PPW and RAM at its settings, at the receivers."""
     out, fields = [], {}
     for ppw in ppws:
-        sim = Simulation(downslope_scene(ppw, courant, size["ranges"], size["duration"], d), threads=threads)
-        try:
-            t0 = time.perf_counter()
-            res = sim.run(progress=False)
-            seconds = time.perf_counter() - t0
-        finally:
-            sim.close()
-        fs = 1.0 / res.summary.dt
-        P = steady_state(res.receiver_pressure, fs, d["f"], periods=PERIODS)
-        P = P / steady_state(res.source_signal[0], fs, d["f"], periods=PERIODS)
-        tile = res.tile
-        fields[ppw] = P.reshape(len(d["depths"]), -1)
-        out.append(dict(ppw=ppw, courant=courant, seconds=seconds, steps=res.summary.steps,
-                        cells=(tile.nx + 1) * (tile.nz + 1)))
-    pos = res.receiver_positions
+        run = cw_run(downslope_scene(ppw, courant, size["ranges"], size["duration"], d), d["f"], ppw, courant, threads)
+        fields[ppw] = run.pressure.reshape(len(d["depths"]), -1)
+        out.append(dict(ppw=ppw, courant=courant, seconds=run.seconds, steps=run.steps, cells=run.cells))
+    pos = run.positions
     x_rows = pos[:, 0].reshape(len(d["depths"]), -1)
     z_rows = pos[:, 1].reshape(len(d["depths"]), -1)
     t0 = time.perf_counter()
